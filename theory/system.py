@@ -1,0 +1,309 @@
+"""System (3.1) in symbolic form: the jet of x and y*, the output derivatives g_i, J and φ.
+
+.. math::
+
+    x^{(l)} = \\tilde f(x, \\dot x, \\dots, x^{(l-1)}) + P(x)\\,u, \\qquad y = g(x)
+
+(the print's :math:`\\dot x^{(l)}` is :math:`x^{(l)}`, NOTES.md erratum 1).
+"""
+
+from __future__ import annotations
+
+from typing import Sequence
+
+import sympy as sp
+
+from .errors import SymbolicSystemError
+
+__all__ = ["jet_symbols", "TrackingSystem", "opaque_atoms", "solve_opaque"]
+
+_T = sp.Symbol("t")
+
+
+def opaque_atoms(exprs):
+    """Map every undefined function application and derivative to a fresh symbol.
+
+    The proof of Theorem 3.3 uses no identity between f̃, P, g and their derivatives:
+    they are independent quantities, so treating each as a symbol is exact, and
+    rational-function cancellation in plain symbols is much faster than in
+    ``Function`` objects.
+    """
+    atoms = set()
+    for e in exprs:
+        atoms |= e.atoms(sp.Derivative) | e.atoms(sp.core.function.AppliedUndef)
+    forward = {a: sp.Dummy(f"a{i}") for i, a in enumerate(sorted(atoms, key=sp.default_sort_key))}
+    return forward, {v: k for k, v in forward.items()}
+
+
+def solve_opaque(M: sp.Matrix, rhs: sp.Matrix) -> sp.Matrix:
+    """M⁻¹ rhs for a symbolic square M, with M⁻¹ computed in opaque symbols.
+
+    Inverting a matrix of functions directly makes sympy drag the function objects
+    through every elimination step; inverting a matrix of plain symbols (then
+    substituting back) is fast and gives the same exact result. The right-hand
+    side is multiplied afterwards, unsimplified, so its size does not enter the
+    elimination.
+    """
+    forward, backward = opaque_atoms([M])
+    Ms = M.xreplace(forward)
+    generic = {e: sp.Dummy(f"m{i}") for i, e in enumerate(Ms) if not e.is_number}
+    inv = Ms.xreplace(generic).inv(method="LU").applyfunc(sp.cancel)
+    inv = inv.xreplace({v: k for k, v in generic.items()}).xreplace(backward)
+    return inv * rhs
+
+
+def _state_symbol(state) -> sp.Symbol:
+    """A sympy Symbol for one state given as a name, a Symbol or a Function of t."""
+    if isinstance(state, str):
+        if not state.isidentifier():
+            raise SymbolicSystemError(f"states: {state!r} is not a valid state name")
+        return sp.Symbol(state)
+    if isinstance(state, sp.Symbol):
+        return state
+    if isinstance(state, sp.core.function.AppliedUndef) and len(state.args) == 1 \
+            and isinstance(state.args[0], sp.Symbol):
+        return sp.Symbol(state.func.__name__)
+    raise SymbolicSystemError(
+        f"states: expected names, Symbols or functions of one variable such as q(t), "
+        f"got {state!r} ({type(state).__name__})"
+    )
+
+
+def _derivative_symbol(base: sp.Symbol, k: int) -> sp.Symbol:
+    if k == 0:
+        return base
+    return sp.Symbol(f"{base.name}^({k})", **base.assumptions0)
+
+
+def jet_symbols(states, order: int) -> list[tuple[sp.Symbol, ...]]:
+    """The symbols of x, ẋ, …, x^(order) for the given states.
+
+    Parameters
+    ----------
+    states : sequence of str, Symbol or Function of t
+        The state variables x_1 … x_n. ``q(t)`` becomes the symbol ``q``.
+    order : int
+        The highest derivative wanted (≥ 0).
+
+    Returns
+    -------
+    list of tuples
+        ``jet[k][i]`` is the k-th derivative of the i-th state, named ``q^(k)``.
+        The same names always give the same symbols, so a drift written with
+        ``jet_symbols(states, l - 1)`` fits ``TrackingSystem(states, …, order=l)``.
+    """
+    if not isinstance(order, int) or isinstance(order, bool) or order < 0:
+        raise SymbolicSystemError(f"order must be a non-negative integer, got {order!r}")
+    if isinstance(states, (str, sp.Basic)):
+        states = [states]
+    base = [_state_symbol(s) for s in states]
+    if not base:
+        raise SymbolicSystemError("states: at least one state is needed")
+    if len(set(base)) != len(base):
+        raise SymbolicSystemError(f"states: names repeat in {base}")
+    return [tuple(_derivative_symbol(b, k) for b in base) for k in range(order + 1)]
+
+
+def _normalise_time_functions(expr, states, jet):
+    """Replace q(t), q'(t), … by the jet symbols (so drifts may be written with Function states)."""
+    repl = {}
+    for i, s in enumerate(states):
+        if isinstance(s, sp.core.function.AppliedUndef):
+            var = s.args[0]
+            for k in range(len(jet) - 1, 0, -1):
+                repl[sp.Derivative(s, (var, k))] = jet[k][i]
+            repl[s] = jet[0][i]
+    if not repl:
+        return expr
+    # derivatives first, so q(t) inside Derivative(q(t), t) is not replaced early
+    ordered = sorted(repl.items(), key=lambda kv: -sp.count_ops(kv[0]) - (
+        kv[0].derivative_count if isinstance(kv[0], sp.Derivative) else 0))
+    return expr.subs(ordered, simultaneous=False)
+
+
+def _as_column(value, name: str, rows: int | None) -> sp.Matrix:
+    try:
+        mat = sp.Matrix(value) if not isinstance(value, sp.Basic) or isinstance(
+            value, sp.MatrixBase) else sp.Matrix([value])
+    except (TypeError, ValueError, sp.SympifyError) as exc:
+        raise SymbolicSystemError(f"{name}: cannot make a sympy column from {value!r}: {exc}")
+    if mat.shape[1] != 1 and mat.shape[0] == 1:
+        mat = mat.T
+    if mat.shape[1] != 1:
+        raise SymbolicSystemError(f"{name} must be a column of expressions, got shape {mat.shape}")
+    if rows is not None and mat.shape[0] != rows:
+        raise SymbolicSystemError(
+            f"{name} has {mat.shape[0]} entries; expected {rows} (one per state)")
+    return mat
+
+
+class TrackingSystem:
+    """System (3.1) from sympy expressions.
+
+    Parameters
+    ----------
+    states : sequence
+        The n states x (names, Symbols or functions of t).
+    drift : sequence of n expressions
+        f̃, in the jet of x up to order l-1 (symbols from :func:`jet_symbols`).
+    input_matrix : n×n matrix
+        P(x), a function of x only, invertible (checked generically).
+    output : sequence of m ≤ n expressions
+        g(x), a function of x only.
+    order : int
+        l ≥ 1.
+    parameters : sequence of Symbols
+        Constants (lengths, masses, gains of a given law) allowed in the expressions.
+    name : str
+
+    Attributes
+    ----------
+    x : list of tuples
+        ``x[k]`` the symbols of x^(k), k = 0 … l.
+    y_star : list of tuples
+        ``y_star[k]`` the symbols of y*^(k), k = 0 … l.
+    g : list of Matrix
+        ``g[i]`` = g_i, the i-th output derivative as a function of the jet
+        (``g[l]`` contains x^(l) linearly).
+    J : Matrix
+        ∂g/∂x (m×n).
+    phi : Matrix
+        The drift term of y^(l) = J x^(l) + φ (the print names it f, which clashes
+        with f of (3.3); NOTES.md, Theorem 3.3).
+    """
+
+    def __init__(self, states, drift, input_matrix, output, order, parameters=(), name="system"):
+        if not isinstance(order, int) or isinstance(order, bool) or order < 1:
+            raise SymbolicSystemError(f"order must be an integer l >= 1, got {order!r}")
+        if isinstance(states, (str, sp.Basic)):
+            states = [states]
+        states = list(states)
+        self.order = l = order
+        self.name = name
+        self.x = jet_symbols(states, l)
+        self.n = n = len(states)
+        self.parameters = tuple(parameters)
+        for p in self.parameters:
+            if not isinstance(p, sp.Symbol):
+                raise SymbolicSystemError(f"parameters must be sympy Symbols, got {p!r}")
+
+        def prepare(value, label, rows):
+            col = _as_column(value, label, rows)
+            return col.applyfunc(lambda e: _normalise_time_functions(sp.sympify(e), states, self.x))
+
+        self.drift = prepare(drift, "drift", n)
+        try:
+            P = sp.Matrix(input_matrix)
+        except (TypeError, ValueError, sp.SympifyError) as exc:
+            raise SymbolicSystemError(f"input_matrix: cannot make a sympy matrix: {exc}")
+        if P.shape != (n, n):
+            raise SymbolicSystemError(
+                f"input_matrix must be square n×n = {n}×{n}, got shape {P.shape}")
+        self.P = P.applyfunc(lambda e: _normalise_time_functions(sp.sympify(e), states, self.x))
+        self.output = prepare(output, "output", None)
+        self.m = m = self.output.shape[0]
+        if m > n:
+            raise SymbolicSystemError(f"output has m = {m} entries; expected m <= n = {n}")
+
+        allowed_state = set(self.x[0]) | set(self.parameters)
+        allowed_drift = set().union(*self.x[:l]) | set(self.parameters)
+        self._check_symbols(self.drift, allowed_drift, "drift", f"x … x^({l - 1})")
+        self._check_symbols(self.P, allowed_state, "input_matrix", "x")
+        self._check_symbols(self.output, allowed_state, "output", "x")
+
+        det = sp.expand(self.P.det(method="berkowitz"))
+        if det == 0:
+            raise SymbolicSystemError("input_matrix P(x) is singular for every x (det P ≡ 0)")
+        self.det_P = det
+
+        self.y_star = [
+            tuple(sp.Symbol(f"y*_{i + 1}" + (f"^({k})" if k else "")) for i in range(m))
+            for k in range(l + 1)
+        ]
+        self.J = self.output.jacobian(self.x[0])
+        if self.J.rank(simplify=True) < m:
+            raise SymbolicSystemError(
+                "output: J = ∂g/∂x is rank-deficient for every x; Theorem 3.3 needs full row "
+                f"rank m = {m} (rank {self.J.rank(simplify=True)} found)")
+        self.g = [self.output]
+        for _ in range(l):
+            self.g.append(self.time_derivative(self.g[-1]))
+        self.phi = self.g[l].subs({s: 0 for s in self.x[l]})
+
+    def _check_symbols(self, mat, allowed, label, what):
+        foreign = set().union(*(e.free_symbols for e in mat)) - allowed
+        if foreign:
+            names = ", ".join(sorted(str(s) for s in foreign))
+            raise SymbolicSystemError(
+                f"{label} uses symbols {names} that are neither jet symbols ({what}) nor "
+                f"parameters; declare constants with parameters=(...)")
+
+    # -- the jet -----------------------------------------------------------------
+    def time_derivative(self, expr):
+        """Total time derivative over the jet: d/dt = Σ_k Σ_i x^(k+1)_i ∂/∂x^(k)_i (2.1).
+
+        Also differentiates target symbols y*^(k) → y*^(k+1) where they appear.
+        """
+        expr = sp.Matrix(expr) if isinstance(expr, sp.MatrixBase) else sp.sympify(expr)
+        present = expr.free_symbols
+        total = 0 * expr
+        for jet in (self.x, self.y_star):
+            for k in range(len(jet) - 1):
+                for s, ds in zip(jet[k], jet[k + 1]):
+                    if s in present:
+                        total += sp.diff(expr, s) * ds
+        return total
+
+    def singular_condition(self):
+        """det(J Jᵀ), factored: J loses rank exactly where it vanishes (e.g. q2 = 0, π
+        for the two-link arm). Numeric runs stop where cond(J Jᵀ) exceeds a bound."""
+        return sp.factor(sp.simplify((self.J * self.J.T).det()))
+
+    @property
+    def J1(self) -> sp.Matrix:
+        """J₁ = Jᵀ(JJᵀ)⁻¹, the right inverse of J used by Theorem 3.3."""
+        return solve_opaque(self.J * self.J.T, self.J).T
+
+    def __repr__(self):
+        return (f"TrackingSystem({self.name!r}, n={self.n}, m={self.m}, l={self.order}, "
+                f"parameters={list(self.parameters)})")
+
+    # -- laws, proofs, counter-examples (delegated to their modules) ----------------
+    def tracking_law(self, gains):
+        """The Theorem 3.3 law (3.8), corrected; see :func:`theory.laws.tracking_law`."""
+        from .laws import tracking_law
+        return tracking_law(self, gains)
+
+    def printed_tracking_law(self, gains):
+        """(3.8) as printed, without -f̃; see :func:`theory.laws.printed_tracking_law`."""
+        from .laws import printed_tracking_law
+        return printed_tracking_law(self, gains)
+
+    def verify_tracking_law(self, gains, law=None):
+        """Symbolic check of Theorem 3.3; see :func:`theory.proofs.verify_tracking_law`."""
+        from .proofs import verify_tracking_law
+        return verify_tracking_law(self, gains, law)
+
+    def numeric(self, parameter_values=None):
+        """This system as a :class:`theory.numeric.NumericSystem`; see :func:`theory.laws.to_numeric`."""
+        from .laws import to_numeric
+        return to_numeric(self, parameter_values)
+
+    def numeric_law(self, law, parameter_values=None):
+        """A sympy law as a :class:`theory.numeric.FeedbackLaw`; see :func:`theory.laws.numeric_law`."""
+        from .laws import numeric_law
+        return numeric_law(self, law, parameter_values)
+
+    def untrackable_target(self, law, x0, y0, t_final, parameter_values=None, **solver):
+        """Theorem 3.1; see :func:`theory.counterexamples.untrackable_target`."""
+        from .counterexamples import untrackable_target
+        return untrackable_target(self, law, x0, y0, t_final,
+                                  parameter_values=parameter_values, **solver)
+
+    def workspace_untrackable_target(self, law, shift, x0, t_final, parameter_values=None,
+                                     known_bound=None, **solver):
+        """Theorem 3.2; see :func:`theory.counterexamples.workspace_untrackable_target`."""
+        from .counterexamples import workspace_untrackable_target
+        return workspace_untrackable_target(self, law, shift, x0, t_final,
+                                            parameter_values=parameter_values,
+                                            known_bound=known_bound, **solver)
