@@ -22,6 +22,8 @@ __all__ = [
     "to_numeric",
     "numeric_law",
     "target_order_of",
+    "numeric_tracking_law",
+    "damped_law",
 ]
 
 
@@ -209,3 +211,56 @@ def numeric_law(system, law, parameter_values=None, name="law") -> FeedbackLaw:
         return np.asarray(f(*xa, *ya), dtype=float).reshape(n)
 
     return FeedbackLaw(func, k, name)
+
+
+def numeric_tracking_law(system: NumericSystem, gains, feedforward: bool = True) -> FeedbackLaw:
+    """The Theorem 3.3 law (3.8, corrected) for a :class:`NumericSystem`.
+
+    With ``feedforward=False`` the term y*^(l) is left out: the law is then of the
+    form (3.2), ``target_order = l - 1``, and Theorems 3.1/3.2 defeat it.
+    """
+    lam = np.array([float(g) for g in check_hurwitz(gains)])
+    l = system.order
+    if lam.size != l:
+        raise SymbolicSystemError(f"gains has {lam.size} entries; expected l = {l} (λ1 … λl)")
+
+    def func(t, x_jet, y_star_jet):
+        y_star_jet = np.asarray(y_star_jet, dtype=float)
+        g_jet = system.output_derivatives(x_jet)
+        r = y_star_jet[l].copy() if feedforward else np.zeros(system.m)
+        for i in range(1, l + 1):
+            r += lam[i - 1] * (y_star_jet[l - i] - g_jet[l - i])
+        x = x_jet[0]
+        J = system.jacobian(x)
+        v = J.T @ np.linalg.solve(J @ J.T, r - system.output_drift(x_jet)) - system.drift(x_jet)
+        return np.linalg.solve(system.input_matrix(x), v)
+
+    name = "Theorem 3.3 law" if feedforward else "Theorem 3.3 law without y*^(l)"
+    return FeedbackLaw(func, l if feedforward else l - 1, name)
+
+
+def damped_law(system, gains, damping) -> sp.Matrix:
+    """A law of the form (3.2) that keeps x bounded: output feedback plus state damping.
+
+    .. math::
+
+        u = P^{-1}\\Big\\{J^T \\sum_{i=1}^{l} \\lambda_i (y^{*(l-i)} - g_{l-i})
+            - \\sum_{i=1}^{l} c_i x^{(l-i)} - \\tilde f\\Big\\}
+
+    (a transpose-Jacobian law). It uses y* only up to order l-1, so Theorems 3.1
+    and 3.2 defeat it; with Hurwitz ``damping`` (c_1 … c_l) x is a stable filter
+    of the bounded Jᵀ(y* − g), so counter-example runs stay bounded and away from
+    nothing singular, which makes it a good test case.
+    """
+    gains = check_hurwitz(gains)
+    damping = check_hurwitz(damping, name="damping")
+    _check_gain_count(system, gains)
+    _check_gain_count(system, damping)
+    l = system.order
+    acc = sp.zeros(system.m, 1)
+    for i in range(1, l + 1):
+        acc += gains[i - 1] * (sp.Matrix(system.y_star[l - i]) - system.g[l - i])
+    v = system.J.T * acc - system.drift
+    for i in range(1, l + 1):
+        v -= damping[i - 1] * sp.Matrix(system.x[l - i])
+    return solve_opaque(system.P, v)

@@ -37,22 +37,23 @@ class VerificationResult:
         return self.holds
 
 
+def _cancel(expr):
+    # together first: cancel alone multiplies nested fractions out and can take minutes
+    return sp.cancel(sp.together(expr))
+
+
 def simplify_exact(expr):
     """Put a rational expression in symbols (and sin/cos of them) into canonical form.
 
     ``cancel`` decides zero exactly for rational functions; systems with
     trigonometric terms get an additional ``trigsimp``/``simplify`` pass.
     """
-    expr = sp.cancel(sp.together(expr))
+    expr = _cancel(expr)
     if expr != 0 and expr.has(sp.sin, sp.cos, sp.tan):
         expr = sp.cancel(sp.trigsimp(sp.expand_trig(expr)))
         if expr != 0:
             expr = sp.simplify(expr)
     return expr
-
-
-def _simplify_matrix(mat, forward, backward):
-    return mat.xreplace(forward).applyfunc(simplify_exact).xreplace(backward)
 
 
 def verify_tracking_law(system, gains, law=None) -> VerificationResult:
@@ -74,13 +75,18 @@ def verify_tracking_law(system, gains, law=None) -> VerificationResult:
     law = sp.Matrix(law)
     if law.shape != (system.n, 1):
         raise SymbolicSystemError(f"law has shape {law.shape}; expected ({system.n}, 1)")
-    forward, backward = opaque_atoms([law, system.drift, system.P, *system.g])
-    # x^(l) of the closed loop (3.3a); simplified first so that P P^-1 cancels early
-    closed = _simplify_matrix(system.drift + system.P * law, forward, backward)
+    exprs = [law, system.drift, system.P, *system.g]
+    forward, backward = opaque_atoms(exprs, all_functions=True)
+    # x^(l) of the closed loop (3.3a); cancelled first so that P P^-1 disappears early
+    closed = system.drift + system.P * law
+    closed = closed.xreplace(forward).applyfunc(_cancel).xreplace(backward)
     y_l = system.g[l].subs(dict(zip(system.x[l], closed)))     # y^(l) along (3.3)
     residual = y_l - sp.Matrix(system.y_star[l])
     for i in range(1, l + 1):
         residual += gains[i - 1] * (system.g[l - i] - sp.Matrix(system.y_star[l - i]))
-    residual = _simplify_matrix(residual, forward, backward)
+    # every function an independent symbol: zero here is zero (fast path) ...
+    opaque = residual.xreplace(forward).applyfunc(_cancel).xreplace(backward)
+    # ... a non-zero entry may still vanish by an identity of sin/cos: simplify it
+    residual = opaque.applyfunc(lambda r: r if r == 0 else simplify_exact(r))
     holds = all(r == 0 for r in residual)
     return VerificationResult(holds, residual, law, gains)

@@ -20,17 +20,20 @@ __all__ = ["jet_symbols", "TrackingSystem", "opaque_atoms", "solve_opaque"]
 _T = sp.Symbol("t")
 
 
-def opaque_atoms(exprs):
+def opaque_atoms(exprs, all_functions: bool = False):
     """Map every undefined function application and derivative to a fresh symbol.
 
     The proof of Theorem 3.3 uses no identity between f̃, P, g and their derivatives:
     they are independent quantities, so treating each as a symbol is exact, and
     rational-function cancellation in plain symbols is much faster than in
-    ``Function`` objects.
+    ``Function`` objects. With ``all_functions`` every function application
+    (sin, cos, …) becomes a symbol too: an expression that cancels to zero then is
+    zero, while a non-zero result may still vanish by a trigonometric identity.
     """
+    kind = sp.Function if all_functions else sp.core.function.AppliedUndef
     atoms = set()
     for e in exprs:
-        atoms |= e.atoms(sp.Derivative) | e.atoms(sp.core.function.AppliedUndef)
+        atoms |= e.atoms(sp.Derivative) | e.atoms(kind)
     forward = {a: sp.Dummy(f"a{i}") for i, a in enumerate(sorted(atoms, key=sp.default_sort_key))}
     return forward, {v: k for k, v in forward.items()}
 

@@ -1,0 +1,178 @@
+"""The closed loop (3.3) driven by a given target, and the independent confirmation of
+the counter-examples of Theorems 3.1 and 3.2.
+
+.. math:: x^{(l)} = \\tilde f[x(0, l-1)] + P(x)\\,\\tilde h[x(0, l-1), y^*(0, k)]
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .errors import InputShapeError
+from .integrate import Integration, SolverSettings, StopIntegration, integrate
+from .numeric import FeedbackLaw, NumericSystem, as_feedback_law, jet_array
+
+__all__ = ["closed_loop_acceleration", "ClosedLoopResponse", "simulate_closed_loop",
+           "Confirmation", "confirm_untrackable", "to_numeric_system"]
+
+
+def to_numeric_system(system, parameter_values=None) -> NumericSystem:
+    """A :class:`NumericSystem` from a symbolic or numeric system."""
+    if isinstance(system, NumericSystem):
+        return system
+    numeric = getattr(system, "numeric", None)
+    if numeric is None:
+        raise TypeError(f"system must be a TrackingSystem or NumericSystem, got "
+                        f"{type(system).__name__}")
+    return numeric(parameter_values)
+
+
+def to_numeric_law(system, law, parameter_values=None) -> FeedbackLaw:
+    """A :class:`FeedbackLaw` from a sympy matrix (symbolic systems) or a callable."""
+    if isinstance(law, FeedbackLaw) or callable(law):
+        return as_feedback_law(law, system.order)
+    if hasattr(system, "numeric_law"):
+        return system.numeric_law(law, parameter_values)
+    raise TypeError("law must be a callable law(t, x_jet, y_star_jet) or a FeedbackLaw "
+                    "for a numeric system")
+
+
+def closed_loop_acceleration(system: NumericSystem, law: FeedbackLaw, t, x_jet, y_jet):
+    """x^(l) of the closed loop (3.3a) at one instant, guarded.
+
+    Raises :class:`StopIntegration` (status ``"singular"`` or ``"nonfinite"``) where
+    P or J Jᵀ is numerically singular (condition number above
+    ``system.max_condition``) or the law returns non-finite values.
+    """
+    x = x_jet[0]
+    J = system.jacobian(x)
+    cond_JJt = np.linalg.cond(J @ J.T)
+    if not cond_JJt < system.max_condition:
+        raise StopIntegration("singular", f"J Jᵀ is singular at t = {t:.6g} "
+                              f"(cond = {cond_JJt:.3g} > {system.max_condition:.3g}), x = {x}")
+    P = system.input_matrix(x)
+    cond_P = np.linalg.cond(P)
+    if not cond_P < system.max_condition:
+        raise StopIntegration("singular", f"P(x) is singular at t = {t:.6g} "
+                              f"(cond = {cond_P:.3g}), x = {x}")
+    u = np.asarray(law(t, x_jet, y_jet[: law.target_order + 1]), dtype=float)
+    if u.shape != (system.n,):
+        raise InputShapeError(f"law returned shape {u.shape}; expected ({system.n},)")
+    if not np.all(np.isfinite(u)):
+        raise StopIntegration("nonfinite", f"the law returned non-finite u = {u} at t = {t:.6g}")
+    return system.drift(x_jet) + P @ u, J
+
+
+@dataclass(frozen=True)
+class ClosedLoopResponse:
+    """A run of the closed loop (3.3) against a given target.
+
+    ``x[i]`` is the (l, n) jet at ``t[i]``, ``target[i]`` the target jet,
+    ``output[i]`` = g(x(t_i)) and ``error[i]`` = y − y* (Section 3's sign).
+    """
+
+    t: np.ndarray
+    x: np.ndarray
+    output: np.ndarray
+    target: np.ndarray
+    error: np.ndarray
+    integration: Integration
+
+    @property
+    def error_norm(self):
+        return np.linalg.norm(self.error, axis=-1)
+
+
+def simulate_closed_loop(system, law, target, x0, t_final, parameter_values=None,
+                         settings: SolverSettings | None = None, n_points: int = 401):
+    """Simulate (3.3) with the law ``law`` against the target ``target``.
+
+    Parameters
+    ----------
+    system : TrackingSystem or NumericSystem
+    law : sympy Matrix, callable ``law(t, x_jet, y_star_jet)`` or FeedbackLaw
+        The law receives the target's derivatives up to its ``target_order``.
+    target : callable ``t -> (k, m)``
+        The target's jet (value and derivatives, k ≥ target_order + 1), e.g. the
+        dense target of a counter-example.
+    x0 : array (l, n)
+        Initial jet of x.
+    """
+    ns = to_numeric_system(system, parameter_values)
+    fl = to_numeric_law(system, law, parameter_values)
+    l, n, m = ns.order, ns.n, ns.m
+    x0 = jet_array(x0, l, n, "x0")
+    if not callable(target):
+        raise TypeError("target must be a callable t -> (k, m) array of derivatives")
+    probe = np.asarray(target(0.0), dtype=float)
+    if probe.ndim != 2 or probe.shape[1] != m or probe.shape[0] < fl.target_order + 1:
+        raise InputShapeError(f"target(0) has shape {probe.shape}; expected "
+                              f"({fl.target_order + 1} or more, {m})")
+
+    def rhs(t, z):
+        xj = z.reshape(l, n)
+        xl, _ = closed_loop_acceleration(ns, fl, t, xj, np.asarray(target(t), dtype=float))
+        return np.concatenate([xj[1:].reshape(-1), xl])
+
+    run = integrate(rhs, (0.0, t_final), x0.reshape(-1), settings or SolverSettings())
+    t = np.linspace(0.0, run.t_stop, n_points)
+    xs = run(t).T.reshape(-1, l, n)
+    ys = np.array([ns.output(xi[0]) for xi in xs])
+    tg = np.array([np.asarray(target(ti), dtype=float) for ti in t])
+    return ClosedLoopResponse(t, xs, ys, tg, ys - tg[:, 0, :], run)
+
+
+@dataclass(frozen=True)
+class Confirmation:
+    """Independent re-simulation of a counter-example (see :func:`confirm_untrackable`).
+
+    Attributes
+    ----------
+    without_feedforward : ClosedLoopResponse
+        The defeated law from the counter-example's own x0 (error stays at ``expected_error``).
+    without_feedforward_perturbed : ClosedLoopResponse
+        The same law from a perturbed x0.
+    with_feedforward : ClosedLoopResponse or None
+        The Theorem 3.3 law from x0 (error → 0).
+    max_deviation : float
+        max_t ‖e(t) − expected_error(t)‖ of the first run.
+    """
+
+    without_feedforward: ClosedLoopResponse
+    without_feedforward_perturbed: ClosedLoopResponse
+    with_feedforward: ClosedLoopResponse | None
+    expected_error: np.ndarray
+    max_deviation: float
+
+
+def confirm_untrackable(system, counterexample, law_without, law_with=None, perturbation=1e-3,
+                        parameter_values=None, settings: SolverSettings | None = None):
+    """Drive (3.3) with the counter-example's target in solves separate from its own.
+
+    The target is the counter-example's dense target (a function of t); the runs
+    use a different integrator (Radau by default) from the one that built it. The
+    law without y*^(l) keeps the error the counter-example predicts; from a
+    perturbed start it stays near it; the Theorem 3.3 law (``law_with``) drives the
+    error to zero.
+    """
+    settings = settings or SolverSettings(method="Radau", rtol=1e-10, atol=1e-10)
+    cx = counterexample
+    t_final = float(cx.t[-1])
+    x0 = cx.x[0]
+    n_points = len(cx.t)
+    run = simulate_closed_loop(system, law_without, cx.target_signal, x0, t_final,
+                               parameter_values, settings, n_points)
+    rng = np.random.default_rng(0)
+    x0p = x0 + perturbation * rng.standard_normal(x0.shape)
+    pert = simulate_closed_loop(system, law_without, cx.target_signal, x0p, t_final,
+                                parameter_values, settings, n_points)
+    good = None
+    if law_with is not None:
+        good = simulate_closed_loop(system, law_with, cx.target_signal, x0, t_final,
+                                    parameter_values, settings, n_points)
+    expected = np.column_stack([np.interp(run.t, cx.t, cx.error[:, j])
+                                for j in range(cx.error.shape[1])])
+    dev = float(np.max(np.linalg.norm(run.error - expected, axis=-1)))
+    return Confirmation(run, pert, good, expected, dev)

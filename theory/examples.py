@@ -1,0 +1,136 @@
+"""Worked examples of system (3.1), used by the tests, the notebooks and the figures.
+
+Each function returns an :class:`Example`: the symbolic system, values for its
+parameters, a start, gains with distinct values (the paper's μ1 = λ2 = 2 could
+hide a swapped parameter) and, where Theorem 3.2 applies, the shift Δ with its
+bound a.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+import sympy as sp
+
+from .system import TrackingSystem, jet_symbols
+
+__all__ = ["Example", "pendulum", "two_link_arm", "three_link_arm", "first_order",
+           "third_order", "ALL_EXAMPLES"]
+
+
+@dataclass(frozen=True)
+class Example:
+    """A worked example: the system and the numbers that go with it."""
+
+    system: TrackingSystem
+    parameter_values: dict
+    x0: np.ndarray            # (l, n) initial jet
+    gains: tuple               # Hurwitz, distinct values
+    description: str
+    shift: np.ndarray | None = None          # Δ of Theorem 3.2
+    workspace_bound: float | None = None     # a with ‖g(x+Δ) − g(x)‖ ≥ a for all x
+    y0_offset: np.ndarray = field(default_factory=lambda: np.array([0.5]))
+
+    @property
+    def numeric(self):
+        return self.system.numeric(self.parameter_values)
+
+    @property
+    def y0(self):
+        """A target start off the output: g(x0) − offset, for Theorem 3.1."""
+        return self.numeric.output(self.x0[0]) - self.y0_offset
+
+
+def pendulum() -> Example:
+    """Scalar, l = 2: a damped pendulum with state-dependent actuation and a nonlinear output.
+
+    ẍ = −(g/L) sin x − c ẋ + (2 + cos x) u,   y = x + ½ sin x   (J = 1 + ½ cos x ≥ ½).
+    """
+    grav, c = sp.symbols("g_L c", positive=True)
+    (x,), (dx,) = jet_symbols(["x"], 1)
+    sys = TrackingSystem(["x"], [-grav * sp.sin(x) - c * dx], [[2 + sp.cos(x)]],
+                         [x + sp.sin(x) / 2], order=2, parameters=(grav, c), name="pendulum")
+    return Example(sys, {grav: 9.81, c: 0.4}, np.array([[0.3], [0.0]]), (3, 2),
+                   "scalar l = 2 pendulum with nonlinear P and g",
+                   y0_offset=np.array([0.5]))
+
+
+def _planar_two_link():
+    q1, q2 = sp.symbols("q1 q2")
+    (dq1, dq2) = jet_symbols(["q1", "q2"], 1)[1]
+    m1, m2, l1, l2, grav = sp.symbols("m1 m2 l1 l2 g", positive=True)
+    # point masses at the link tips; M(q) q̈ + C(q, q̇) q̇ + G(q) = τ
+    c2, s2 = sp.cos(q2), sp.sin(q2)
+    M = sp.Matrix([[(m1 + m2) * l1**2 + m2 * l2**2 + 2 * m2 * l1 * l2 * c2,
+                    m2 * l2**2 + m2 * l1 * l2 * c2],
+                   [m2 * l2**2 + m2 * l1 * l2 * c2, m2 * l2**2]])
+    h = m2 * l1 * l2 * s2
+    Cqd = sp.Matrix([-h * (2 * dq1 * dq2 + dq2**2), h * dq1**2])
+    G = sp.Matrix([(m1 + m2) * grav * l1 * sp.cos(q1) + m2 * grav * l2 * sp.cos(q1 + q2),
+                   m2 * grav * l2 * sp.cos(q1 + q2)])
+    return (q1, q2), (m1, m2, l1, l2, grav), M, Cqd, G
+
+
+def two_link_arm() -> Example:
+    """Planar two-link arm (point masses at the tips, gravity), output the tip position.
+
+    With Δ = (0, π), ‖g(q + Δ) − g(q)‖ = 2 l2 for every q, so Theorem 3.2 applies
+    with a = 2 l2.
+    """
+    (q1, q2), (m1, m2, l1, l2, grav), M, Cqd, G = _planar_two_link()
+    Minv = M.inv()
+    drift = (-Minv * (Cqd + G)).applyfunc(sp.simplify)
+    out = [l1 * sp.cos(q1) + l2 * sp.cos(q1 + q2), l1 * sp.sin(q1) + l2 * sp.sin(q1 + q2)]
+    sys = TrackingSystem(["q1", "q2"], drift, Minv.applyfunc(sp.simplify), out, order=2,
+                         parameters=(m1, m2, l1, l2, grav), name="two-link arm")
+    values = {m1: 1.0, m2: 0.7, l1: 1.0, l2: 0.6, grav: 9.81}
+    return Example(sys, values, np.array([[0.4, 1.1], [0.0, 0.0]]), (4, 3),
+                   "planar two-link arm, tip position", shift=np.array([0.0, np.pi]),
+                   workspace_bound=2 * values[l2], y0_offset=np.array([0.3, -0.2]))
+
+
+def three_link_arm() -> Example:
+    """Redundant planar arm (n = 3, m = 2): J⁺ = Jᵀ(JJᵀ)⁻¹ is exercised.
+
+    Simplified dynamics: unit inertias with viscous damping and a state-dependent
+    actuator gain, q̈ = −c q̇ + diag(1 + ½ cos² q) u; output the tip position.
+    With Δ = (0, 0, π) the tip moves by exactly 2 l3.
+    """
+    names = ["q1", "q2", "q3"]
+    q, dq = jet_symbols(names, 1)
+    l1, l2, l3, c = sp.symbols("l1 l2 l3 c", positive=True)
+    a1, a12, a123 = q[0], q[0] + q[1], q[0] + q[1] + q[2]
+    out = [l1 * sp.cos(a1) + l2 * sp.cos(a12) + l3 * sp.cos(a123),
+           l1 * sp.sin(a1) + l2 * sp.sin(a12) + l3 * sp.sin(a123)]
+    P = sp.diag(*[1 + sp.cos(qi) ** 2 / 2 for qi in q])
+    sys = TrackingSystem(names, [-c * d for d in dq], P, out, order=2,
+                         parameters=(l1, l2, l3, c), name="three-link arm")
+    values = {l1: 1.0, l2: 0.8, l3: 0.5, c: 0.5}
+    return Example(sys, values, np.array([[0.3, 0.9, 0.6], [0.0, 0.0, 0.0]]), (5, 4),
+                   "redundant planar three-link arm (m < n)", shift=np.array([0, 0, np.pi]),
+                   workspace_bound=2 * values[l3], y0_offset=np.array([0.25, 0.1]))
+
+
+def first_order() -> Example:
+    """l = 1, n = 2, m = 1: ẋ1 = −x1³ + x2 + (2 + sin x2) u1, ẋ2 = −x2 + u2, y = x1 + x2²/2 ... (J = (1, x2))."""
+    x1, x2 = sp.symbols("x1 x2")
+    sys = TrackingSystem(["x1", "x2"], [-x1**3 + x2, -x2], [[2 + sp.sin(x2), 0], [0, 1]],
+                         [x1 + x2**2 / 2], order=1, name="first-order")
+    return Example(sys, {}, np.array([[0.2, -0.4]]), (2,), "l = 1, two states, one output",
+                   y0_offset=np.array([0.7]))
+
+
+def third_order() -> Example:
+    """l = 3, scalar: x''' = −2ẍ − ẋ − sin x + (1.5 + cos x) u, y = x + 0.3 x³."""
+    x = sp.Symbol("x")
+    (_, dx, ddx) = [j[0] for j in jet_symbols(["x"], 2)]
+    sys = TrackingSystem(["x"], [-2 * ddx - dx - sp.sin(x)], [[sp.Rational(3, 2) + sp.cos(x)]],
+                         [x + sp.Rational(3, 10) * x**3], order=3, name="third-order")
+    return Example(sys, {}, np.array([[0.1], [0.0], [0.0]]), (6, 11, 6),
+                   "l = 3 scalar system", y0_offset=np.array([0.4]))
+
+
+ALL_EXAMPLES = {"pendulum": pendulum, "two_link_arm": two_link_arm,
+                "three_link_arm": three_link_arm, "first_order": first_order,
+                "third_order": third_order}
