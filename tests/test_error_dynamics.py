@@ -54,7 +54,7 @@ def test_sampled_model_is_discrete_and_matches_poles():
     assert ed.is_stable(0.05) and not ed.is_stable(0.7)
 
 
-def _brute_force_circle(gains, T, R, w, periods=400, sub=50):
+def _brute_force_circle(gains, T, R, w, periods=900, sub=50):
     """Integrator chain with the held law, stepped exactly; returns ‖e‖ in the last period."""
     l = len(gains)
     y = np.zeros((l, 2))      # start at rest at the origin
