@@ -1,0 +1,92 @@
+"""Figures for Section 3: counter-examples against the Theorem 3.3 law, error dynamics,
+and the sampled loop's pole magnitude against the sampling period.
+
+Computing lives in :mod:`theory`; this module only calls it and plots.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from theory.closed_loop import confirm_untrackable
+from theory.counterexamples import untrackable_target, workspace_untrackable_target
+from theory.error_dynamics import ErrorDynamics
+from theory.examples import pendulum, two_link_arm
+from theory.laws import damped_law
+
+from .style import paper_style, save
+
+
+def compute_counterexamples(t_final=10.0):
+    """The Theorem 3.1 pendulum and Theorem 3.2 two-link runs, with their confirmations."""
+    pend = pendulum()
+    law_p = damped_law(pend.system, pend.gains, (2.5, 1.2))
+    cx = untrackable_target(pend.system, law_p, pend.x0, pend.y0, t_final, pend.parameter_values)
+    cf = confirm_untrackable(pend.system, cx, law_p, pend.system.tracking_law(pend.gains),
+                             parameter_values=pend.parameter_values)
+    arm = two_link_arm()
+    law_a = damped_law(arm.system, arm.gains, (2.5, 1.2))
+    ws = workspace_untrackable_target(arm.system, law_a, arm.shift, arm.x0, t_final,
+                                      arm.parameter_values, known_bound=arm.workspace_bound)
+    return {"theorem31": cx, "confirmation": cf, "theorem32": ws, "pendulum": pend,
+            "arm": arm}
+
+
+def plot_counterexamples(data, ax=None):
+    import matplotlib.pyplot as plt
+    if ax is None:
+        _, ax = plt.subplots(1, 2, figsize=(10, 3.8))
+    cx, cf, ws = data["theorem31"], data["confirmation"], data["theorem32"]
+    a = ax[0]
+    a.plot(cx.t, np.abs(cx.error[:, 0]), label="law without y*'' (Theorem 3.1 target)")
+    a.plot(cf.without_feedforward_perturbed.t,
+           np.abs(cf.without_feedforward_perturbed.error[:, 0]), "--",
+           label="same law, perturbed start")
+    a.semilogy(cf.with_feedforward.t, np.maximum(cf.with_feedforward.error_norm, 1e-16),
+               label="Theorem 3.3 law (with y*'')")
+    a.set(xlabel="t [s]", ylabel="|y − y*|", title="Theorem 3.1: pendulum")
+    a.legend(fontsize=8)
+    b = ax[1]
+    b.plot(ws.t, np.linalg.norm(ws.error, axis=1), label="‖y − y*‖ (Theorem 3.2 target)")
+    b.axhline(ws.known_bound, color="k", ls=":", label=f"a = 2 l2 = {ws.known_bound:g}")
+    b.set(xlabel="t [s]", ylabel="‖y − y*‖ [m]", title="Theorem 3.2: two-link arm, Δ = (0, π)",
+          ylim=(0, 1.5 * ws.known_bound))
+    b.legend(fontsize=8)
+    return ax[0].figure
+
+
+def plot_error_dynamics(gains=(3, 2), T_values=(0.05, 0.3, 0.6), ax=None):
+    import matplotlib.pyplot as plt
+    ed = ErrorDynamics(gains)
+    if ax is None:
+        _, ax = plt.subplots(1, 2, figsize=(10, 3.8))
+    resp = ed.free_response([1.0, 0.0], t_final=8.0)
+    ax[0].plot(resp.time, resp.outputs, label="e(0) = 1, ė(0) = 0")
+    resp = ed.free_response([0.0, 1.0], t_final=8.0)
+    ax[0].plot(resp.time, resp.outputs, label="e(0) = 0, ė(0) = 1")
+    ax[0].set(xlabel="t [s]", ylabel="e", title=f"ë + {gains[0]}ė + {gains[1]}e = 0")
+    ax[0].legend(fontsize=8)
+    Ts = np.linspace(1e-3, 1.0, 600)
+    rho = [ed.spectral_radius(T) for T in Ts]
+    tc = ed.critical_sampling_period()
+    ax[1].plot(Ts, rho)
+    ax[1].axhline(1.0, color="k", ls=":")
+    ax[1].axvline(tc, color="C3", ls="--", label=f"T_c = {tc:.4g} s")
+    ax[1].axvline(0.05, color="C2", ls="--", label="paper's T = 0.05 s")
+    ax[1].set(xlabel="sampling period T [s]", ylabel="max |z|",
+              title="idealised sampled loop: pole magnitude")
+    ax[1].legend(fontsize=8)
+    return ax[0].figure
+
+
+def make(out_dir, fast=False):
+    """Compute and save the theory figures; return the numbers the report needs."""
+    import matplotlib.pyplot as plt
+    data = compute_counterexamples(t_final=5.0 if fast else 10.0)
+    with paper_style():
+        fig = plot_counterexamples(data)
+        save(fig, out_dir, "theory_counterexamples")
+        plt.close(fig)
+        fig = plot_error_dynamics()
+        save(fig, out_dir, "theory_error_dynamics")
+        plt.close(fig)
+    return data

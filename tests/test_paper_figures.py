@@ -1,0 +1,17 @@
+"""The main command writes the figures and a report whose numbers come from the runs."""
+import re
+
+from paper_figures.__main__ import main
+
+
+def test_main_command_writes_figures_and_report(tmp_path):
+    assert main(["--out", str(tmp_path), "--fast"]) == 0
+    for name in ("theory_counterexamples", "theory_error_dynamics"):
+        assert (tmp_path / f"{name}.png").stat().st_size > 10_000
+        pdf = (tmp_path / f"{name}.pdf").read_bytes()
+        assert pdf.startswith(b"%PDF") and b"CreationDate" not in pdf
+    report = (tmp_path / "report.md").read_text()
+    assert "MISMATCH" not in report
+    # the Theorem 3.2 row reports the infimum, which must equal 2 l2 = 1.2
+    inf = float(re.search(r"inf ‖y − y\*‖ = ([0-9.]+)", report).group(1))
+    assert abs(inf - 1.2) < 1e-9
