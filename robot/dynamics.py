@@ -1,0 +1,117 @@
+"""Dynamics of the arm, (4.1): A(θ) θ̈ + B(θ, θ̇) = Q.
+
+Two independent paths, so that each checks the other (and Pinocchio checks both in
+the tests):
+
+* :func:`mass_matrix` from the kinetic energy, A = Σ_i m_i J_{v,i}ᵀ J_{v,i} +
+  J_{ω,i}ᵀ I_i J_{ω,i}, with J_{v,i}, J_{ω,i} the Jacobians of link i's centre of mass
+  and angular velocity;
+* :func:`inverse_dynamics`, the recursive Newton–Euler algorithm in world
+  coordinates; B(θ, θ̇) = RNEA(θ, θ̇, 0) holds the Coriolis, centrifugal and gravity
+  terms. The gripper is massless (Section 4), so it adds nothing.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .kinematics import Frames, forward
+from .model import ArmModel
+
+__all__ = ["mass_matrix", "bias_forces", "inverse_dynamics", "forward_dynamics",
+           "kinetic_energy", "potential_energy", "link_inertias"]
+
+
+def link_inertias(model: ArmModel, frames: Frames):
+    """World COM positions (N, 3) and world inertia tensors (N, 3, 3) about the COMs."""
+    com = np.array([f_o + R @ np.asarray(l.com) for f_o, R, l in
+                    zip(_link_origins(model, frames), frames.R, model.links)])
+    inert = np.array([R @ np.asarray(l.inertia) @ R.T for R, l in zip(frames.R, model.links)])
+    return com, inert
+
+
+def _link_origins(model, frames):
+    # link i's frame origin is joint i's origin (the rotation does not move it)
+    return frames.o
+
+
+def _masses(model):
+    return np.array([l.mass for l in model.links])
+
+
+def mass_matrix(model: ArmModel, theta, frames: Frames | None = None) -> np.ndarray:
+    """A(θ), symmetric positive definite (N×N), from the kinetic energy."""
+    f = frames or forward(model, theta)
+    com, inert = link_inertias(model, f)
+    N = model.dof
+    A = np.zeros((N, N))
+    m = _masses(model)
+    for i in range(N):
+        Jv = np.zeros((3, N))
+        Jw = np.zeros((3, N))
+        Jv[:, : i + 1] = np.cross(f.z[: i + 1], com[i] - f.o[: i + 1]).T
+        Jw[:, : i + 1] = f.z[: i + 1].T
+        A += m[i] * Jv.T @ Jv + Jw.T @ inert[i] @ Jw
+    return A
+
+
+def inverse_dynamics(model: ArmModel, theta, dtheta, ddtheta, gravity=True,
+                     frames: Frames | None = None) -> np.ndarray:
+    """Q = A(θ) θ̈ + B(θ, θ̇) by recursive Newton–Euler (world frame)."""
+    f = frames or forward(model, theta)
+    dtheta = np.asarray(dtheta, dtype=float)
+    ddtheta = np.asarray(ddtheta, dtype=float)
+    com, inert = link_inertias(model, f)
+    m = _masses(model)
+    N = model.dof
+    g = np.asarray(model.gravity, dtype=float) if gravity else np.zeros(3)
+    w = np.zeros(3)
+    dw = np.zeros(3)
+    a_o = -g                       # acceleration of the current joint origin, gravity folded in
+    o_prev = np.zeros(3)
+    F = np.empty((N, 3))
+    T = np.empty((N, 3))
+    for i in range(N):
+        # origin of joint i moves with the previous link
+        a_o = a_o + np.cross(dw, f.o[i] - o_prev) + np.cross(w, np.cross(w, f.o[i] - o_prev))
+        z = f.z[i]
+        dw = dw + ddtheta[i] * z + dtheta[i] * np.cross(w, z)
+        w = w + dtheta[i] * z
+        r = com[i] - f.o[i]
+        a_c = a_o + np.cross(dw, r) + np.cross(w, np.cross(w, r))
+        F[i] = m[i] * a_c
+        T[i] = inert[i] @ dw + np.cross(w, inert[i] @ w)
+        o_prev = f.o[i]
+    Q = np.empty(N)
+    f_next = np.zeros(3)
+    n_next = np.zeros(3)
+    for i in range(N - 1, -1, -1):
+        f_i = F[i] + f_next
+        # moment about joint i's origin
+        n_i = T[i] + np.cross(com[i] - f.o[i], F[i]) + n_next + (
+            np.cross(f.o[i + 1] - f.o[i], f_next) if i + 1 < N else 0.0)
+        Q[i] = n_i @ f.z[i]
+        f_next, n_next = f_i, n_i
+    return Q
+
+
+def bias_forces(model: ArmModel, theta, dtheta, frames: Frames | None = None) -> np.ndarray:
+    """B(θ, θ̇): Coriolis, centrifugal and gravity torques (4.1)."""
+    return inverse_dynamics(model, theta, dtheta, np.zeros(model.dof), frames=frames)
+
+
+def forward_dynamics(model: ArmModel, theta, dtheta, Q, frames: Frames | None = None):
+    """θ̈ = A⁻¹(θ) (Q − B(θ, θ̇)), (4.1)."""
+    f = frames or forward(model, theta)
+    A = mass_matrix(model, theta, f)
+    return np.linalg.solve(A, np.asarray(Q, dtype=float) - bias_forces(model, theta, dtheta, f))
+
+
+def kinetic_energy(model: ArmModel, theta, dtheta) -> float:
+    dtheta = np.asarray(dtheta, dtype=float)
+    return 0.5 * float(dtheta @ mass_matrix(model, theta) @ dtheta)
+
+
+def potential_energy(model: ArmModel, theta) -> float:
+    com, _ = link_inertias(model, forward(model, theta))
+    return float(-np.sum(_masses(model)[:, None] * com @ np.asarray(model.gravity)))

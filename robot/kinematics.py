@@ -1,0 +1,128 @@
+"""Kinematics of an :class:`~robot.model.ArmModel`: p (4.2), n (4.3), J, ∂n/∂θ, ∂n/∂φ, h1.
+
+All quantities are in the base (world) frame, from one forward pass over the chain.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .model import ArmModel, rotation_rpy
+
+__all__ = ["Frames", "forward", "gripper_root", "jacobian", "h1", "pointing", "h1_hessian"]
+
+
+def _axis_angle(axis, angle):
+    x, y, z = axis
+    c, s = np.cos(angle), np.sin(angle)
+    C = 1 - c
+    return np.array([[c + x * x * C, x * y * C - z * s, x * z * C + y * s],
+                     [y * x * C + z * s, c + y * y * C, y * z * C - x * s],
+                     [z * x * C - y * s, z * y * C + x * s, c + z * z * C]])
+
+
+@dataclass(frozen=True)
+class Frames:
+    """One forward pass: per joint i, its world origin ``o[i]``, world axis ``z[i]`` and the
+    world rotation ``R[i]`` of link i (after the joint); ``p`` the gripper root."""
+
+    R: np.ndarray      # (N, 3, 3)
+    o: np.ndarray      # (N, 3)
+    z: np.ndarray      # (N, 3)
+    p: np.ndarray      # (3,)
+
+
+def _check(model, theta):
+    theta = np.asarray(theta, dtype=float)
+    if theta.shape != (model.dof,) or not np.all(np.isfinite(theta)):
+        raise ValueError(f"theta must be {model.dof} finite joint angles, got shape "
+                         f"{theta.shape}")
+    return theta
+
+
+def forward(model: ArmModel, theta) -> Frames:
+    """Forward kinematics of the arm (without the gripper)."""
+    theta = _check(model, theta)
+    N = model.dof
+    R = np.empty((N, 3, 3))
+    o = np.empty((N, 3))
+    z = np.empty((N, 3))
+    Rc, oc = np.eye(3), np.zeros(3)
+    for i, (jt, q) in enumerate(zip(model.joints, theta)):
+        oc = oc + Rc @ np.asarray(jt.xyz)
+        Rc = Rc @ rotation_rpy(jt.rpy)
+        z[i] = Rc @ np.asarray(jt.axis)
+        Rc = Rc @ _axis_angle(jt.axis, q)
+        R[i], o[i] = Rc, oc
+    p = oc + Rc @ np.asarray(model.tool_xyz)
+    return Frames(R, o, z, p)
+
+
+def gripper_root(model: ArmModel, theta) -> np.ndarray:
+    """p(θ), (4.2)."""
+    return forward(model, theta).p
+
+
+def jacobian(model: ArmModel, theta, frames: Frames | None = None) -> np.ndarray:
+    """J = ∂p/∂θ (3×N): column i is z_i × (p − o_i)."""
+    f = frames or forward(model, theta)
+    return np.cross(f.z, f.p - f.o).T
+
+
+def h1(model: ArmModel, theta, dtheta, frames: Frames | None = None) -> np.ndarray:
+    """h1(θ, θ̇) = J̇ θ̇, the velocity term of p̈ = J θ̈ + h1 (Section 4).
+
+    Notes
+    -----
+    Computed recursively: with ω_i the angular velocity of the frame holding axis
+    z_i, ż_i = ω_i × z_i, and J̇_i = ż_i × (p − o_i) + z_i × (ṗ − ȯ_i). The paper's
+    Hessian form θ̇ᵀ ∂²p_k/∂θ² θ̇ is :func:`h1_hessian` (used to check this one).
+    """
+    f = frames or forward(model, theta)
+    dtheta = np.asarray(dtheta, dtype=float)
+    w = np.cumsum(f.z * dtheta[:, None], axis=0)          # ω after joint i
+    w_before = np.vstack([np.zeros(3), w[:-1]])           # frame holding z_i (before joint i)
+    dz = np.cross(w_before, f.z)
+    v = f.z * dtheta[:, None]
+    # ȯ_i = Σ_{k<i} z_k θ̇_k × (o_i − o_k); ṗ = Σ_k z_k θ̇_k × (p − o_k)
+    do = np.array([np.sum(np.cross(v[:i], f.o[i] - f.o[:i]), axis=0) if i else np.zeros(3)
+                   for i in range(model.dof)])
+    dp = np.sum(np.cross(v, f.p - f.o), axis=0)
+    dJ = np.cross(dz, f.p - f.o) + np.cross(f.z, dp - do)
+    return dJ.T @ dtheta
+
+
+def h1_hessian(model: ArmModel, theta, dtheta, eps=1e-5) -> np.ndarray:
+    """The paper's form of h1: (θ̇ᵀ ∂²p_k/∂θ² θ̇)_k, by central differences of J (a check)."""
+    theta = _check(model, theta)
+    dtheta = np.asarray(dtheta, dtype=float)
+    dJ = (jacobian(model, theta + eps * dtheta) - jacobian(model, theta - eps * dtheta)) / (2 * eps)
+    return dJ @ dtheta
+
+
+def _gripper_frames(model, R_last, phi):
+    phi = np.asarray(phi, dtype=float)
+    if phi.shape != (model.gripper_dof,) or not np.all(np.isfinite(phi)):
+        raise ValueError(f"phi must be {model.gripper_dof} finite gripper angles, got shape "
+                         f"{phi.shape}")
+    Rc = R_last
+    axes = []
+    for jt, q in zip(model.gripper_joints, phi):
+        Rc = Rc @ rotation_rpy(jt.rpy)
+        axes.append(Rc @ np.asarray(jt.axis))
+        Rc = Rc @ _axis_angle(jt.axis, q)
+    return Rc, np.array(axes)
+
+
+def pointing(model: ArmModel, theta, phi, frames: Frames | None = None):
+    """n(θ, φ) (4.3) and its derivatives: returns (n, ∂n/∂θ (3×N), ∂n/∂φ (3×m)).
+
+    n is the gripper's pointing axis in the world; every joint upstream turns it
+    rigidly, so ∂n/∂θ_i = z_i × n and ∂n/∂φ_j = w_j × n (w_j the gripper axes).
+    """
+    f = frames or forward(model, theta)
+    Rg, w = _gripper_frames(model, f.R[-1], phi)
+    n = Rg @ np.asarray(model.pointing_axis, dtype=float)
+    return n, np.cross(f.z, n).T, np.cross(w, n).T

@@ -1,0 +1,183 @@
+"""The arm description (a parameter object) and the reconstruction of the paper's robot.
+
+The paper's Figure 1 is lost and no geometry, mass or gravity is given. The
+constraints the text sets (NOTES.md, "What the paper does not give"):
+
+* 6 revolute arm joints from a fixed base to the gripper root p;
+* p at distance l from the axis of the last arm joint, perpendicular to it, so that
+  Δ = (0, …, 0, π) moves p by exactly 2l for every θ (Section 4);
+* the circle x = 4 sin(πt/2), y = 4 cos(πt/2), z = 4 reachable with J of full row rank;
+* θ0 = (0, 0, π/4, π/4, π/4, π/2), φ0 = 0 a sensible start;
+* a massless 3-DOF gripper at p that sets the pointing direction n.
+
+:func:`paper_robot` chooses an elbow arm of the classic anthropomorphic kind
+(waist yaw, shoulder and elbow pitch, forearm roll, wrist pitch, and a last pitch
+joint carrying a short link to p), lengths in metres (reach ≈ 5.9 m from the
+shoulder, which stands 1 m above the base), links as uniform solid boxes of steel-like
+density with their centres of mass off the joint axes. Gravity is 9.81 m/s² along −z.
+None of this is tuned to the paper's figures; every choice is a field of
+:class:`ArmModel`, so a user can pass another arm.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+__all__ = ["Joint", "Link", "ArmModel", "paper_robot", "rotation_rpy", "box_inertia"]
+
+
+def rotation_rpy(rpy) -> np.ndarray:
+    """Rotation matrix of URDF roll-pitch-yaw angles: R = Rz(yaw) Ry(pitch) Rx(roll)."""
+    r, p, y = rpy
+    cr, sr, cp, sp, cy, sy = np.cos(r), np.sin(r), np.cos(p), np.sin(p), np.cos(y), np.sin(y)
+    return np.array([[cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
+                     [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
+                     [-sp, cp * sr, cp * cr]])
+
+
+def box_inertia(mass, size) -> np.ndarray:
+    """Inertia tensor of a uniform box about its centre, in its own axes."""
+    a, b, c = size
+    return mass / 12.0 * np.diag([b * b + c * c, a * a + c * c, a * a + b * b])
+
+
+@dataclass(frozen=True)
+class Joint:
+    """A revolute joint: fixed transform from the parent frame, then a rotation about ``axis``."""
+
+    name: str
+    xyz: tuple            # origin in the parent frame
+    rpy: tuple            # fixed rotation from the parent frame (URDF convention)
+    axis: tuple           # unit rotation axis in the joint's own frame
+
+    def __post_init__(self):
+        a = np.asarray(self.axis, dtype=float)
+        if a.shape != (3,) or not np.isclose(np.linalg.norm(a), 1.0):
+            raise ValueError(f"joint {self.name}: axis must be a unit 3-vector, got {self.axis}")
+
+
+@dataclass(frozen=True)
+class Link:
+    """A rigid link: mass, centre of mass and inertia about the COM, in the link frame."""
+
+    name: str
+    mass: float
+    com: tuple
+    inertia: np.ndarray = field(compare=False)
+
+    def __post_init__(self):
+        I = np.asarray(self.inertia, dtype=float)
+        if self.mass < 0 or I.shape != (3, 3) or not np.allclose(I, I.T):
+            raise ValueError(f"link {self.name}: mass >= 0 and a symmetric 3×3 inertia needed")
+        if self.mass > 0 and np.min(np.linalg.eigvalsh(I)) <= 0:
+            raise ValueError(f"link {self.name}: inertia must be positive definite")
+
+
+@dataclass(frozen=True)
+class ArmModel:
+    """An open chain of revolute joints with a massless gripper at the point p.
+
+    Attributes
+    ----------
+    joints, links : tuples of N arm joints and the N links they move
+    tool_xyz : p in the frame of the last link
+    gripper_joints : the m massless gripper joints at p (their xyz are offsets)
+    pointing_axis : n in the frame of the last gripper link (+x by convention)
+    gravity : the gravity vector (m/s²)
+    last_link_length : l, the distance of p from the last joint's axis
+    """
+
+    joints: tuple
+    links: tuple
+    tool_xyz: tuple
+    gripper_joints: tuple
+    pointing_axis: tuple = (1.0, 0.0, 0.0)
+    gravity: tuple = (0.0, 0.0, -9.81)
+    name: str = "arm"
+
+    def __post_init__(self):
+        if len(self.joints) != len(self.links) or not self.joints:
+            raise ValueError("joints and links must be non-empty and of equal length")
+
+    @property
+    def dof(self) -> int:
+        return len(self.joints)
+
+    @property
+    def gripper_dof(self) -> int:
+        return len(self.gripper_joints)
+
+    @property
+    def last_link_length(self) -> float:
+        """Distance of p from the last arm joint's axis (the paper's l)."""
+        axis = np.asarray(self.joints[-1].axis, dtype=float)
+        p = np.asarray(self.tool_xyz, dtype=float)
+        return float(np.linalg.norm(p - axis * (axis @ p)))
+
+    def workspace_bound(self, shift) -> float | None:
+        """a of Theorem 3.2 for Δ = (0, …, 0, π): 2l (p turns by π about the last axis)."""
+        delta = np.asarray(shift, dtype=float)
+        e = np.zeros(self.dof)
+        e[-1] = np.pi
+        if np.allclose(delta, e):
+            return 2.0 * self.last_link_length
+        return None
+
+
+def _box_link(name, length, width, density, along):
+    """A box link of given length along axis ``along`` (0, 1, 2), COM at its middle."""
+    size = [width, width, width]
+    size[along] = length
+    mass = density * np.prod(size)
+    com = [0.0, 0.0, 0.0]
+    com[along] = length / 2
+    return Link(name, float(mass), tuple(com), box_inertia(mass, size))
+
+
+def paper_robot(density: float = 300.0, gravity: float = 9.81) -> ArmModel:
+    """The reconstructed 6-joint arm with a 3-DOF gripper (see the module docstring).
+
+    Joint axes (in the frames at θ = 0): waist z; shoulder, elbow and wrist pitch about
+    −y (so positive angles raise the arm); forearm roll along the forearm (x); last joint z, perpendicular to the
+    0.5 m link to p. The links are boxes of ``density`` kg/m³ (300: a light,
+    hollow-ish structure, about 37 kg for the upper arm), 0.25 m thick, with the
+    COM of the forearm and wrist also offset sideways by 0.05 m (a motor housing), so
+    that no inertia tensor is diagonal in the joint frames along the chain.
+    """
+    w = 0.25
+    h0, a2, a3, a5, l6 = 1.0, 2.5, 2.2, 0.7, 0.5
+    joints = (
+        Joint("theta1", (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), (0.0, 0.0, 1.0)),
+        Joint("theta2", (0.0, 0.0, h0), (0.0, 0.0, 0.0), (0.0, -1.0, 0.0)),
+        Joint("theta3", (a2, 0.0, 0.0), (0.0, 0.0, 0.0), (0.0, -1.0, 0.0)),
+        Joint("theta4", (0.3, 0.0, 0.0), (0.0, 0.0, 0.0), (1.0, 0.0, 0.0)),
+        Joint("theta5", (a3 - 0.3, 0.0, 0.0), (0.0, 0.0, 0.0), (0.0, -1.0, 0.0)),
+        Joint("theta6", (a5, 0.0, 0.0), (0.0, 0.0, 0.0), (0.0, 0.0, 1.0)),
+    )
+    rot = rotation_rpy((0.3, 0.2, 0.1))   # tilted principal axes of the housings
+    def housing(link, offset):
+        I = rot @ np.asarray(link.inertia) @ rot.T
+        com = tuple(np.asarray(link.com) + np.asarray(offset))
+        return Link(link.name, link.mass, com, I)
+    base = _box_link("link1", h0, 0.4, density, 2)
+    links = (
+        base,
+        _box_link("link2", a2, w, density, 0),
+        housing(_box_link("link3", 0.3, w, density, 0), (0.0, 0.05, 0.0)),
+        housing(_box_link("link4", a3 - 0.3, w * 0.8, density, 0), (0.0, 0.0, 0.05)),
+        housing(_box_link("link5", a5, w * 0.6, density, 0), (0.0, 0.05, 0.0)),
+        _box_link("link6", l6, w * 0.5, density, 0),
+    )
+    gripper = (
+        Joint("phi1", (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), (0.0, 0.0, 1.0)),
+        Joint("phi2", (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), (0.0, 1.0, 0.0)),
+        Joint("phi3", (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), (1.0, 0.0, 0.0)),
+    )
+    return ArmModel(joints, links, (l6, 0.0, 0.0), gripper, (1.0, 0.0, 0.0),
+                    (0.0, 0.0, -gravity), name="zhang-huang-1985 reconstruction")
+
+
+THETA0 = np.array([0.0, 0.0, np.pi / 4, np.pi / 4, np.pi / 4, np.pi / 2])
+PHI0 = np.zeros(3)
