@@ -9,7 +9,7 @@ from pathlib import Path
 
 import matplotlib
 
-FIGURES = ("theory",)
+FIGURES = ("fig1", "theory")
 
 
 def main(argv=None):
@@ -21,12 +21,15 @@ def main(argv=None):
     parser.add_argument("--fast", action="store_true", help="shorter horizons (for tests)")
     args = parser.parse_args(argv)
     matplotlib.use("Agg")
-    from . import report, theory_figures
+    from . import fig1_robot, report, theory_figures
     out = args.out
     out.mkdir(parents=True, exist_ok=True)
     wanted = args.only or FIGURES
     t0 = time.perf_counter()
     theory_data = None
+    if "fig1" in wanted:
+        fig1_robot.make(out)
+        print(f"fig1_robot written to {out}")
     if "theory" in wanted:
         theory_data = theory_figures.make(out, fast=args.fast)
         print(f"theory figures written to {out} ({time.perf_counter() - t0:.1f} s)")
