@@ -4,23 +4,11 @@ Run: python benchmarks/bench_theory.py   (prints a table; nothing is asserted)
 """
 import time
 
-import sympy as sp
-
-from theory import TrackingSystem, jet_symbols, untrackable_target
-from theory.examples import ALL_EXAMPLES
+from theory import untrackable_target
+from theory.examples import ALL_EXAMPLES, generic_system
 from theory.laws import damped_law
 
 GAINS = {1: (2,), 2: (3, 5), 3: (6, 11, 6)}
-
-
-def generic(n, m, l):
-    names = [f"x{i + 1}" for i in range(n)]
-    jet = jet_symbols(names, l - 1)
-    flat = [s for row in jet for s in row]
-    f = [sp.Function(f"f{i + 1}")(*flat) for i in range(n)]
-    P = sp.Matrix(n, n, lambda i, j: sp.Function(f"P{i + 1}{j + 1}")(*jet[0]))
-    g = [sp.Function(f"g{i + 1}")(*jet[0]) for i in range(m)]
-    return TrackingSystem(names, f, P, g, l)
 
 
 def main():
@@ -28,7 +16,7 @@ def main():
     for case in [(1, 1, 1), (1, 1, 2), (1, 1, 3), (2, 1, 3), (2, 2, 2), (2, 2, 3), (3, 2, 2),
                  (3, 3, 2)]:
         t0 = time.perf_counter()
-        sys = generic(*case)
+        sys = generic_system(*case)
         ok = sys.verify_tracking_law(GAINS[case[2]]).holds
         print(f"{str(case):28s} {time.perf_counter() - t0:22.2f}  holds={ok}")
     print(f"\n{'worked example':28s} {'verify [s]':>12s} {'Thm 3.1 run 20 s [s]':>22s}")

@@ -2,20 +2,9 @@
 import pytest
 import sympy as sp
 
-from theory import TrackingSystem, jet_symbols
-from theory.examples import ALL_EXAMPLES
+from theory.examples import ALL_EXAMPLES, generic_system
 
 GAINS = {1: (2,), 2: (3, 5), 3: (6, 11, 6)}
-
-
-def generic(n, m, l):
-    names = [f"x{i + 1}" for i in range(n)]
-    jet = jet_symbols(names, l - 1)
-    flat = [s for row in jet for s in row]
-    f = [sp.Function(f"f{i + 1}")(*flat) for i in range(n)]
-    P = sp.Matrix(n, n, lambda i, j: sp.Function(f"P{i + 1}{j + 1}")(*jet[0]))
-    g = [sp.Function(f"g{i + 1}")(*jet[0]) for i in range(m)]
-    return TrackingSystem(names, f, P, g, l)
 
 
 CASES = [(1, 1, 1), (1, 1, 2), (1, 1, 3), (2, 1, 3), (2, 2, 2), (2, 2, 3)]
@@ -23,7 +12,7 @@ CASES = [(1, 1, 1), (1, 1, 2), (1, 1, 3), (2, 1, 3), (2, 2, 2), (2, 2, 3)]
 
 @pytest.mark.parametrize("n, m, l", CASES)
 def test_tracking_law_holds_generically(n, m, l):
-    sys = generic(n, m, l)
+    sys = generic_system(n, m, l)
     result = sys.verify_tracking_law(GAINS[l])
     assert result.holds
     assert all(r == 0 for r in result.residual)
@@ -32,7 +21,7 @@ def test_tracking_law_holds_generically(n, m, l):
 @pytest.mark.parametrize("n, m, l", CASES)
 def test_printed_law_leaves_J_times_drift(n, m, l):
     """Erratum 2: the printed (3.8) lacks −f̃ and leaves exactly J f̃."""
-    sys = generic(n, m, l)
+    sys = generic_system(n, m, l)
     result = sys.verify_tracking_law(GAINS[l], sys.printed_tracking_law(GAINS[l]))
     assert not result.holds
     diff = (result.residual - sys.J * sys.drift).applyfunc(lambda e: sp.cancel(sp.expand(e)))
@@ -41,7 +30,7 @@ def test_printed_law_leaves_J_times_drift(n, m, l):
 
 @pytest.mark.parametrize("n, m, l", [(1, 1, 2), (2, 2, 2), (1, 1, 3)])
 def test_one_changed_gain_leaves_a_residual(n, m, l):
-    sys = generic(n, m, l)
+    sys = generic_system(n, m, l)
     gains = GAINS[l]
     for i in range(l):
         changed = list(gains)
@@ -56,7 +45,7 @@ def test_one_changed_gain_leaves_a_residual(n, m, l):
 
 def test_symbolic_gains():
     a, b = sp.symbols("lambda1 lambda2", positive=True)
-    sys = generic(2, 1, 2)
+    sys = generic_system(2, 1, 2)
     assert sys.verify_tracking_law((a, b)).holds
 
 
@@ -68,7 +57,7 @@ def test_worked_examples(name):
 
 def test_feedforward_dropped_breaks_the_identity():
     from theory import drop_feedforward
-    sys = generic(1, 1, 2)
+    sys = generic_system(1, 1, 2)
     law = drop_feedforward(sys, sys.tracking_law((3, 5)))
     result = sys.verify_tracking_law((3, 5), law)
     assert sp.simplify(result.residual[0] + sys.y_star[2][0]) == 0

@@ -46,8 +46,20 @@ class TargetSignal:
         return np.vstack([yj, self._top(float(t), z)])
 
 
+class _RunStatus:
+    """``status`` and ``ok`` of a result that carries an ``integration``."""
+
+    @property
+    def status(self) -> str:
+        return self.integration.status
+
+    @property
+    def ok(self) -> bool:
+        return self.integration.ok
+
+
 @dataclass(frozen=True)
-class UntrackableTarget:
+class UntrackableTarget(_RunStatus):
     """The counter-example of Theorem 3.1 (see :func:`untrackable_target`).
 
     Attributes
@@ -74,21 +86,13 @@ class UntrackableTarget:
     integration: Integration
 
     @property
-    def status(self) -> str:
-        return self.integration.status
-
-    @property
-    def ok(self) -> bool:
-        return self.integration.ok
-
-    @property
     def relative_deviation(self) -> float:
         """max_deviation / max(1, ‖g(x0) − y0‖), the quantity of the 1e-8 bar."""
         return self.max_deviation / max(1.0, float(np.linalg.norm(self.expected_error)))
 
 
 @dataclass(frozen=True)
-class WorkspaceUntrackableTarget:
+class WorkspaceUntrackableTarget(_RunStatus):
     """The counter-example of Theorem 3.2 (see :func:`workspace_untrackable_target`).
 
     Besides the fields of :class:`UntrackableTarget` (``expected_error`` is here
@@ -113,14 +117,6 @@ class WorkspaceUntrackableTarget:
     target_consistency: float
     target_signal: TargetSignal
     integration: Integration
-
-    @property
-    def status(self) -> str:
-        return self.integration.status
-
-    @property
-    def ok(self) -> bool:
-        return self.integration.ok
 
     @property
     def bound_holds(self) -> bool | None:

@@ -15,8 +15,23 @@ import sympy as sp
 
 from .system import TrackingSystem, jet_symbols
 
-__all__ = ["Example", "pendulum", "two_link_arm", "three_link_arm", "first_order",
+__all__ = ["generic_system", "Example", "pendulum", "two_link_arm", "three_link_arm", "first_order",
            "third_order", "ALL_EXAMPLES"]
+
+
+def generic_system(n: int, m: int, l: int) -> TrackingSystem:
+    """The most general system (3.1) of a size: f̃, every entry of P and g undefined functions.
+
+    f̃_i(x, …, x^(l-1)), P_ij(x), g_k(x): a law verified on it holds for every
+    system of that size (the proof of Theorem 3.3 uses no property of them).
+    """
+    names = [f"x{i + 1}" for i in range(n)]
+    jet = jet_symbols(names, l - 1)
+    flat = [s for row in jet for s in row]
+    f = [sp.Function(f"f{i + 1}")(*flat) for i in range(n)]
+    P = sp.Matrix(n, n, lambda i, j: sp.Function(f"P{i + 1}{j + 1}")(*jet[0]))
+    g = [sp.Function(f"g{i + 1}")(*jet[0]) for i in range(m)]
+    return TrackingSystem(names, f, P, g, l, name=f"generic (n, m, l) = ({n}, {m}, {l})")
 
 
 @dataclass(frozen=True)
