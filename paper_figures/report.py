@@ -1,7 +1,6 @@
 """The reproduction report: every claim of the paper with the value measured here."""
 from __future__ import annotations
 
-import numpy as np
 
 from theory.error_dynamics import ErrorDynamics
 from theory.examples import ALL_EXAMPLES

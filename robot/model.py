@@ -140,9 +140,10 @@ def paper_robot(density: float = 300.0, gravity: float = 9.81) -> ArmModel:
     """The reconstructed 6-joint arm with a 3-DOF gripper (see the module docstring).
 
     Joint axes (in the frames at θ = 0): waist z; shoulder, elbow and wrist pitch about
-    −y (so positive angles raise the arm); forearm roll along the forearm (x); last joint z, perpendicular to the
-    0.5 m link to p. The links are boxes of ``density`` kg/m³ (300: a light,
-    hollow-ish structure, about 37 kg for the upper arm), 0.25 m thick, with the
+    −y (so positive angles raise the arm); forearm roll along the forearm (x);
+    last joint z, perpendicular to the 0.5 m link to p. The links are boxes of
+    ``density`` kg/m³ (300: a light,
+    hollow-ish structure, about 47 kg for the upper arm), 0.25 m thick, with the
     COM of the forearm and wrist also offset sideways by 0.05 m (a motor housing), so
     that no inertia tensor is diagonal in the joint frames along the chain.
     """

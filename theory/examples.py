@@ -128,7 +128,10 @@ def three_link_arm() -> Example:
 
 
 def first_order() -> Example:
-    """l = 1, n = 2, m = 1: ẋ1 = −x1³ + x2 + (2 + sin x2) u1, ẋ2 = −x2 + u2, y = x1 + x2²/2 ... (J = (1, x2))."""
+    """l = 1, n = 2, m = 1: ẋ1 = −x1³ + x2 + (2 + sin x2) u1, ẋ2 = −x2 + u2.
+
+    Output y = x1 + x2²/2, so J = (1, x2) has full rank everywhere.
+    """
     x1, x2 = sp.symbols("x1 x2")
     sys = TrackingSystem(["x1", "x2"], [-x1**3 + x2, -x2], [[2 + sp.sin(x2), 0], [0, 1]],
                          [x1 + x2**2 / 2], order=1, name="first-order")

@@ -9,7 +9,6 @@
 
 from __future__ import annotations
 
-from typing import Sequence
 
 import sympy as sp
 
@@ -288,12 +287,12 @@ class TrackingSystem:
         return verify_tracking_law(self, gains, law)
 
     def numeric(self, parameter_values=None):
-        """This system as a :class:`theory.numeric.NumericSystem`; see :func:`theory.laws.to_numeric`."""
+        """This system as a ``NumericSystem`` (see :func:`theory.laws.to_numeric`)."""
         from .laws import to_numeric
         return to_numeric(self, parameter_values)
 
     def numeric_law(self, law, parameter_values=None):
-        """A sympy law as a :class:`theory.numeric.FeedbackLaw`; see :func:`theory.laws.numeric_law`."""
+        """A sympy law as a ``FeedbackLaw`` (see :func:`theory.laws.numeric_law`)."""
         from .laws import numeric_law
         return numeric_law(self, law, parameter_values)
 
