@@ -9,7 +9,7 @@ from pathlib import Path
 
 import matplotlib
 
-FIGURES = ("fig1", "theory")
+FIGURES = ("fig1", "robot", "theory")
 
 
 def main(argv=None):
@@ -21,7 +21,8 @@ def main(argv=None):
     parser.add_argument("--fast", action="store_true", help="shorter horizons (for tests)")
     args = parser.parse_args(argv)
     matplotlib.use("Agg")
-    from . import fig1_robot, report, theory_figures
+    from . import (fig1_robot, fig2_position_error, fig3_direction_error, report, robot_runs,
+                   theory_figures)
     out = args.out
     out.mkdir(parents=True, exist_ok=True)
     wanted = args.only or FIGURES
@@ -33,8 +34,18 @@ def main(argv=None):
     if "theory" in wanted:
         theory_data = theory_figures.make(out, fast=args.fast)
         print(f"theory figures written to {out} ({time.perf_counter() - t0:.1f} s)")
+    robot_data = None
+    if "robot" in wanted:
+        t1 = time.perf_counter()
+        robot_data = robot_runs.compute(t_final=2.0 if args.fast else 10.0)
+        fig2_position_error.make(robot_data, out)
+        fig3_direction_error.make(robot_data, out)
+        robot_data["runs"]["torque"].write_csv(out / "simulation.csv")
+        robot_data["runs"]["acceleration"].write_csv(out / "simulation_hold_acceleration.csv")
+        print(f"Figures 2, 3 and simulation.csv written ({time.perf_counter() - t1:.1f} s)")
     if theory_data is not None:
-        path = report.write_report(out / "report.md", theory_data)
+        rows = report.robot_rows(robot_data) if robot_data is not None else ()
+        path = report.write_report(out / "report.md", theory_data, rows)
         print(f"report: {path}")
     return 0
 

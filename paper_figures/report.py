@@ -2,6 +2,8 @@
 from __future__ import annotations
 
 
+import numpy as np
+
 from theory.error_dynamics import ErrorDynamics
 from theory.examples import ALL_EXAMPLES
 
@@ -49,3 +51,35 @@ def write_report(path, theory_data, robot_rows=()):
         lines.append("| " + " | ".join(str(c) for c in row) + " |")
     path.write_text("\n".join(lines) + "\n", encoding="utf-8")
     return path
+
+
+def robot_rows(data):
+    """Rows for Sections 4–5, measured on the reconstructed robot."""
+    rows = []
+    for hold in ("torque", "acceleration"):
+        r = data["runs"][hold]
+        name = "Q held" if hold == "torque" else "θ̈ held"
+        late = r.t > 2.5
+        rows.append((f"p → p* ({name})", "p approaches p*",
+                     f"‖p* − p‖ = {r.err[0]:.3f} at 0 s, {r.err[-1]:.4f} at {r.t[-1]:g} s; "
+                     f"max over the last 2 s {r.err[r.t >= r.t[-1] - 2].max():.4f}; "
+                     f"status {r.status}", "matches" if r.err[-1] < 0.1 else "differs"))
+        if late.any():
+            worst = float(r.d_a[late].max())
+            rows.append((f"d_a < 0.1 for t > 2.5 s ({name})", "d_a < 0.1",
+                         f"max d_a for t > 2.5 s = {worst:.3f}; fraction of samples above 0.1: "
+                         f"{np.mean(r.d_a[late] > 0.1):.2f}",
+                         "matches" if worst < 0.1 else "does not hold on this reconstruction"))
+        else:
+            rows.append((f"d_a < 0.1 for t > 2.5 s ({name})", "d_a < 0.1",
+                         f"horizon {r.t[-1]:g} s too short to tell", "not measured"))
+        rows.append((f"joint speeds ({name})", "not shown",
+                     f"max ‖θ̇‖ = {np.linalg.norm(r.dtheta, axis=1).max():.2f} rad/s, max "
+                     f"null-space ‖(I − J⁺J)θ̇‖ = {r.null_speed.max():.2f}, max cond J = "
+                     f"{r.cond_J.max():.2f}", "measured"))
+    ctrl = data["controller"]
+    a_print = np.degrees(np.arcsin(np.sqrt(ctrl.D_s / 2)))
+    rows.append(("α bound (erratum 5)", f"sin⁻¹√(D_s/2) = {a_print:.2f}°",
+                 f"exact: 2 sin⁻¹√(D_s/2) = {2 * a_print:.2f}° (continuous law only)",
+                 "print corrected"))
+    return rows

@@ -1,6 +1,6 @@
-"""Sections 4–5 of Zhang & Huang (1985): the reconstructed arm, its kinematics and dynamics.
+"""Sections 4–5 of Zhang & Huang (1985): the reconstructed arm, its dynamics, the controller.
 
-The controller (4.4)/(4.9) and the sampled simulation are not built yet.
+Velocity–acceleration control (4.4)/(4.9) in robot.controller, the sampled run in robot.simulate.
 """
 from .model import PHI0, THETA0, ArmModel, Joint, Link, paper_robot
 from . import dynamics, kinematics

@@ -12,9 +12,15 @@ constraints the text sets (NOTES.md, "What the paper does not give"):
 
 :func:`paper_robot` chooses an elbow arm of the classic anthropomorphic kind
 (waist yaw, shoulder and elbow pitch, forearm roll, wrist pitch, and a last pitch
-joint carrying a short link to p), lengths in metres (reach ≈ 5.9 m from the
-shoulder, which stands 1 m above the base), links as uniform solid boxes of steel-like
-density with their centres of mass off the joint axes. Gravity is 9.81 m/s² along −z.
+joint carrying a short link to p), lengths in metres: shoulder 1 m above the base,
+upper arm 3.5, forearm 3.0, wrist 0.8, last link l = 0.5 (reach 7.8 m from the
+shoulder). The lengths follow one stated rule, not the figures: in continuous time
+the error obeys (4.5) whatever the robot, so the path p(t) = p*(t) − e(t) is known
+from p(θ0) alone; the arm must reach it with a margin (10 %). With the paper's gains
+and ṗ*(0) = (2π, 0, 0) that path overshoots outwards to 7.0 m from the shoulder. A
+first candidate with reach 5.9 m (path 6.2 m) runs into the stretched singularity
+within 1.3 s under every hold mode. Links are light uniform boxes (density
+300 kg/m³) with their centres of mass off the joint axes. Gravity is 9.81 m/s² along −z.
 None of this is tuned to the paper's figures; every choice is a field of
 :class:`ArmModel`, so a user can pass another arm.
 """
@@ -136,19 +142,20 @@ def _box_link(name, length, width, density, along):
     return Link(name, float(mass), tuple(com), box_inertia(mass, size))
 
 
-def paper_robot(density: float = 300.0, gravity: float = 9.81) -> ArmModel:
+def paper_robot(density: float = 300.0, gravity: float = 9.81,
+                lengths=(1.0, 3.5, 3.0, 0.8, 0.5)) -> ArmModel:
     """The reconstructed 6-joint arm with a 3-DOF gripper (see the module docstring).
 
     Joint axes (in the frames at θ = 0): waist z; shoulder, elbow and wrist pitch about
     −y (so positive angles raise the arm); forearm roll along the forearm (x);
     last joint z, perpendicular to the 0.5 m link to p. The links are boxes of
     ``density`` kg/m³ (300: a light,
-    hollow-ish structure, about 47 kg for the upper arm), 0.25 m thick, with the
+    hollow-ish structure, about 66 kg for the upper arm), 0.25 m thick, with the
     COM of the forearm and wrist also offset sideways by 0.05 m (a motor housing), so
     that no inertia tensor is diagonal in the joint frames along the chain.
     """
     w = 0.25
-    h0, a2, a3, a5, l6 = 1.0, 2.5, 2.2, 0.7, 0.5
+    h0, a2, a3, a5, l6 = lengths
     joints = (
         Joint("theta1", (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), (0.0, 0.0, 1.0)),
         Joint("theta2", (0.0, 0.0, h0), (0.0, 0.0, 0.0), (0.0, -1.0, 0.0)),

@@ -6,7 +6,8 @@ from paper_figures.__main__ import main
 
 def test_main_command_writes_figures_and_report(tmp_path):
     assert main(["--out", str(tmp_path), "--fast"]) == 0
-    for name in ("fig1_robot", "theory_counterexamples", "theory_error_dynamics"):
+    for name in ("fig1_robot", "fig2_position_error", "fig3_direction_error",
+                 "theory_counterexamples", "theory_error_dynamics"):
         assert (tmp_path / f"{name}.png").stat().st_size > 10_000
         pdf = (tmp_path / f"{name}.pdf").read_bytes()
         assert pdf.startswith(b"%PDF") and b"CreationDate" not in pdf
@@ -15,3 +16,14 @@ def test_main_command_writes_figures_and_report(tmp_path):
     # the Theorem 3.2 row reports the infimum, which must equal 2 l2 = 1.2
     inf = float(re.search(r"inf ‖y − y\*‖ = ([0-9.]+)", report).group(1))
     assert abs(inf - 1.2) < 1e-9
+
+
+def test_simulation_csv_columns_and_determinism(tmp_path):
+    from robot.simulate import CSV_COLUMNS
+    a, b = tmp_path / "a", tmp_path / "b"
+    for out in (a, b):
+        assert main(["--out", str(out), "--fast", "--only", "robot"]) == 0
+    text = (a / "simulation.csv").read_text()
+    assert text.splitlines()[0] == ",".join(CSV_COLUMNS)
+    assert len(text.splitlines()) == 1 + 41          # t = 0, 0.05, …, 2.0
+    assert text == (b / "simulation.csv").read_text()

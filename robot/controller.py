@@ -1,0 +1,150 @@
+"""Velocity–acceleration control (速度—加速度控制, Section 4): Q from (4.4), φ̇ from (4.9).
+
+Sign convention as in (4.5): e = p* − p.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from theory.laws import check_hurwitz
+
+from . import dynamics, kinematics
+from .model import ArmModel
+from .targets import PAPER_CIRCLE
+
+__all__ = ["ControllerSingularity", "VelocityAccelerationController", "ControlOutput"]
+
+
+class ControllerSingularity(ValueError):
+    """The control law is undefined at this state (singular J, n* = ±n, gimbal lock, p = p*)."""
+
+
+@dataclass(frozen=True)
+class ControlOutput:
+    """What the controller computes at one instant."""
+
+    Q: np.ndarray            # joint torques (4.4)
+    ddtheta: np.ndarray      # the commanded θ̈ = J⁺(…) (what (4.4) makes the arm do)
+    dphi: np.ndarray         # gripper rates (4.9) or 0 in the dead zone
+    D: float                 # ½ ‖n* − n‖²
+    active: bool             # orientation law active (D ≥ D_s)
+    cond_J: float
+
+
+@dataclass(frozen=True)
+class VelocityAccelerationController:
+    """The paper's controller with its parameters as defaults (Section 5).
+
+    Parameters
+    ----------
+    model : ArmModel
+    lam1, mu1 : float
+        Gains of (4.4); z² + λ1 z + μ1 must be Hurwitz.
+    lam2 : float
+        Rate of (4.7), Ḋ + λ2 D = 0, λ2 > 0.
+    D_s : float
+        Dead zone: φ̇ = 0 while D < D_s.
+    target : object with ``jet(t)`` → (p*, ṗ*, p̈*)
+    null_damping : float
+        Optional null-space damping k: adds −k (I − J⁺J) θ̇ to θ̈ (0 = the paper's law).
+    max_cond : float
+        cond(J) beyond which the law stops with :class:`ControllerSingularity`.
+    min_gain : float
+        ‖(∂n/∂φ)ᵀ n*‖ below which (4.9) is declared singular (n* = ±n with the law
+        active, or a gimbal configuration of the gripper).
+    """
+
+    model: ArmModel
+    lam1: float = 3.0
+    mu1: float = 2.0
+    lam2: float = 2.0
+    D_s: float = 0.0018
+    target: object = PAPER_CIRCLE
+    null_damping: float = 0.0
+    max_cond: float = 1e6
+    min_gain: float = 1e-9
+
+    def __post_init__(self):
+        check_hurwitz((self.lam1, self.mu1), name="(lam1, mu1)")
+        if not self.lam2 > 0:
+            raise ValueError(f"lam2 must be > 0 (4.7), got {self.lam2}")
+        if not self.D_s > 0:
+            raise ValueError(f"D_s must be > 0 (the dead zone), got {self.D_s}")
+        if self.null_damping < 0:
+            raise ValueError(f"null_damping must be >= 0, got {self.null_damping}")
+
+    def commanded_acceleration(self, t, theta, dtheta, frames=None):
+        """θ̈ of (4.4): J⁺(p̈* + λ1(ṗ* − Jθ̇) + μ1(p* − p) − h1), J⁺ = Jᵀ(JJᵀ)⁻¹."""
+        f = frames or kinematics.forward(self.model, theta)
+        J = kinematics.jacobian(self.model, theta, f)
+        cond = np.linalg.cond(J)
+        if not cond < self.max_cond:
+            raise ControllerSingularity(
+                f"J is singular at t = {t:.4f} s (cond J = {cond:.3g} > {self.max_cond:.3g}), "
+                f"θ = {np.round(theta, 4).tolist()}")
+        ps, dps, ddps = self.target.jet(t)
+        h = kinematics.h1(self.model, theta, dtheta, f)
+        r = ddps + self.lam1 * (dps - J @ dtheta) + self.mu1 * (ps - f.p) - h
+        JJt = J @ J.T
+        dd = J.T @ np.linalg.solve(JJt, r)
+        if self.null_damping:
+            N = np.eye(self.model.dof) - J.T @ np.linalg.solve(JJt, J)
+            dd = dd - self.null_damping * (N @ dtheta)
+        return dd, J, f, cond
+
+    def torques(self, t, theta, dtheta):
+        """Q of (4.4, corrected; NOTES.md erratum 3): Q = A(θ) θ̈_cmd + B(θ, θ̇)."""
+        dd, J, f, cond = self.commanded_acceleration(t, theta, dtheta)
+        Q = dynamics.mass_matrix(self.model, theta, f) @ dd + \
+            dynamics.bias_forces(self.model, theta, dtheta, f)
+        return Q, dd, J, f, cond
+
+    def orientation_terms(self, t, theta, dtheta, phi, J=None, frames=None):
+        """n*, ṅ*, n, ∂n/∂θ, ∂n/∂φ and D at one instant (Section 4, (4.6))."""
+        f = frames or kinematics.forward(self.model, theta)
+        if J is None:
+            J = kinematics.jacobian(self.model, theta, f)
+        ps, dps, _ = self.target.jet(t)
+        d = ps - f.p
+        dist = np.linalg.norm(d)
+        if not dist > 1e-12:
+            raise ControllerSingularity(f"p = p* at t = {t:.4f} s: the direction n* is undefined")
+        ns = d / dist
+        dd = dps - J @ dtheta
+        dns = dd / dist - (d @ dd) / dist**3 * d
+        n, dn_dth, dn_dphi = kinematics.pointing(self.model, theta, phi, f)
+        D = 0.5 * float((ns - n) @ (ns - n))
+        return ns, dns, n, dn_dth, dn_dphi, D
+
+    def gripper_rates(self, t, theta, dtheta, phi, J=None, frames=None):
+        """φ̇ of (4.9) with the dead zone: returns (φ̇, D, active).
+
+        Notes
+        -----
+        .. math::
+
+            \\dot\\varphi = \\frac{(\\partial n/\\partial\\varphi)^T n^*}
+            {\\|(\\partial n/\\partial\\varphi)^T n^*\\|^2}
+            \\Big(\\lambda_2 D - n^{*T}\\frac{\\partial n}{\\partial\\theta}\\dot\\theta
+            - n^T \\dot n^*\\Big), \\quad D \\ge D_s; \\qquad \\dot\\varphi = 0, \\quad D < D_s.
+        """
+        ns, dns, n, dn_dth, dn_dphi, D = self.orientation_terms(t, theta, dtheta, phi, J, frames)
+        if D < self.D_s:
+            return np.zeros(self.model.gripper_dof), D, False
+        b = dn_dphi.T @ ns
+        nb = float(b @ b)
+        if not nb > self.min_gain**2:
+            what = "n* = −n" if D > 1.9 else "a gimbal configuration of the gripper"
+            raise ControllerSingularity(
+                f"(4.9) is singular at t = {t:.4f} s: ‖(∂n/∂φ)ᵀ n*‖ = {np.sqrt(nb):.3g} "
+                f"({what}), D = {D:.4g}, φ = {np.round(phi, 4).tolist()}")
+        rhs = self.lam2 * D - ns @ dn_dth @ dtheta - n @ dns        # (4.8)
+        return b / nb * rhs, D, True
+
+    def __call__(self, t, theta, dtheta, phi) -> ControlOutput:
+        Q, dd, J, f, cond = self.torques(t, theta, dtheta)
+        dphi, D, active = self.gripper_rates(t, theta, dtheta, phi, J, f)
+        return ControlOutput(Q, dd, dphi, D, active, cond)

@@ -1,0 +1,141 @@
+"""The sampled-data simulation of Section 5: the controller runs at t_k = kT, its outputs
+are held until t_{k+1}, the continuous arm is integrated in between.
+
+Hold modes
+----------
+``"torque"``
+    Zero-order hold of Q and φ̇ (the natural reading of the paper): between samples
+    θ̈ = A⁻¹(θ)(Q_k − B(θ, θ̇)) is integrated with :func:`theory.integrate.integrate`
+    (DOP853, rtol = atol = 1e-11 by default, recorded); φ moves by φ̇_k (t − t_k).
+``"acceleration"``
+    Hold of the commanded θ̈ (the idealised reading of "the control directly changes
+    θ̈"): θ is exactly quadratic in each period, no integrator needed.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from theory.integrate import SolverSettings, integrate
+
+from . import dynamics, kinematics
+from .controller import ControllerSingularity, VelocityAccelerationController
+from .model import PHI0, THETA0
+
+__all__ = ["SimulationResult", "simulate", "CSV_COLUMNS"]
+
+CSV_COLUMNS = (["t"] + [f"theta{i}" for i in range(1, 7)] + [f"dtheta{i}" for i in range(1, 7)]
+               + [f"phi{i}" for i in range(1, 4)] + [f"Q{i}" for i in range(1, 7)]
+               + [f"dphi{i}" for i in range(1, 4)]
+               + ["px", "py", "pz", "pstar_x", "pstar_y", "pstar_z", "err", "d_a"])
+
+
+@dataclass(frozen=True)
+class SimulationResult:
+    """One logged row per sample t_k: the state at t_k and the controls computed there.
+
+    ``status`` is "ok" or why and when the run stopped ("singular", "diverged",
+    "integrator: …"); everything up to the stop is kept.
+    """
+
+    t: np.ndarray
+    theta: np.ndarray
+    dtheta: np.ndarray
+    phi: np.ndarray
+    Q: np.ndarray
+    dphi: np.ndarray
+    p: np.ndarray
+    p_star: np.ndarray
+    err: np.ndarray            # ‖p* − p‖
+    d_a: np.ndarray            # ‖n* − n‖
+    active: np.ndarray         # orientation law active
+    cond_J: np.ndarray
+    null_speed: np.ndarray     # ‖(I − J⁺J) θ̇‖
+    status: str
+    message: str
+    hold: str
+    period: float
+    settings: SolverSettings = field(default_factory=SolverSettings)
+    nfev: int = 0
+
+    @property
+    def ok(self):
+        return self.status == "ok"
+
+    def table(self) -> np.ndarray:
+        """The rows of ``simulation.csv`` (columns :data:`CSV_COLUMNS`)."""
+        return np.column_stack([self.t, self.theta, self.dtheta, self.phi, self.Q, self.dphi,
+                                self.p, self.p_star, self.err, self.d_a])
+
+    def write_csv(self, path, fmt="%.10e"):
+        np.savetxt(path, self.table(), delimiter=",", header=",".join(CSV_COLUMNS),
+                   comments="", fmt=fmt)
+        return path
+
+
+def simulate(controller: VelocityAccelerationController, t_final=10.0, period=0.05,
+             hold="torque", theta0=THETA0, dtheta0=None, phi0=PHI0,
+             settings: SolverSettings | None = None, max_speed=1e3):
+    """Run the sampled closed loop from (θ0, θ̇0, φ0) for ``t_final`` seconds."""
+    if hold not in ("torque", "acceleration"):
+        raise ValueError(f"hold must be 'torque' or 'acceleration', got {hold!r}")
+    if not (period > 0 and t_final > 0):
+        raise ValueError(f"period and t_final must be > 0, got {period}, {t_final}")
+    model = controller.model
+    N = model.dof
+    settings = settings or SolverSettings(rtol=1e-11, atol=1e-11)
+    theta = np.array(theta0, dtype=float)
+    dtheta = np.zeros(N) if dtheta0 is None else np.array(dtheta0, dtype=float)
+    phi = np.array(phi0, dtype=float)
+    steps = int(round(t_final / period))
+    log = {k: [] for k in ("t", "theta", "dtheta", "phi", "Q", "dphi", "p", "p_star", "err",
+                           "d_a", "active", "cond_J", "null_speed")}
+    status, message, nfev = "ok", f"reached t = {t_final} s", 0
+    for k in range(steps + 1):
+        t = k * period
+        try:
+            out = controller(t, theta, dtheta, phi)
+        except ControllerSingularity as exc:
+            status, message = "singular", str(exc)
+            break
+        f = kinematics.forward(model, theta)
+        J = kinematics.jacobian(model, theta, f)
+        Jp = J.T @ np.linalg.solve(J @ J.T, J)
+        ps = controller.target.jet(t)[0]
+        ns = (ps - f.p) / np.linalg.norm(ps - f.p)
+        n = kinematics.pointing(model, theta, phi, f)[0]
+        for key, val in (("t", t), ("theta", theta), ("dtheta", dtheta), ("phi", phi),
+                         ("Q", out.Q), ("dphi", out.dphi), ("p", f.p), ("p_star", ps),
+                         ("err", np.linalg.norm(ps - f.p)), ("d_a", np.linalg.norm(ns - n)),
+                         ("active", out.active), ("cond_J", out.cond_J),
+                         ("null_speed", np.linalg.norm(dtheta - Jp @ dtheta))):
+            log[key].append(np.array(val, dtype=float) if key != "active" else val)
+        if k == steps:
+            break
+        if hold == "acceleration":
+            theta = theta + dtheta * period + 0.5 * out.ddtheta * period**2
+            dtheta = dtheta + out.ddtheta * period
+        else:
+            Q = out.Q
+
+            def rhs(_t, s, Q=Q):
+                return np.concatenate([s[N:], dynamics.forward_dynamics(model, s[:N], s[N:], Q)])
+
+            run = integrate(rhs, (t, t + period), np.concatenate([theta, dtheta]), settings)
+            nfev += run.nfev
+            if not run.ok:
+                status, message = "integrator", f"interval [{t:.3f}, {t + period:.3f}]: " \
+                    f"{run.message}"
+                break
+            theta, dtheta = run.y[-1, :N], run.y[-1, N:]
+        phi = phi + out.dphi * period
+        if not np.max(np.abs(dtheta)) < max_speed:
+            status, message = "diverged", (
+                f"joint speed ‖θ̇‖∞ = {np.max(np.abs(dtheta)):.3g} rad/s exceeded {max_speed:g} "
+                f"at t = {t + period:.3f} s (cond J = {out.cond_J:.3g})")
+            break
+    arr = {k: np.array(v) for k, v in log.items()}
+    return SimulationResult(**arr, status=status, message=message, hold=hold, period=period,
+                            settings=settings, nfev=nfev)

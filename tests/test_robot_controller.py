@@ -1,0 +1,142 @@
+"""Velocity–acceleration control: the numeric counterpart of verify_tracking_law for the robot."""
+import numpy as np
+import pytest
+from scipy.integrate import solve_ivp
+
+from robot import kinematics as k
+from robot.controller import ControllerSingularity, VelocityAccelerationController
+from robot.model import PHI0, THETA0, paper_robot
+from robot.simulate import CSV_COLUMNS, simulate
+from theory.error_dynamics import ErrorDynamics
+
+MODEL = paper_robot()
+# distinct gains everywhere (the paper's μ1 = λ2 = 2 could hide a swap)
+CTRL = VelocityAccelerationController(MODEL, lam1=3.5, mu1=2.5, lam2=1.7, D_s=0.0018)
+
+
+def _continuous(ctrl, t_final):
+    N = MODEL.dof
+
+    def rhs(t, s):
+        dd, *_ = ctrl.commanded_acceleration(t, s[:N], s[N:2 * N])
+        dphi, _, _ = ctrl.gripper_rates(t, s[:N], s[N:2 * N], s[2 * N:])
+        return np.concatenate([s[N:2 * N], dd, dphi])
+
+    s0 = np.concatenate([THETA0, np.zeros(N), PHI0])
+    return solve_ivp(rhs, (0, t_final), s0, method="DOP853", rtol=1e-11, atol=1e-11,
+                     dense_output=True)
+
+
+@pytest.fixture(scope="module")
+def continuous_run():
+    return _continuous(CTRL, 0.6)
+
+
+def test_position_error_obeys_4_5(continuous_run):
+    ed = ErrorDynamics((CTRL.lam1, CTRL.mu1), dim=3)
+    jet0 = CTRL.target.jet(0.0)
+    e0 = np.vstack([jet0[0] - k.gripper_root(MODEL, THETA0), jet0[1]])
+    for t in (0.1, 0.3, 0.6):
+        s = continuous_run.sol(t)
+        e = CTRL.target.jet(t)[0] - k.gripper_root(MODEL, s[:6])
+        np.testing.assert_allclose(e, ed.free_error(e0, [t])[0], atol=1e-8)
+
+
+def test_direction_error_obeys_4_7(continuous_run):
+    D0 = CTRL.orientation_terms(0.0, THETA0, np.zeros(6), PHI0)[-1]
+    assert D0 > CTRL.D_s         # the law is active throughout this short run
+    for t in (0.2, 0.6):
+        s = continuous_run.sol(t)
+        D = CTRL.orientation_terms(t, s[:6], s[6:12], s[12:])[-1]
+        assert D == pytest.approx(D0 * np.exp(-CTRL.lam2 * t), rel=1e-7)
+
+
+def test_dn_star_and_4_6_against_finite_differences(continuous_run):
+    t, h = 0.3, 1e-5
+    s = continuous_run.sol(t)
+    ns, dns, n, dn_dth, dn_dphi, D = CTRL.orientation_terms(t, s[:6], s[6:12], s[12:])
+
+    def nstar_and_D(tt):
+        st = continuous_run.sol(tt)
+        out = CTRL.orientation_terms(tt, st[:6], st[6:12], st[12:])
+        return out[0], out[-1]
+
+    (nsp, Dp), (nsm, Dm) = nstar_and_D(t + h), nstar_and_D(t - h)
+    np.testing.assert_allclose(dns, (nsp - nsm) / (2 * h), atol=1e-7)
+    dphi, _, _ = CTRL.gripper_rates(t, s[:6], s[6:12], s[12:])
+    dD = -(ns @ dn_dphi) @ dphi - ns @ dn_dth @ s[6:12] - n @ dns        # (4.6)
+    assert dD == pytest.approx((Dp - Dm) / (2 * h), rel=1e-6)
+
+
+def test_4_9_solves_4_8():
+    rng = np.random.default_rng(3)
+    th, dth, phi = THETA0 + 0.2 * rng.normal(size=6), rng.normal(size=6), rng.normal(size=3)
+    ns, dns, n, dn_dth, dn_dphi, D = CTRL.orientation_terms(0.7, th, dth, phi)
+    dphi, D2, active = CTRL.gripper_rates(0.7, th, dth, phi)
+    assert active and D2 == D
+    lhs = (ns @ dn_dphi) @ dphi
+    assert lhs == pytest.approx(CTRL.lam2 * D - ns @ dn_dth @ dth - n @ dns, rel=1e-12)
+
+
+def test_dead_zone():
+    p = k.gripper_root(MODEL, THETA0)
+    n = k.pointing(MODEL, THETA0, PHI0)[0]
+
+    class Ahead:                 # a target straight along n: D = 0
+        def jet(self, t):
+            return np.array([p + 2.0 * n, np.zeros(3), np.zeros(3)])
+
+    ctrl = VelocityAccelerationController(MODEL, target=Ahead())
+    dphi, D, active = ctrl.gripper_rates(0.0, THETA0, np.zeros(6), PHI0)
+    assert not active and D < 1e-20 and np.all(dphi == 0)
+
+
+def test_opposite_direction_stops_clearly():
+    p = k.gripper_root(MODEL, THETA0)
+    n = k.pointing(MODEL, THETA0, PHI0)[0]
+
+    class Behind:
+        def jet(self, t):
+            return np.array([p - 2.0 * n, np.zeros(3), np.zeros(3)])
+
+    ctrl = VelocityAccelerationController(MODEL, target=Behind())
+    with pytest.raises(ControllerSingularity, match="n\\* = −n"):
+        ctrl.gripper_rates(0.0, THETA0, np.zeros(6), PHI0)
+
+
+def test_bad_parameters():
+    with pytest.raises(ValueError, match="Hurwitz"):
+        VelocityAccelerationController(MODEL, lam1=-1.0)
+    with pytest.raises(ValueError, match="lam2"):
+        VelocityAccelerationController(MODEL, lam2=0.0)
+    with pytest.raises(ValueError, match="D_s"):
+        VelocityAccelerationController(MODEL, D_s=-1.0)
+    with pytest.raises(ValueError, match="hold"):
+        simulate(CTRL, 1.0, hold="voltage")
+
+
+def test_sampled_runs_log_and_agree_early():
+    ctrl = VelocityAccelerationController(MODEL)
+    a = simulate(ctrl, 0.5, hold="acceleration")
+    q = simulate(ctrl, 0.5, hold="torque")
+    assert a.ok and q.ok and len(a.t) == 11
+    assert a.table().shape == (11, len(CSV_COLUMNS))
+    # at t_0 both hold the same commanded state; they differ only through the hold
+    np.testing.assert_allclose(a.Q[0], q.Q[0])
+    assert np.max(np.abs(a.err - q.err)) < 0.05
+
+
+def test_torque_hold_interval_accuracy_against_radau():
+    """One held-Q interval, DOP853 1e-11 against Radau 1e-13: ‖Δx‖∞ ≤ 1e-8 (1 + ‖x‖∞)."""
+    from robot import dynamics
+    ctrl = VelocityAccelerationController(MODEL)
+    out = ctrl(0.0, THETA0, np.zeros(6), PHI0)
+
+    def rhs(t, s):
+        return np.concatenate([s[6:], dynamics.forward_dynamics(MODEL, s[:6], s[6:], out.Q)])
+
+    s0 = np.concatenate([THETA0, np.zeros(6)])
+    run = simulate(ctrl, 0.05, hold="torque")
+    ref = solve_ivp(rhs, (0, 0.05), s0, method="Radau", rtol=1e-13, atol=1e-13).y[:, -1]
+    got = np.concatenate([run.theta[-1], run.dtheta[-1]])
+    assert np.max(np.abs(got - ref)) <= 1e-8 * (1 + np.max(np.abs(ref)))
