@@ -35,6 +35,12 @@ def _link_origins(model, frames):
     return frames.o
 
 
+def _cross(a, b):
+    # np.cross costs ~10 µs on 3-vectors; RNEA makes ~100 of them per call
+    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2],
+                     a[0] * b[1] - a[1] * b[0]])
+
+
 def _masses(model):
     return np.array([l.mass for l in model.links])
 
@@ -73,14 +79,14 @@ def inverse_dynamics(model: ArmModel, theta, dtheta, ddtheta, gravity=True,
     T = np.empty((N, 3))
     for i in range(N):
         # origin of joint i moves with the previous link
-        a_o = a_o + np.cross(dw, f.o[i] - o_prev) + np.cross(w, np.cross(w, f.o[i] - o_prev))
+        a_o = a_o + _cross(dw, f.o[i] - o_prev) + _cross(w, _cross(w, f.o[i] - o_prev))
         z = f.z[i]
-        dw = dw + ddtheta[i] * z + dtheta[i] * np.cross(w, z)
+        dw = dw + ddtheta[i] * z + dtheta[i] * _cross(w, z)
         w = w + dtheta[i] * z
         r = com[i] - f.o[i]
-        a_c = a_o + np.cross(dw, r) + np.cross(w, np.cross(w, r))
+        a_c = a_o + _cross(dw, r) + _cross(w, _cross(w, r))
         F[i] = m[i] * a_c
-        T[i] = inert[i] @ dw + np.cross(w, inert[i] @ w)
+        T[i] = inert[i] @ dw + _cross(w, inert[i] @ w)
         o_prev = f.o[i]
     Q = np.empty(N)
     f_next = np.zeros(3)
@@ -88,8 +94,8 @@ def inverse_dynamics(model: ArmModel, theta, dtheta, ddtheta, gravity=True,
     for i in range(N - 1, -1, -1):
         f_i = F[i] + f_next
         # moment about joint i's origin
-        n_i = T[i] + np.cross(com[i] - f.o[i], F[i]) + n_next + (
-            np.cross(f.o[i + 1] - f.o[i], f_next) if i + 1 < N else 0.0)
+        n_i = T[i] + _cross(com[i] - f.o[i], F[i]) + n_next + (
+            _cross(f.o[i + 1] - f.o[i], f_next) if i + 1 < N else 0.0)
         Q[i] = n_i @ f.z[i]
         f_next, n_next = f_i, n_i
     return Q

@@ -1,0 +1,63 @@
+"""Per-call times of the robot's kinematics and dynamics, and the paper scenario's wall time.
+
+Run: python benchmarks/bench_robot.py   (prints numbers; nothing is asserted)
+Pinocchio's times for the same robot (from the exported URDF) are printed when it is
+installed.
+"""
+import subprocess
+import sys
+import time
+
+import numpy as np
+
+from robot import dynamics as d
+from robot import kinematics as k
+from robot.controller import VelocityAccelerationController
+from robot.model import paper_robot
+from robot.simulate import simulate
+
+
+def per_call(fn, n=300):
+    fn()
+    t0 = time.perf_counter()
+    for _ in range(n):
+        fn()
+    return (time.perf_counter() - t0) / n * 1e6
+
+
+def main():
+    m = paper_robot()
+    th, dth, Q = np.random.default_rng(0).normal(size=(3, 6))
+    rows = [("A (mass matrix)", lambda: d.mass_matrix(m, th)),
+            ("B (bias forces, RNEA)", lambda: d.bias_forces(m, th, dth)),
+            ("J", lambda: k.jacobian(m, th)),
+            ("h1", lambda: k.h1(m, th, dth)),
+            ("forward dynamics", lambda: d.forward_dynamics(m, th, dth, Q))]
+    pin_times = {}
+    try:
+        import pinocchio as pin
+        text = subprocess.run([sys.executable, "-m", "robot", "urdf"], capture_output=True,
+                              text=True, check=True).stdout
+        full = pin.buildModelFromXML(text)
+        red = pin.buildReducedModel(full, [full.getJointId(f"phi{i}") for i in (1, 2, 3)],
+                                    pin.neutral(full))
+        data = red.createData()
+        pin_times = {"A (mass matrix)": lambda: pin.crba(red, data, th),
+                     "B (bias forces, RNEA)": lambda: pin.rnea(red, data, th, dth, 0 * dth),
+                     "forward dynamics": lambda: pin.aba(red, data, th, dth, Q)}
+    except ImportError:
+        pass
+    print(f"{'quantity':26s} {'this package [µs]':>18s} {'Pinocchio [µs]':>16s}")
+    for name, fn in rows:
+        pt = f"{per_call(pin_times[name]):16.1f}" if name in pin_times else f"{'—':>16s}"
+        print(f"{name:26s} {per_call(fn):18.1f} {pt}")
+    ctrl = VelocityAccelerationController(m)
+    for hold in ("torque", "acceleration"):
+        t0 = time.perf_counter()
+        r = simulate(ctrl, 10.0, hold=hold)
+        print(f"paper scenario, 10 s, hold {hold:12s}: {time.perf_counter() - t0:6.2f} s wall, "
+              f"{r.nfev} dynamics evaluations, reached t = {r.t[-1]:g} s ({r.status})")
+
+
+if __name__ == "__main__":
+    main()
