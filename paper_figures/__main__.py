@@ -21,8 +21,8 @@ def main(argv=None):
     parser.add_argument("--fast", action="store_true", help="shorter horizons (for tests)")
     args = parser.parse_args(argv)
     matplotlib.use("Agg")
-    from . import (fig1_robot, fig2_position_error, fig3_direction_error, report, robot_runs,
-                   theory_figures)
+    from . import (fig1_robot, fig2_position_error, fig3_direction_error, fig_controls, report,
+                   robot_runs, theory_figures)
     out = args.out
     out.mkdir(parents=True, exist_ok=True)
     wanted = args.only or FIGURES
@@ -40,6 +40,7 @@ def main(argv=None):
         robot_data = robot_runs.compute(t_final=2.0 if args.fast else 10.0)
         fig2_position_error.make(robot_data, out)
         fig3_direction_error.make(robot_data, out)
+        fig_controls.make(robot_data, out)
         robot_data["runs"]["torque"].write_csv(out / "simulation.csv")
         robot_data["runs"]["acceleration"].write_csv(out / "simulation_hold_acceleration.csv")
         print(f"Figures 2, 3 and simulation.csv written ({time.perf_counter() - t1:.1f} s)")

@@ -7,6 +7,7 @@ from paper_figures.__main__ import main
 def test_main_command_writes_figures_and_report(tmp_path):
     assert main(["--out", str(tmp_path), "--fast"]) == 0
     for name in ("fig1_robot", "fig2_position_error", "fig3_direction_error",
+                 "controls_and_joint_speeds",
                  "theory_counterexamples", "theory_error_dynamics"):
         assert (tmp_path / f"{name}.png").stat().st_size > 10_000
         pdf = (tmp_path / f"{name}.pdf").read_bytes()
