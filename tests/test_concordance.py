@@ -42,3 +42,13 @@ def test_every_named_test_exists():
         for path, name in re.findall(r"`(tests/[\w/]+\.py)::(\w+)`", cell):
             source = (ROOT / path).read_text(encoding="utf-8")
             assert f"def {name}(" in source, f"{path}::{name}"
+
+
+def test_readme_example_runs(capsys):
+    text = (ROOT / "README.md").read_text(encoding="utf-8")
+    code = text.split("```python\n", 1)[1].split("```", 1)[0]
+    exec(compile(code, "README.md", "exec"), {})
+    out = capsys.readouterr().out.splitlines()
+    assert out[0] == "True"                       # Theorem 3.3 holds
+    assert out[2].startswith("ok ")               # Theorem 3.1 run finished
+    assert float(out[2].split()[1]) < 1e-8        # and the error never moved
