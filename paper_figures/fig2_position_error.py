@@ -2,7 +2,7 @@
 sampled loop's steady error."""
 from __future__ import annotations
 
-from .style import paper_style, save
+from .style import make_figure
 
 
 def plot(data, ax=None):
@@ -23,8 +23,4 @@ def plot(data, ax=None):
 
 
 def make(data, out_dir):
-    import matplotlib.pyplot as plt
-    with paper_style():
-        fig = plot(data)
-        save(fig, out_dir, "fig2_position_error")
-        plt.close(fig)
+    return make_figure(plot, data, out_dir, "fig2_position_error")

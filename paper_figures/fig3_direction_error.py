@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .style import paper_style, save
+from .style import make_figure
 
 
 def plot(data, ax=None):
@@ -27,8 +27,4 @@ def plot(data, ax=None):
 
 
 def make(data, out_dir):
-    import matplotlib.pyplot as plt
-    with paper_style():
-        fig = plot(data)
-        save(fig, out_dir, "fig3_direction_error")
-        plt.close(fig)
+    return make_figure(plot, data, out_dir, "fig3_direction_error")

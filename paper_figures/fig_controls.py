@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .style import paper_style, save
+from .style import make_figure
 
 
 def plot(data, axes=None):
@@ -33,8 +33,4 @@ def plot(data, axes=None):
 
 
 def make(data, out_dir):
-    import matplotlib.pyplot as plt
-    with paper_style():
-        fig = plot(data)
-        save(fig, out_dir, "controls_and_joint_speeds")
-        plt.close(fig)
+    return make_figure(plot, data, out_dir, "controls_and_joint_speeds")

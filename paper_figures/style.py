@@ -36,3 +36,13 @@ def save(fig, out_dir, name):
         fig.savefig(path, metadata=meta, bbox_inches="tight")
         paths.append(path)
     return paths
+
+
+def make_figure(plot, data, out_dir, name):
+    """Draw ``plot(data)`` in the package style, save it as ``name`` and close it."""
+    import matplotlib.pyplot as plt
+    with paper_style():
+        fig = plot(data)
+        paths = save(fig, out_dir, name)
+        plt.close(fig)
+    return paths
