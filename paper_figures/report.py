@@ -11,8 +11,9 @@ from theory.examples import ALL_EXAMPLES
 def theory_rows(data):
     """Rows (claim, paper, measured, verdict) for Section 3."""
     rows = []
-    holds = {name: mk().system.verify_tracking_law(mk().gains).holds
-             for name, mk in ALL_EXAMPLES.items()}
+    examples = {name: mk() for name, mk in ALL_EXAMPLES.items()}
+    holds = {name: ex.system.verify_tracking_law(ex.gains).holds
+             for name, ex in examples.items()}
     rows.append(("Theorem 3.3: corrected (3.8) gives the linear error equation",
                  "holds for every target",
                  "symbolic residual 0 for " + ", ".join(n for n, h in holds.items() if h),

@@ -32,6 +32,8 @@ class ControlOutput:
     D: float                 # ½ ‖n* − n‖²
     active: bool             # orientation law active (D ≥ D_s)
     cond_J: float
+    J: np.ndarray            # ∂p/∂θ at this state
+    p: np.ndarray            # p(θ)
 
 
 @dataclass(frozen=True)
@@ -147,4 +149,4 @@ class VelocityAccelerationController:
     def __call__(self, t, theta, dtheta, phi) -> ControlOutput:
         Q, dd, J, f, cond = self.torques(t, theta, dtheta)
         dphi, D, active = self.gripper_rates(t, theta, dtheta, phi, J, f)
-        return ControlOutput(Q, dd, dphi, D, active, cond)
+        return ControlOutput(Q, dd, dphi, D, active, cond, J, f.p)

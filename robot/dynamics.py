@@ -24,15 +24,11 @@ __all__ = ["mass_matrix", "bias_forces", "inverse_dynamics", "forward_dynamics",
 
 def link_inertias(model: ArmModel, frames: Frames):
     """World COM positions (N, 3) and world inertia tensors (N, 3, 3) about the COMs."""
-    com = np.array([f_o + R @ np.asarray(l.com) for f_o, R, l in
-                    zip(_link_origins(model, frames), frames.R, model.links)])
+    # link i's frame origin is joint i's origin (the joint rotation does not move it)
+    com = np.array([o + R @ np.asarray(l.com) for o, R, l in
+                    zip(frames.o, frames.R, model.links)])
     inert = np.array([R @ np.asarray(l.inertia) @ R.T for R, l in zip(frames.R, model.links)])
     return com, inert
-
-
-def _link_origins(model, frames):
-    # link i's frame origin is joint i's origin (the rotation does not move it)
-    return frames.o
 
 
 def _cross(a, b):

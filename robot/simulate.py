@@ -20,7 +20,7 @@ import numpy as np
 
 from theory.integrate import SolverSettings, integrate
 
-from . import dynamics, kinematics
+from . import dynamics
 from .controller import ControllerSingularity, VelocityAccelerationController
 from .model import PHI0, THETA0
 
@@ -100,15 +100,12 @@ def simulate(controller: VelocityAccelerationController, t_final=10.0, period=0.
         except ControllerSingularity as exc:
             status, message = "singular", str(exc)
             break
-        f = kinematics.forward(model, theta)
-        J = kinematics.jacobian(model, theta, f)
+        J = out.J
         Jp = J.T @ np.linalg.solve(J @ J.T, J)
         ps = controller.target.jet(t)[0]
-        ns = (ps - f.p) / np.linalg.norm(ps - f.p)
-        n = kinematics.pointing(model, theta, phi, f)[0]
         for key, val in (("t", t), ("theta", theta), ("dtheta", dtheta), ("phi", phi),
-                         ("Q", out.Q), ("dphi", out.dphi), ("p", f.p), ("p_star", ps),
-                         ("err", np.linalg.norm(ps - f.p)), ("d_a", np.linalg.norm(ns - n)),
+                         ("Q", out.Q), ("dphi", out.dphi), ("p", out.p), ("p_star", ps),
+                         ("err", np.linalg.norm(ps - out.p)), ("d_a", np.sqrt(2 * out.D)),
                          ("active", out.active), ("cond_J", out.cond_J),
                          ("null_speed", np.linalg.norm(dtheta - Jp @ dtheta))):
             log[key].append(np.array(val, dtype=float) if key != "active" else val)

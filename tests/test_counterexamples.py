@@ -111,7 +111,8 @@ def test_workspace_target_keeps_distance_2l(name):
                                       ex.parameter_values, known_bound=ex.workspace_bound)
     assert cx.ok
     # analytic: for a planar arm, flipping the last joint by π moves the tip by 2·l_last
-    last = list(ex.parameter_values.values())[2 if name == "three_link_arm" else 3]
+    last = {str(k): v for k, v in ex.parameter_values.items()}[
+        "l3" if name == "three_link_arm" else "l2"]
     assert ex.workspace_bound == pytest.approx(2 * last)
     np.testing.assert_allclose(cx.separation, 2 * last, rtol=1e-10)
     np.testing.assert_allclose(np.linalg.norm(cx.error, axis=1), cx.separation, rtol=1e-8)

@@ -152,15 +152,17 @@ def _augmented_run(ns, target_ns, fl, x0, y_jet0, t_final, settings, n_points):
     def split(z):
         return z[: l * n].reshape(l, n), z[l * n:].reshape(l, m)
 
-    def top(t, z):
-        xj, yj = split(z)
-        xl, _ = closed_loop_acceleration(ns, fl, t, xj, yj)
-        return target_ns.jacobian(xj[0]) @ xl + target_ns.output_drift(xj)
-
-    def rhs(t, z):
+    def highest(t, z):
         xj, yj = split(z)
         xl, _ = closed_loop_acceleration(ns, fl, t, xj, yj)
         yl = target_ns.jacobian(xj[0]) @ xl + target_ns.output_drift(xj)   # g_l of (3.5)/(3.7)
+        return xj, yj, xl, yl
+
+    def top(t, z):
+        return highest(t, z)[3]
+
+    def rhs(t, z):
+        xj, yj, xl, yl = highest(t, z)
         return np.concatenate([xj[1:].reshape(-1), xl, yj[1:].reshape(-1), yl])
 
     z0 = np.concatenate([x0.reshape(-1), y_jet0.reshape(-1)])

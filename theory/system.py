@@ -16,9 +16,6 @@ from .errors import SymbolicSystemError
 
 __all__ = ["jet_symbols", "TrackingSystem", "opaque_atoms", "solve_opaque"]
 
-_T = sp.Symbol("t")
-
-
 def opaque_atoms(exprs, all_functions: bool = False):
     """Map every undefined function application and derivative to a fresh symbol.
 
