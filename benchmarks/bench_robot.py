@@ -2,7 +2,8 @@
 
 Run: python benchmarks/bench_robot.py   (prints numbers; nothing is asserted)
 Pinocchio's times for the same robot (from the exported URDF) are printed when it is
-installed.
+installed. "cold" is a fresh process's first run, including the one-off generation of
+robot.codegen's code (reported separately); "warm" is the same run again.
 """
 import subprocess
 import sys
@@ -12,6 +13,7 @@ import numpy as np
 
 from robot import dynamics as d
 from robot import kinematics as k
+from robot.codegen import compiled_dynamics
 from robot.controller import VelocityAccelerationController
 from robot.model import paper_robot
 from robot.simulate import simulate
@@ -27,12 +29,23 @@ def per_call(fn, n=300):
 
 def main():
     m = paper_robot()
+    ctrl = VelocityAccelerationController(m)
     th, dth, Q = np.random.default_rng(0).normal(size=(3, 6))
+    # cold first: nothing generated yet in this process
+    t0 = time.perf_counter()
+    r = simulate(ctrl, 10.0, hold="torque")
+    cold = time.perf_counter() - t0
+    gen = compiled_dynamics(m)
+    t0 = time.perf_counter()
+    r = simulate(ctrl, 10.0, hold="torque")
+    warm = time.perf_counter() - t0
     rows = [("A (mass matrix)", lambda: d.mass_matrix(m, th)),
             ("B (bias forces, RNEA)", lambda: d.bias_forces(m, th, dth)),
             ("J", lambda: k.jacobian(m, th)),
             ("h1", lambda: k.h1(m, th, dth)),
-            ("forward dynamics", lambda: d.forward_dynamics(m, th, dth, Q))]
+            ("forward dynamics", lambda: d.forward_dynamics(m, th, dth, Q)),
+            ("A and B, generated code", lambda: gen.mass_and_bias(th, dth)),
+            ("forward dynamics, generated", lambda: gen.forward_dynamics(th, dth, Q))]
     pin_times = {}
     try:
         import pinocchio as pin
@@ -45,17 +58,24 @@ def main():
         pin_times = {"A (mass matrix)": lambda: pin.crba(red, data, th),
                      "B (bias forces, RNEA)": lambda: pin.rnea(red, data, th, dth, 0 * dth),
                      "forward dynamics": lambda: pin.aba(red, data, th, dth, Q)}
+        pin_times["forward dynamics, generated"] = pin_times["forward dynamics"]
     except ImportError:
         pass
-    print(f"{'quantity':26s} {'this package [µs]':>18s} {'Pinocchio [µs]':>16s}")
+    print(f"{'quantity':30s} {'this package [µs]':>18s} {'Pinocchio [µs]':>16s}")
     for name, fn in rows:
         pt = f"{per_call(pin_times[name]):16.1f}" if name in pin_times else f"{'—':>16s}"
-        print(f"{name:26s} {per_call(fn):18.1f} {pt}")
-    ctrl = VelocityAccelerationController(m)
-    for hold in ("torque", "acceleration"):
+        print(f"{name:30s} {per_call(fn):18.1f} {pt}")
+    print(f"\ncode generation (once per arm and process): {gen.generation_seconds:.2f} s, "
+          f"{gen.n_lines} lines")
+    s = r.settings
+    print(f"paper scenario, 10 s simulated, Q held, {s.method} rtol = atol = {s.rtol:g}, "
+          f"first step {s.first_step} s:")
+    print(f"  cold {cold:6.2f} s wall (generation included), warm {warm:6.2f} s wall, "
+          f"{r.nfev} dynamics evaluations, reached t = {r.t[-1]:g} s ({r.status})")
+    for hold, dyn in (("torque", "numpy"), ("acceleration", "generated")):
         t0 = time.perf_counter()
-        r = simulate(ctrl, 10.0, hold=hold)
-        print(f"paper scenario, 10 s, hold {hold:12s}: {time.perf_counter() - t0:6.2f} s wall, "
+        r = simulate(ctrl, 10.0, hold=hold, dynamics=dyn)
+        print(f"  hold {hold:12s}, {dyn:9s} dynamics: {time.perf_counter() - t0:6.2f} s wall, "
               f"{r.nfev} dynamics evaluations, reached t = {r.t[-1]:g} s ({r.status})")
 
 

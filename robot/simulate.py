@@ -6,7 +6,10 @@ Hold modes
 ``"torque"``
     Zero-order hold of Q and φ̇ (the natural reading of the paper): between samples
     θ̈ = A⁻¹(θ)(Q_k − B(θ, θ̇)) is integrated with :func:`theory.integrate.integrate`
-    (DOP853, rtol = atol = 1e-11 by default, recorded); φ moves by φ̇_k (t − t_k).
+    (DOP853, rtol = atol = 1e-10, one first step of T, no dense output, by default;
+    recorded); φ moves by φ̇_k (t − t_k). The right-hand side is the generated code of
+    :mod:`robot.codegen` (``dynamics="generated"``, default) or the numpy algorithms of
+    :mod:`robot.dynamics` (``dynamics="numpy"``); they agree to rounding.
 ``"acceleration"``
     Hold of the commanded θ̈ (the idealised reading of "the control directly changes
     θ̈"): θ is exactly quadratic in each period, no integrator needed.
@@ -20,7 +23,8 @@ import numpy as np
 
 from theory.integrate import SolverSettings, integrate
 
-from . import dynamics
+from . import dynamics as _dynamics
+from .codegen import compiled_dynamics
 from .controller import ControllerSingularity, VelocityAccelerationController
 from .model import PHI0, THETA0
 
@@ -77,15 +81,21 @@ class SimulationResult:
 
 def simulate(controller: VelocityAccelerationController, t_final=10.0, period=0.05,
              hold="torque", theta0=THETA0, dtheta0=None, phi0=PHI0,
-             settings: SolverSettings | None = None, max_speed=1e3):
+             settings: SolverSettings | None = None, max_speed=1e3, dynamics="generated"):
     """Run the sampled closed loop from (θ0, θ̇0, φ0) for ``t_final`` seconds."""
     if hold not in ("torque", "acceleration"):
         raise ValueError(f"hold must be 'torque' or 'acceleration', got {hold!r}")
+    if dynamics not in ("generated", "numpy"):
+        raise ValueError(f"dynamics must be 'generated' or 'numpy', got {dynamics!r}")
     if not (period > 0 and t_final > 0):
         raise ValueError(f"period and t_final must be > 0, got {period}, {t_final}")
     model = controller.model
     N = model.dof
-    settings = settings or SolverSettings(rtol=1e-11, atol=1e-11)
+    settings = settings or SolverSettings(rtol=1e-10, atol=1e-10, first_step=period)
+    if dynamics == "generated" and hold == "torque":
+        fd = compiled_dynamics(model).forward_dynamics
+    else:
+        fd = lambda th, dth, Q: _dynamics.forward_dynamics(model, th, dth, Q)
     theta = np.array(theta0, dtype=float)
     dtheta = np.zeros(N) if dtheta0 is None else np.array(dtheta0, dtype=float)
     phi = np.array(phi0, dtype=float)
@@ -118,9 +128,10 @@ def simulate(controller: VelocityAccelerationController, t_final=10.0, period=0.
             Q = out.Q
 
             def rhs(_t, s, Q=Q):
-                return np.concatenate([s[N:], dynamics.forward_dynamics(model, s[:N], s[N:], Q)])
+                return np.concatenate([s[N:], fd(s[:N], s[N:], Q)])
 
-            run = integrate(rhs, (t, t + period), np.concatenate([theta, dtheta]), settings)
+            run = integrate(rhs, (t, t + period), np.concatenate([theta, dtheta]), settings,
+                            dense=False)
             nfev += run.nfev
             if not run.ok:
                 status, message = "integrator", f"interval [{t:.3f}, {t + period:.3f}]: " \

@@ -127,16 +127,30 @@ def test_sampled_runs_log_and_agree_early():
 
 
 def test_torque_hold_interval_accuracy_against_radau():
-    """One held-Q interval, DOP853 1e-11 against Radau 1e-13: ‖Δx‖∞ ≤ 1e-8 (1 + ‖x‖∞)."""
+    """Held-Q intervals of a run with the default settings (DOP853 1e-10 on the generated
+    dynamics, one first step of T) against Radau 1e-13 on the numpy dynamics:
+    ‖Δx‖∞ ≤ 1e-8 (1 + ‖x‖∞) per interval, early and late in the run."""
     from robot import dynamics
     ctrl = VelocityAccelerationController(MODEL)
-    out = ctrl(0.0, THETA0, np.zeros(6), PHI0)
+    run = simulate(ctrl, 3.0, hold="torque")
+    assert run.ok and run.settings.first_step == 0.05
+    for i in (0, 7, 23, 59):
+        Q = run.Q[i]
 
-    def rhs(t, s):
-        return np.concatenate([s[6:], dynamics.forward_dynamics(MODEL, s[:6], s[6:], out.Q)])
+        def rhs(t, s, Q=Q):
+            return np.concatenate([s[6:], dynamics.forward_dynamics(MODEL, s[:6], s[6:], Q)])
 
-    s0 = np.concatenate([THETA0, np.zeros(6)])
-    run = simulate(ctrl, 0.05, hold="torque")
-    ref = solve_ivp(rhs, (0, 0.05), s0, method="Radau", rtol=1e-13, atol=1e-13).y[:, -1]
-    got = np.concatenate([run.theta[-1], run.dtheta[-1]])
-    assert np.max(np.abs(got - ref)) <= 1e-8 * (1 + np.max(np.abs(ref)))
+        s0 = np.concatenate([run.theta[i], run.dtheta[i]])
+        ref = solve_ivp(rhs, (0, 0.05), s0, method="Radau", rtol=1e-13, atol=1e-13).y[:, -1]
+        got = np.concatenate([run.theta[i + 1], run.dtheta[i + 1]])
+        assert np.max(np.abs(got - ref)) <= 1e-8 * (1 + np.max(np.abs(ref))), i
+
+
+def test_generated_and_numpy_dynamics_give_the_same_run():
+    ctrl = VelocityAccelerationController(MODEL)
+    a = simulate(ctrl, 1.0, dynamics="generated")
+    b = simulate(ctrl, 1.0, dynamics="numpy")
+    np.testing.assert_allclose(a.theta, b.theta, rtol=0, atol=1e-10)
+    assert a.nfev == b.nfev == 20 * 13      # one DOP853 step (12 + 1 evaluations) per period
+    with pytest.raises(ValueError, match="dynamics must be"):
+        simulate(ctrl, 1.0, dynamics="fast")

@@ -9,6 +9,7 @@ from scipy.integrate import solve_ivp
 
 from robot import dynamics as d
 from robot import kinematics as k
+from robot.codegen import compiled_dynamics
 from robot.model import THETA0, paper_robot
 
 pin = pytest.importorskip("pinocchio")
@@ -53,6 +54,11 @@ def test_against_pinocchio(pin_arm, i):
     assert _rel(k.h1(MODEL, th, dth), acc) < 1e-9
     assert _rel(d.forward_dynamics(MODEL, th, dth, np.zeros(6)),
                 pin.aba(red, data, th, dth, np.zeros(6))) < 1e-8
+    gen = compiled_dynamics(MODEL)
+    A_gen, B_gen = gen.mass_and_bias(th, dth)
+    assert _rel(A_gen, A) < 1e-9
+    assert _rel(B_gen, pin.rnea(red, data, th, dth, np.zeros(6))) < 1e-9
+    assert _rel(gen.forward_dynamics(th, dth, ddth), pin.aba(red, data, th, dth, ddth)) < 1e-8
 
 
 def test_gripper_pointing_against_pinocchio(pin_arm):
@@ -134,3 +140,17 @@ def test_bad_input():
         k.forward(MODEL, np.zeros(5))
     with pytest.raises(ValueError, match="phi"):
         k.pointing(MODEL, THETA0, [0.0, np.nan, 0.0])
+
+
+def test_generated_code_is_per_arm():
+    """The cache key holds every number of the arm, inertia tensors included."""
+    import dataclasses
+    heavier = dataclasses.replace(MODEL, links=MODEL.links[:-1] + (dataclasses.replace(
+        MODEL.links[-1], inertia=2.0 * np.asarray(MODEL.links[-1].inertia)),))
+    th = STATES[0][0]
+    assert compiled_dynamics(heavier) is not compiled_dynamics(MODEL)
+    np.testing.assert_allclose(compiled_dynamics(heavier).mass_matrix(th),
+                               d.mass_matrix(heavier, th), rtol=1e-12, atol=1e-12)
+    assert not np.allclose(compiled_dynamics(heavier).mass_matrix(th),
+                           compiled_dynamics(MODEL).mass_matrix(th))
+    assert "def arm_dynamics(theta, dtheta):" in compiled_dynamics(MODEL).source

@@ -35,6 +35,9 @@ class SolverSettings:
         Largest step (``inf``: no limit).
     max_norm : float
         The run stops with status ``"blowup"`` when ‖state‖∞ exceeds it.
+    first_step : float or None
+        First step size (None: scipy's estimate, which costs two evaluations). A
+        sampled-data loop knows its period and can start with it.
     max_steps : int
         Step budget; the run stops with status ``"step_budget"`` beyond it (a
         stiff or nearly singular run would otherwise seem to hang).
@@ -50,6 +53,7 @@ class SolverSettings:
     max_norm: float = 1e8
     min_step: float = 1e-13
     max_steps: int = 500_000
+    first_step: float | None = None
 
     def __post_init__(self):
         if self.method not in _METHODS:
@@ -58,6 +62,10 @@ class SolverSettings:
             value = getattr(self, name)
             if not (isinstance(value, (int, float)) and value > 0):
                 raise ValueError(f"{name} must be a positive number, got {value!r}")
+        if self.first_step is not None and not (isinstance(self.first_step, (int, float))
+                                                and self.first_step > 0):
+            raise ValueError(f"first_step must be None or a positive number, "
+                             f"got {self.first_step!r}")
 
 
 class StopIntegration(Exception):
@@ -103,11 +111,14 @@ class Integration:
         return self.solution(np.clip(t, self.t[0], self.t_stop))
 
 
-def integrate(rhs, t_span, y0, settings: SolverSettings | None = None) -> Integration:
+def integrate(rhs, t_span, y0, settings: SolverSettings | None = None,
+              dense: bool = True) -> Integration:
     """Integrate ``dy/dt = rhs(t, y)`` over ``t_span`` with guarded steps.
 
     ``rhs`` may raise :class:`StopIntegration`; the run then ends at the last
-    accepted step with that status.
+    accepted step with that status. With ``dense=False`` no interpolant is built
+    (DOP853's costs three extra evaluations per step); the result then only holds the
+    steps, and calling it raises.
     """
     settings = settings or SolverSettings()
     t0, t1 = map(float, t_span)
@@ -117,7 +128,9 @@ def integrate(rhs, t_span, y0, settings: SolverSettings | None = None) -> Integr
     if not np.all(np.isfinite(y0)):
         raise ValueError(f"the initial state contains non-finite values: {y0}")
     solver = _METHODS[settings.method](rhs, t0, y0, t1, rtol=settings.rtol, atol=settings.atol,
-                                       max_step=settings.max_step, vectorized=False)
+                                       max_step=settings.max_step, vectorized=False,
+                                       **({} if settings.first_step is None else
+                                          {"first_step": min(settings.first_step, t1 - t0)}))
     ts, ys, interpolants = [t0], [y0.copy()], []
     status, message = "ok", "reached t_final"
     while solver.status == "running":
@@ -133,7 +146,8 @@ def integrate(rhs, t_span, y0, settings: SolverSettings | None = None) -> Integr
         if not np.all(np.isfinite(y)):
             status, message = "nonfinite", f"non-finite state at t = {solver.t:.6g}"
             break
-        interpolants.append(solver.dense_output())
+        if dense:
+            interpolants.append(solver.dense_output())
         ts.append(solver.t)
         ys.append(y.copy())
         if np.max(np.abs(y)) > settings.max_norm:
@@ -156,6 +170,10 @@ def integrate(rhs, t_span, y0, settings: SolverSettings | None = None) -> Integr
         message = f"{message} (stopped at t = {ts[-1]:.6g} of {t1:.6g})"
     if interpolants:
         solution = _si.OdeSolution(np.array(ts), interpolants)
+    elif not dense and len(ts) > 1:
+        def solution(t):
+            raise ValueError("integrate(..., dense=False) keeps no interpolant; "
+                             "use .t and .y, or dense=True")
     else:
         solution = (lambda t, _y=y0: np.repeat(_y[:, None], np.size(t), axis=1)
                     if np.ndim(t) else _y.copy())

@@ -1,0 +1,243 @@
+"""Generated straight-line code for the dynamics (4.1) of one arm: the fast path.
+
+:mod:`robot.dynamics` shows the structure (energy form of A, Newton–Euler for B) and
+costs about half a millisecond per call in numpy, which is mostly interpreter overhead
+on 3-vectors. A sampled run needs thousands of calls, so here the *same arm* is run
+once through the algorithms on sympy symbols (sin θ_i, cos θ_i and θ̇_i), every
+intermediate scalar is given a name (so nothing is expanded), the model's numbers are
+folded in (zeros and ones vanish), and the result is printed as one Python function of
+plain floats. Nothing is approximated: the generated code is the recursion, unrolled.
+
+Two algorithms, both different from :mod:`robot.dynamics`, so each result has an
+independent check in the tests:
+
+* A(θ) by the composite-rigid-body algorithm in world coordinates: with
+  S_i = (z_i, o_i × z_i) the twist of joint i and 𝕀ᶜ_i the spatial inertia (about
+  the world origin) of links i…N−1, A_ji = S_jᵀ 𝕀ᶜ_i S_i for j ≤ i;
+* B(θ, θ̇) by the recursive Newton–Euler algorithm with θ̈ = 0 (gravity folded into
+  the base acceleration).
+
+:func:`compiled_dynamics` caches the generated function per arm (by the arm's
+numbers), so the code is generated once per process (about a second for the paper's
+arm, reported by ``benchmarks/bench_robot.py`` as the cold cost).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass
+
+import numpy as np
+import sympy as sp
+from sympy.printing.pycode import PythonCodePrinter
+
+from .model import ArmModel, rotation_rpy
+
+__all__ = ["CompiledDynamics", "compiled_dynamics", "generate_source"]
+
+
+def _num(x):
+    """A model number as a sympy number, with exact zeros and small integers."""
+    x = float(x)
+    if abs(x) < 1e-15:
+        return sp.Integer(0)
+    if x == round(x) and abs(x) < 1e6:
+        return sp.Integer(int(round(x)))
+    return sp.Float(x, 17)
+
+
+class _Program:
+    """A straight-line program: every non-trivial expression gets a name."""
+
+    def __init__(self):
+        self.lines: list[tuple[sp.Symbol, sp.Expr]] = []
+
+    def let(self, expr):
+        expr = sp.sympify(expr)
+        if expr.is_Atom or (-expr).is_Atom:
+            return expr
+        name = sp.Symbol(f"x{len(self.lines)}")
+        self.lines.append((name, expr))
+        return name
+
+    def vec(self, v):
+        return [self.let(c) for c in v]
+
+    def mat(self, M):
+        return [[self.let(c) for c in row] for row in M]
+
+
+def _matvec(M, v):
+    return [sum((M[r][c] * v[c] for c in range(3)), sp.Integer(0)) for r in range(3)]
+
+
+def _matmul(A, B):
+    return [[sum((A[r][k] * B[k][c] for k in range(3)), sp.Integer(0)) for c in range(3)]
+            for r in range(3)]
+
+
+def _cross(a, b):
+    return [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+
+
+def _add(a, b):
+    return [x + y for x, y in zip(a, b)]
+
+
+def _dot(a, b):
+    return sum((x * y for x, y in zip(a, b)), sp.Integer(0))
+
+
+def _consts(M):
+    return [[_num(x) for x in row] for row in np.asarray(M, dtype=float)]
+
+
+def _axis_angle(axis, c, s):
+    x, y, z = (_num(a) for a in axis)
+    C = 1 - c
+    return [[c + x * x * C, x * y * C - z * s, x * z * C + y * s],
+            [y * x * C + z * s, c + y * y * C, y * z * C - x * s],
+            [z * x * C - y * s, z * y * C + x * s, c + z * z * C]]
+
+
+def _derive(model: ArmModel):
+    """Run kinematics, CRBA and RNEA on symbols; return the program and its outputs."""
+    N = model.dof
+    prog = _Program()
+    s = sp.symbols(f"s0:{N}")
+    c = sp.symbols(f"c0:{N}")
+    dq = sp.symbols(f"dq0:{N}")
+    # forward kinematics (as robot.kinematics.forward)
+    R = _consts(np.eye(3))
+    o = [sp.Integer(0)] * 3
+    origins, axes, rots = [], [], []
+    for i, jt in enumerate(model.joints):
+        o = prog.vec(_add(o, _matvec(R, [_num(v) for v in jt.xyz])))
+        R = prog.mat(_matmul(R, _consts(rotation_rpy(jt.rpy))))
+        axes.append(prog.vec(_matvec(R, [_num(v) for v in jt.axis])))
+        R = prog.mat(_matmul(R, _axis_angle(jt.axis, c[i], s[i])))
+        origins.append(o)
+        rots.append(R)
+    # links in world coordinates: COM, mass, inertia about the COM
+    masses = [_num(link.mass) for link in model.links]
+    coms, inertias = [], []
+    for R, o, link in zip(rots, origins, model.links):
+        coms.append(prog.vec(_add(o, _matvec(R, [_num(v) for v in link.com]))))
+        RI = _matmul(R, _consts(link.inertia))
+        Rt = [[R[k][r] for k in range(3)] for r in range(3)]
+        inertias.append(prog.mat(_matmul(RI, Rt)))
+    # A by composite rigid bodies: (m, h = m c, I_O about the world origin)
+    A = [[None] * N for _ in range(N)]
+    mc, h, IO = sp.Integer(0), [sp.Integer(0)] * 3, [[sp.Integer(0)] * 3 for _ in range(3)]
+    twists = [(z, prog.vec(_cross(o, z))) for z, o in zip(axes, origins)]
+    for i in range(N - 1, -1, -1):
+        m, cc, Ic = masses[i], coms[i], inertias[i]
+        cc2 = _dot(cc, cc)
+        I_link = [[Ic[r][k] + m * ((cc2 if r == k else 0) - cc[r] * cc[k]) for k in range(3)]
+                  for r in range(3)]
+        mc = prog.let(mc + m)
+        h = prog.vec(_add(h, [m * x for x in cc]))
+        IO = prog.mat([[IO[r][k] + I_link[r][k] for k in range(3)] for r in range(3)])
+        w, v = twists[i]
+        moment = prog.vec(_add(_matvec(IO, w), _cross(h, v)))    # I_O ω + h × v
+        force = prog.vec([mc * v[r] - _cross(h, w)[r] for r in range(3)])  # m v − h × ω
+        for j in range(i + 1):
+            wj, vj = twists[j]
+            A[j][i] = A[i][j] = prog.let(_dot(wj, moment) + _dot(vj, force))
+    # B by Newton–Euler with θ̈ = 0 (as robot.dynamics.inverse_dynamics)
+    g = [_num(x) for x in model.gravity]
+    w = [sp.Integer(0)] * 3
+    dw = [sp.Integer(0)] * 3
+    a_o = [-x for x in g]
+    o_prev = [sp.Integer(0)] * 3
+    F, T = [], []
+    for i in range(N):
+        d = [a - b for a, b in zip(origins[i], o_prev)]
+        a_o = prog.vec(_add(a_o, _add(_cross(dw, d), _cross(w, _cross(w, d)))))
+        z = axes[i]
+        dw = prog.vec(_add(dw, [dq[i] * x for x in _cross(w, z)]))
+        w = prog.vec(_add(w, [dq[i] * x for x in z]))
+        r = [a - b for a, b in zip(coms[i], origins[i])]
+        a_c = _add(a_o, _add(_cross(dw, r), _cross(w, _cross(w, r))))
+        F.append(prog.vec([masses[i] * x for x in a_c]))
+        Iw = _matvec(inertias[i], w)
+        T.append(prog.vec(_add(_matvec(inertias[i], dw), _cross(w, Iw))))
+        o_prev = origins[i]
+    B = [None] * N
+    f_next, n_next = [sp.Integer(0)] * 3, [sp.Integer(0)] * 3
+    for i in range(N - 1, -1, -1):
+        f_i = prog.vec(_add(F[i], f_next))
+        n_i = _add(_add(T[i], _cross([a - b for a, b in zip(coms[i], origins[i])], F[i])), n_next)
+        if i + 1 < N:
+            n_i = _add(n_i, _cross([a - b for a, b in zip(origins[i + 1], origins[i])], f_next))
+        n_i = prog.vec(n_i)
+        B[i] = prog.let(_dot(n_i, axes[i]))
+        f_next, n_next = f_i, n_i
+    return prog, s, c, dq, A, B
+
+
+def generate_source(model: ArmModel, name="arm_dynamics") -> str:
+    """Python source of ``name(theta, dtheta) -> (A rows, B)`` for this arm."""
+    prog, s, c, dq, A, B = _derive(model)
+    N = model.dof
+    out = [f"def {name}(theta, dtheta):",
+           f'    """A(θ) and B(θ, θ̇) of {model.name!r}, generated by robot.codegen."""',
+           "    " + ", ".join(f"q{i}" for i in range(N)) + (", = theta" if N == 1 else " = theta"),
+           "    " + ", ".join(map(str, dq)) + (", = dtheta" if N == 1 else " = dtheta")]
+    for i in range(N):
+        out.append(f"    s{i} = sin(q{i}); c{i} = cos(q{i})")
+    printer = PythonCodePrinter({"fully_qualified_modules": False})
+    for sym, expr in prog.lines:
+        out.append(f"    {sym} = {printer.doprint(expr)}")
+    rows = ", ".join("(" + ", ".join(map(str, row)) + ",)" for row in A)
+    out.append(f"    return ({rows}), ({', '.join(map(str, B))},)")
+    return "\n".join(out) + "\n"
+
+
+@dataclass(frozen=True)
+class CompiledDynamics:
+    """A(θ), B(θ, θ̇) and θ̈ = A⁻¹(Q − B) from generated code; ``source`` is the code."""
+
+    source: str
+    n_lines: int
+    generation_seconds: float
+    _func: object
+
+    def mass_and_bias(self, theta, dtheta):
+        A, B = self._func(theta, dtheta)
+        return np.array(A), np.array(B)
+
+    def mass_matrix(self, theta):
+        return self.mass_and_bias(theta, np.zeros(len(theta)))[0]
+
+    def bias_forces(self, theta, dtheta):
+        return self.mass_and_bias(theta, dtheta)[1]
+
+    def forward_dynamics(self, theta, dtheta, Q):
+        A, B = self._func(theta, dtheta)
+        return np.linalg.solve(np.array(A), np.asarray(Q, dtype=float) - np.array(B))
+
+
+def _fingerprint(model: ArmModel):
+    parts = [model.tool_xyz, model.gravity]
+    for jt, link in zip(model.joints, model.links):
+        parts += [jt.xyz, jt.rpy, jt.axis, link.mass, link.com,
+                  np.asarray(link.inertia, dtype=float).tobytes()]
+    return repr(parts)
+
+
+_CACHE: dict[str, CompiledDynamics] = {}
+
+
+def compiled_dynamics(model: ArmModel) -> CompiledDynamics:
+    """The generated dynamics of ``model`` (generated on first use, then cached)."""
+    key = _fingerprint(model)
+    if key not in _CACHE:
+        t0 = time.perf_counter()
+        source = generate_source(model)
+        namespace = {"sin": math.sin, "cos": math.cos}
+        exec(compile(source, f"<robot.codegen: {model.name}>", "exec"), namespace)
+        _CACHE[key] = CompiledDynamics(source, source.count("\n"), time.perf_counter() - t0,
+                                       namespace["arm_dynamics"])
+    return _CACHE[key]
