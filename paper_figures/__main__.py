@@ -21,8 +21,8 @@ def main(argv=None):
     parser.add_argument("--fast", action="store_true", help="shorter horizons (for tests)")
     args = parser.parse_args(argv)
     matplotlib.use("Agg")
-    from . import (fig1_robot, fig2_position_error, fig3_direction_error, fig_controls, report,
-                   robot_runs, theory_figures)
+    from . import (fig1_robot, fig2_position_error, fig3_direction_error, fig_controls,
+                   fig_hold_modes, fig_theorem32_robot, report, robot_runs, theory_figures)
     out = args.out
     out.mkdir(parents=True, exist_ok=True)
     wanted = args.only or FIGURES
@@ -41,12 +41,16 @@ def main(argv=None):
         fig2_position_error.make(robot_data, out)
         fig3_direction_error.make(robot_data, out)
         fig_controls.make(robot_data, out)
+        fig_hold_modes.make(robot_data, out)
+        fig_theorem32_robot.make(robot_data, out)
         robot_data["runs"]["torque"].write_csv(out / "simulation.csv")
         robot_data["runs"]["acceleration"].write_csv(out / "simulation_hold_acceleration.csv")
+        robot_data["runs"]["continuous"].write_csv(out / "simulation_continuous.csv")
         print(f"Figures 2, 3 and simulation.csv written ({time.perf_counter() - t1:.1f} s)")
     if theory_data is not None:
         rows = report.robot_rows(robot_data) if robot_data is not None else ()
-        path = report.write_report(out / "report.md", theory_data, rows)
+        recon = report.reconstruction_rows(robot_data) if robot_data is not None else ()
+        path = report.write_report(out / "report.md", theory_data, rows, recon)
         print(f"report: {path}")
     return 0
 

@@ -104,24 +104,35 @@ class VelocityAccelerationController:
             dynamics.bias_forces(self.model, theta, dtheta, f)
         return Q, dd, J, f, cond
 
-    def orientation_terms(self, t, theta, dtheta, phi, J=None, frames=None):
-        """n*, ṅ*, n, ∂n/∂θ, ∂n/∂φ and D at one instant (Section 4, (4.6))."""
+    def orientation_terms(self, t, theta, dtheta, phi, J=None, frames=None, n_star=None):
+        """n*, ṅ*, n, ∂n/∂θ, ∂n/∂φ and D at one instant (Section 4, (4.6)).
+
+        ``n_star`` (a unit vector) replaces the paper's n* = (p* − p)/‖p* − p‖ by a fixed
+        direction (ṅ* = 0): the grasp-radius option of :func:`robot.simulate.simulate`.
+        """
         f = frames or kinematics.forward(self.model, theta)
         if J is None:
             J = kinematics.jacobian(self.model, theta, f)
-        ps, dps, _ = self.target.jet(t)
-        d = ps - f.p
-        dist = np.linalg.norm(d)
-        if not dist > 1e-12:
-            raise ControllerSingularity(f"p = p* at t = {t:.4f} s: the direction n* is undefined")
-        ns = d / dist
-        dd = dps - J @ dtheta
-        dns = dd / dist - (d @ dd) / dist**3 * d
+        if n_star is None:
+            ps, dps, _ = self.target.jet(t)
+            d = ps - f.p
+            dist = np.linalg.norm(d)
+            if not dist > 1e-12:
+                raise ControllerSingularity(
+                    f"p = p* at t = {t:.4f} s: the direction n* is undefined")
+            ns = d / dist
+            dd = dps - J @ dtheta
+            dns = dd / dist - (d @ dd) / dist**3 * d
+        else:
+            ns = np.asarray(n_star, dtype=float)
+            if ns.shape != (3,) or not np.isclose(np.linalg.norm(ns), 1.0):
+                raise ValueError(f"n_star must be a unit 3-vector, got {n_star!r}")
+            dns = np.zeros(3)
         n, dn_dth, dn_dphi = kinematics.pointing(self.model, theta, phi, f)
         D = 0.5 * float((ns - n) @ (ns - n))
         return ns, dns, n, dn_dth, dn_dphi, D
 
-    def gripper_rates(self, t, theta, dtheta, phi, J=None, frames=None):
+    def gripper_rates(self, t, theta, dtheta, phi, J=None, frames=None, n_star=None):
         """φ̇ of (4.9) with the dead zone: returns (φ̇, D, active).
 
         Notes
@@ -133,7 +144,9 @@ class VelocityAccelerationController:
             \\Big(\\lambda_2 D - n^{*T}\\frac{\\partial n}{\\partial\\theta}\\dot\\theta
             - n^T \\dot n^*\\Big), \\quad D \\ge D_s; \\qquad \\dot\\varphi = 0, \\quad D < D_s.
         """
-        ns, dns, n, dn_dth, dn_dphi, D = self.orientation_terms(t, theta, dtheta, phi, J, frames)
+        ns, dns, n, dn_dth, dn_dphi, D = self.orientation_terms(t, theta, dtheta, phi, J, frames,
+                                                                n_star)
+        drift = -float(n @ dns) - float(ns @ (dn_dth @ dtheta))     # Ḋ with φ̇ = 0
         if D < self.D_s:
             return np.zeros(self.model.gripper_dof), D, False
         b = dn_dphi.T @ ns
@@ -143,10 +156,10 @@ class VelocityAccelerationController:
             raise ControllerSingularity(
                 f"(4.9) is singular at t = {t:.4f} s: ‖(∂n/∂φ)ᵀ n*‖ = {np.sqrt(nb):.3g} "
                 f"({what}), D = {D:.4g}, φ = {np.round(phi, 4).tolist()}")
-        rhs = self.lam2 * D - ns @ dn_dth @ dtheta - n @ dns        # (4.8)
+        rhs = self.lam2 * D + drift         # (4.8): λ2 D − n*ᵀ(∂n/∂θ)θ̇ − nᵀṅ*
         return b / nb * rhs, D, True
 
-    def __call__(self, t, theta, dtheta, phi) -> ControlOutput:
+    def __call__(self, t, theta, dtheta, phi, n_star=None) -> ControlOutput:
         Q, dd, J, f, cond = self.torques(t, theta, dtheta)
-        dphi, D, active = self.gripper_rates(t, theta, dtheta, phi, J, f)
+        dphi, D, active = self.gripper_rates(t, theta, dtheta, phi, J, f, n_star)
         return ControlOutput(Q, dd, dphi, D, active, cond, J, f.p)

@@ -24,6 +24,7 @@ import numpy as np
 from theory.integrate import SolverSettings, integrate
 
 from . import dynamics as _dynamics
+from . import kinematics
 from .codegen import compiled_dynamics
 from .controller import ControllerSingularity, VelocityAccelerationController
 from .model import PHI0, THETA0
@@ -63,6 +64,8 @@ class SimulationResult:
     period: float
     settings: SolverSettings = field(default_factory=SolverSettings)
     nfev: int = 0
+    grasp_time: float | None = None   # when n* was frozen (grasp-radius option)
+    events: tuple = ()                # (t, from mode, to mode) of the continuous run
 
     @property
     def ok(self):
@@ -79,14 +82,48 @@ class SimulationResult:
         return path
 
 
+_LOG_KEYS = ("t", "theta", "dtheta", "phi", "Q", "dphi", "p", "p_star", "err", "d_a", "active",
+             "cond_J", "null_speed")
+
+
+def _new_log():
+    return {k: [] for k in _LOG_KEYS}
+
+
+def _log_row(log, controller, t, theta, dtheta, phi, out):
+    """Append the state at t and the controls ``out`` computed there."""
+    J = out.J
+    Jp = J.T @ np.linalg.solve(J @ J.T, J)
+    ps = controller.target.jet(t)[0]
+    for key, val in (("t", t), ("theta", theta), ("dtheta", dtheta), ("phi", phi),
+                     ("Q", out.Q), ("dphi", out.dphi), ("p", out.p), ("p_star", ps),
+                     ("err", np.linalg.norm(ps - out.p)), ("d_a", np.sqrt(2 * out.D)),
+                     ("active", out.active), ("cond_J", out.cond_J),
+                     ("null_speed", np.linalg.norm(dtheta - Jp @ dtheta))):
+        log[key].append(np.array(val, dtype=float) if key != "active" else val)
+
+
+def _result(log, **kw):
+    return SimulationResult(**{k: np.array(v) for k, v in log.items()}, **kw)
+
+
 def simulate(controller: VelocityAccelerationController, t_final=10.0, period=0.05,
              hold="torque", theta0=THETA0, dtheta0=None, phi0=PHI0,
-             settings: SolverSettings | None = None, max_speed=1e3, dynamics="generated"):
-    """Run the sampled closed loop from (θ0, θ̇0, φ0) for ``t_final`` seconds."""
+             settings: SolverSettings | None = None, max_speed=1e3, dynamics="generated",
+             grasp_radius=None):
+    """Run the sampled closed loop from (θ0, θ̇0, φ0) for ``t_final`` seconds.
+
+    ``grasp_radius`` r (off by default, as in the paper): at the first sample with
+    ‖p* − p‖ < r the orientation target is frozen at the n* of that sample, so the
+    gripper keeps its approach direction instead of following the direction of a
+    small, turning lag vector; d_a is then measured against the frozen n*.
+    """
     if hold not in ("torque", "acceleration"):
         raise ValueError(f"hold must be 'torque' or 'acceleration', got {hold!r}")
     if dynamics not in ("generated", "numpy"):
         raise ValueError(f"dynamics must be 'generated' or 'numpy', got {dynamics!r}")
+    if grasp_radius is not None and not grasp_radius > 0:
+        raise ValueError(f"grasp_radius must be None or > 0 (metres), got {grasp_radius!r}")
     if not (period > 0 and t_final > 0):
         raise ValueError(f"period and t_final must be > 0, got {period}, {t_final}")
     model = controller.model
@@ -100,25 +137,21 @@ def simulate(controller: VelocityAccelerationController, t_final=10.0, period=0.
     dtheta = np.zeros(N) if dtheta0 is None else np.array(dtheta0, dtype=float)
     phi = np.array(phi0, dtype=float)
     steps = int(round(t_final / period))
-    log = {k: [] for k in ("t", "theta", "dtheta", "phi", "Q", "dphi", "p", "p_star", "err",
-                           "d_a", "active", "cond_J", "null_speed")}
+    log = _new_log()
     status, message, nfev = "ok", f"reached t = {t_final} s", 0
+    n_star, grasp_time = None, None
     for k in range(steps + 1):
         t = k * period
         try:
-            out = controller(t, theta, dtheta, phi)
+            if grasp_radius is not None and n_star is None:
+                d = controller.target.jet(t)[0] - kinematics.gripper_root(model, theta)
+                if np.linalg.norm(d) < grasp_radius:
+                    n_star, grasp_time = d / np.linalg.norm(d), t
+            out = controller(t, theta, dtheta, phi, n_star=n_star)
         except ControllerSingularity as exc:
             status, message = "singular", str(exc)
             break
-        J = out.J
-        Jp = J.T @ np.linalg.solve(J @ J.T, J)
-        ps = controller.target.jet(t)[0]
-        for key, val in (("t", t), ("theta", theta), ("dtheta", dtheta), ("phi", phi),
-                         ("Q", out.Q), ("dphi", out.dphi), ("p", out.p), ("p_star", ps),
-                         ("err", np.linalg.norm(ps - out.p)), ("d_a", np.sqrt(2 * out.D)),
-                         ("active", out.active), ("cond_J", out.cond_J),
-                         ("null_speed", np.linalg.norm(dtheta - Jp @ dtheta))):
-            log[key].append(np.array(val, dtype=float) if key != "active" else val)
+        _log_row(log, controller, t, theta, dtheta, phi, out)
         if k == steps:
             break
         if hold == "acceleration":
@@ -144,6 +177,5 @@ def simulate(controller: VelocityAccelerationController, t_final=10.0, period=0.
                 f"joint speed ‖θ̇‖∞ = {np.max(np.abs(dtheta)):.3g} rad/s exceeded {max_speed:g} "
                 f"at t = {t + period:.3f} s (cond J = {out.cond_J:.3g})")
             break
-    arr = {k: np.array(v) for k, v in log.items()}
-    return SimulationResult(**arr, status=status, message=message, hold=hold, period=period,
-                            settings=settings, nfev=nfev)
+    return _result(log, status=status, message=message, hold=hold, period=period,
+                   settings=settings, nfev=nfev, grasp_time=grasp_time)

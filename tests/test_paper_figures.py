@@ -7,7 +7,7 @@ from paper_figures.__main__ import main
 def test_main_command_writes_figures_and_report(tmp_path):
     assert main(["--out", str(tmp_path), "--fast"]) == 0
     for name in ("fig1_robot", "fig2_position_error", "fig3_direction_error",
-                 "controls_and_joint_speeds",
+                 "controls_and_joint_speeds", "hold_modes", "theorem32_robot",
                  "theory_counterexamples", "theory_error_dynamics"):
         assert (tmp_path / f"{name}.png").stat().st_size > 10_000
         pdf = (tmp_path / f"{name}.pdf").read_bytes()
@@ -17,6 +17,13 @@ def test_main_command_writes_figures_and_report(tmp_path):
     # the Theorem 3.2 row reports the infimum, which must equal 2 l2 = 1.2
     inf = float(re.search(r"inf ‖y − y\*‖ = ([0-9.]+)", report).group(1))
     assert abs(inf - 1.2) < 1e-9
+    # the robot's Theorem 3.2 row: 2l = 1 m for the reconstruction
+    inf = float(re.search(r"inf ‖p\* − p‖ = ([0-9.]+)", report).group(1))
+    assert abs(inf - 1.0) < 1e-9
+    # every table row has four cells (no stray "|" inside a cell)
+    main_table = report.split("## What depends")[0]
+    rows = [ln for ln in main_table.splitlines() if ln.startswith("|")]
+    assert rows and all(ln.count("|") == 5 for ln in rows)
 
 
 def test_simulation_csv_columns_and_determinism(tmp_path):
@@ -28,3 +35,5 @@ def test_simulation_csv_columns_and_determinism(tmp_path):
     assert text.splitlines()[0] == ",".join(CSV_COLUMNS)
     assert len(text.splitlines()) == 1 + 41          # t = 0, 0.05, …, 2.0
     assert text == (b / "simulation.csv").read_text()
+    cont = (a / "simulation_continuous.csv").read_text().splitlines()
+    assert cont[0] == ",".join(CSV_COLUMNS) and len(cont) == 1 + 41

@@ -1,0 +1,160 @@
+"""The continuous-time closed loop of Section 4, with an explicit rule for the dead zone.
+
+In continuous time the torques (4.4) make the arm's acceleration exactly the commanded
+θ̈ (A θ̈ + B = Q = A θ̈_cmd + B), so the loop is θ̈ = θ̈_cmd(t, θ, θ̇) with no dynamics
+left to integrate; the error then obeys (4.5) whatever the arm.
+
+The orientation law (4.9) with the dead zone "φ̇ = 0 while D < D_s" is discontinuous
+at D = D_s. With φ̇ = 0, D changes at the *drift* rate
+
+    Ḋ₀ = −nᵀ ṅ* − n*ᵀ (∂n/∂θ) θ̇                          (from D = 1 − n*ᵀn),
+
+and the law adds −bᵀφ̇ with b = (∂n/∂φ)ᵀ n*. When D reaches D_s from below while
+Ḋ₀ > 0, the dead zone pushes D up and the law pushes it down: in continuous time
+the state slides along D = D_s (Filippov). The rule used here, with three modes:
+
+``active``  D > D_s: (4.9), Ḋ = −λ2 D. Leaves when D falls to D_s, into ``sliding``
+            if Ḋ₀ > 0 there, else into ``dead``.
+``dead``    D < D_s: φ̇ = 0, Ḋ = Ḋ₀. Leaves when D rises to D_s, into ``sliding``.
+``sliding`` D = D_s: the equivalent control bᵀφ̇ = Ḋ₀ + λ2 (D − D_s) (the second term
+            only removes numerical drift), Ḋ = 0. Leaves into ``dead`` when Ḋ₀ ≤ 0.
+
+So after D first reaches D_s it never exceeds it again: d_a ≤ √(2 D_s) from then on.
+Switches are located on the integrator's dense output (guards checked at every
+step, then a root solve) and recorded as events.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+from scipy.optimize import brentq
+
+from theory.integrate import SolverSettings, StopIntegration, integrate
+
+from . import kinematics
+from .controller import ControllerSingularity, VelocityAccelerationController
+from .model import PHI0, THETA0
+from .simulate import _log_row, _new_log, _result
+
+__all__ = ["MODES", "orientation_mode_rates", "simulate_continuous"]
+
+MODES = ("active", "sliding", "dead")
+
+
+def orientation_mode_rates(controller: VelocityAccelerationController, t, theta, dtheta, phi,
+                           mode, J=None, frames=None):
+    """φ̇ of the continuous-time rule in ``mode``; returns (φ̇, D, Ḋ₀)."""
+    if mode not in MODES:
+        raise ValueError(f"mode must be one of {MODES}, got {mode!r}")
+    ns, dns, n, dn_dth, dn_dphi, D = controller.orientation_terms(t, theta, dtheta, phi, J,
+                                                                  frames)
+    drift = -float(n @ dns) - float(ns @ (dn_dth @ dtheta))
+    if mode == "dead":
+        return np.zeros(controller.model.gripper_dof), D, drift
+    b = dn_dphi.T @ ns
+    nb = float(b @ b)
+    if not nb > controller.min_gain**2:
+        raise ControllerSingularity(
+            f"(4.9) is singular at t = {t:.4f} s: ‖(∂n/∂φ)ᵀ n*‖ = {np.sqrt(nb):.3g}, "
+            f"D = {D:.4g}, φ = {np.round(phi, 4).tolist()}")
+    wanted = -controller.lam2 * (D if mode == "active" else D - controller.D_s)
+    return b * (drift - wanted) / nb, D, drift
+
+
+def _guard(mode, D, drift, D_s):
+    """> 0 while the mode holds; the switch is where it crosses zero."""
+    if mode == "active":
+        return D - D_s
+    if mode == "dead":
+        return D_s - D
+    return drift
+
+
+def simulate_continuous(controller: VelocityAccelerationController, t_final=10.0, period=0.05,
+                        theta0=THETA0, dtheta0=None, phi0=PHI0,
+                        settings: SolverSettings | None = None, max_speed=1e3):
+    """The continuous-time loop, logged at t_k = k·period like :func:`robot.simulate.simulate`.
+
+    The logged ``Q`` and ``dphi`` are the continuous controls at t_k (nothing is held);
+    ``active`` is True outside the ``dead`` mode; ``events`` lists (t, from, to).
+    """
+    if not (period > 0 and t_final > 0):
+        raise ValueError(f"period and t_final must be > 0, got {period}, {t_final}")
+    model = controller.model
+    N = model.dof
+    settings = settings or SolverSettings(rtol=1e-10, atol=1e-10, first_step=period)
+    s = np.concatenate([np.asarray(theta0, float),
+                        np.zeros(N) if dtheta0 is None else np.asarray(dtheta0, float),
+                        np.asarray(phi0, float)])
+    D0 = controller.orientation_terms(0.0, s[:N], s[N:2 * N], s[2 * N:])[5]
+    mode = "active" if D0 >= controller.D_s else "dead"
+    events, log, nfev = [], _new_log(), 0
+    status, message = "ok", f"reached t = {t_final} s"
+
+    def parts(t, y, mode):
+        th, dth, ph = y[:N], y[N:2 * N], y[2 * N:]
+        f = kinematics.forward(model, th)
+        dd, J, f, _ = controller.commanded_acceleration(t, th, dth, f)
+        dphi, D, drift = orientation_mode_rates(controller, t, th, dth, ph, mode, J, f)
+        return dd, dphi, D, drift
+
+    def rhs_for(mode):
+        def rhs(t, y):
+            try:
+                dd, dphi, _, _ = parts(t, y, mode)
+            except ControllerSingularity as exc:
+                raise StopIntegration("singular", str(exc)) from exc
+            return np.concatenate([y[N:2 * N], dd, dphi])
+        return rhs
+
+    def guard(t, y, mode):
+        _, _, D, drift = parts(t, y, mode)
+        return _guard(mode, D, drift, controller.D_s)
+
+    steps = int(round(t_final / period))
+    for k in range(steps + 1):
+        t = k * period
+        th, dth, ph = s[:N], s[N:2 * N], s[2 * N:]
+        try:
+            out = controller(t, th, dth, ph)
+            dphi, D, _ = orientation_mode_rates(controller, t, th, dth, ph, mode, out.J)
+        except ControllerSingularity as exc:
+            status, message = "singular", str(exc)
+            break
+        out = dataclasses.replace(out, dphi=dphi, D=D, active=mode != "dead")
+        _log_row(log, controller, t, th, dth, ph, out)
+        if k == steps:
+            break
+        t_now, t_end = t, t + period
+        while t_now < t_end - 1e-12:
+            run = integrate(rhs_for(mode), (t_now, t_end), s, settings)
+            nfev += run.nfev
+            if not run.ok:
+                status, message = run.status, f"continuous run: {run.message}"
+                break
+            g = [guard(tt, yy, mode) for tt, yy in zip(run.t[1:], run.y[1:])]
+            hit = next((i for i, gi in enumerate(g) if gi <= 0), None)
+            if hit is None:
+                t_now, s = t_end, run.y[-1]
+                continue
+            a, b = run.t[hit], run.t[hit + 1]
+            ga = guard(a, run(a), mode) if hit else 1.0
+            t_sw = brentq(lambda tt: guard(tt, run(tt), mode), a, b, xtol=1e-12) \
+                if ga > 0 else a
+            s = run(t_sw)
+            _, _, D, drift = parts(t_sw, s, mode)
+            new = {"active": "sliding" if drift > 0 else "dead", "dead": "sliding",
+                   "sliding": "dead"}[mode]
+            events.append((float(t_sw), mode, new))
+            mode, t_now = new, t_sw
+        if status != "ok":
+            break
+        if not np.max(np.abs(s[N:2 * N])) < max_speed:
+            status, message = "diverged", (
+                f"joint speed ‖θ̇‖∞ = {np.max(np.abs(s[N:2 * N])):.3g} rad/s exceeded "
+                f"{max_speed:g} at t = {t_end:.3f} s")
+            break
+    return _result(log, status=status, message=message, hold="continuous", period=period,
+                   settings=settings, nfev=nfev, events=tuple(events))
