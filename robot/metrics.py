@@ -1,0 +1,97 @@
+"""Figures of merit of a run: time-to-grasp and accuracy, and parameter sweeps of them.
+
+Time-to-grasp (not in the paper; defined here so that studies can compare runs):
+the first sample time t_k from which, for a dwell time τ, every sample has
+
+    ‖p* − p‖ < r   and   d_a = ‖n* − n‖ < d,
+
+i.e. the gripper is at the target *and* pointing at it, and stays so for τ seconds.
+Defaults r = 0.05 m, d = 0.1 (the paper's level; about 5.7°), τ = 0.5 s. A run that
+never satisfies it, or ends before the dwell is over, has no time-to-grasp (None).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+
+import numpy as np
+
+from .simulate import SimulationResult, simulate
+
+__all__ = ["GraspCriterion", "time_to_grasp", "accuracy", "sweep", "SweepPoint"]
+
+
+@dataclass(frozen=True)
+class GraspCriterion:
+    """r (m), d (dimensionless, on d_a) and the dwell τ (s) of the time-to-grasp."""
+
+    radius: float = 0.05
+    direction: float = 0.1
+    dwell: float = 0.5
+
+    def __post_init__(self):
+        for name in ("radius", "direction"):
+            if not getattr(self, name) > 0:
+                raise ValueError(f"{name} must be > 0, got {getattr(self, name)!r}")
+        if not self.dwell >= 0:
+            raise ValueError(f"dwell must be >= 0 seconds, got {self.dwell!r}")
+
+
+def time_to_grasp(result: SimulationResult, criterion: GraspCriterion = GraspCriterion()):
+    """The first t_k with ‖p* − p‖ < r and d_a < d at every sample of [t_k, t_k + τ]."""
+    inside = (result.err < criterion.radius) & (result.d_a < criterion.direction)
+    t = result.t
+    # end[k]: the last sample time of the run of inside samples that contains k
+    end = np.full(len(t), -np.inf)
+    for k in range(len(t) - 1, -1, -1):
+        if inside[k]:
+            end[k] = end[k + 1] if k + 1 < len(t) and inside[k + 1] else t[k]
+    ok = inside & (end - t >= criterion.dwell - 1e-12)
+    return float(t[np.argmax(ok)]) if ok.any() else None
+
+
+def accuracy(result: SimulationResult, window: float = 2.0):
+    """(max ‖p* − p‖, max d_a) over the last ``window`` seconds of the run."""
+    if not window > 0:
+        raise ValueError(f"window must be > 0 seconds, got {window!r}")
+    late = result.t >= result.t[-1] - window
+    return float(result.err[late].max()), float(result.d_a[late].max())
+
+
+@dataclass(frozen=True)
+class SweepPoint:
+    """One point of a :func:`sweep`: the parameter value and what was measured."""
+
+    value: float
+    time_to_grasp: float | None
+    final_error: float          # max ‖p* − p‖ over the accuracy window
+    final_direction: float      # max d_a over the accuracy window
+    status: str
+
+
+_SIMULATE_PARAMETERS = ("period",)
+
+
+def sweep(controller, parameter: str, values, t_final=10.0, hold="acceleration",
+          criterion: GraspCriterion = GraspCriterion(), window=2.0, **simulate_kwargs):
+    """Run :func:`robot.simulate.simulate` for each value of one parameter.
+
+    ``parameter`` is ``"period"`` (the sampling period T) or a field of the controller
+    (``"lam1"``, ``"mu1"``, ``"lam2"``, ``"D_s"``, ``"null_damping"`` …), replaced in a
+    copy of ``controller``. Returns a list of :class:`SweepPoint`.
+    """
+    fields = {f.name for f in dataclasses.fields(controller)}
+    if parameter not in fields and parameter not in _SIMULATE_PARAMETERS:
+        raise ValueError(f"parameter must be 'period' or a controller field "
+                         f"({sorted(fields - {'model', 'target'})}), got {parameter!r}")
+    points = []
+    for v in values:
+        if parameter == "period":
+            ctrl, kw = controller, {"period": float(v)}
+        else:
+            ctrl, kw = dataclasses.replace(controller, **{parameter: v}), {}
+        r = simulate(ctrl, t_final, hold=hold, **kw, **simulate_kwargs)
+        e, d = accuracy(r, window)
+        points.append(SweepPoint(float(v), time_to_grasp(r, criterion), e, d, r.status))
+    return points
