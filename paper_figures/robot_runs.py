@@ -57,12 +57,17 @@ def theorem32_demo(model, t_final, gains=(3.0, 2.0)):
     return {"counterexample": cx, "confirmation": cf, "bound": model.workspace_bound(delta)}
 
 
-def compute(t_final=10.0):
-    model = paper_robot()
-    ctrl = VelocityAccelerationController(model)
+def compute(t_final=10.0, controller=None, variants=True, sweep=True, theorem32=True):
+    """Runs of the paper's scenario: Q held and θ̈ held always; with ``variants`` the
+    continuous-time and grasp-radius runs, with ``sweep`` the sampling-period sweep,
+    with ``theorem32`` the robot's Theorem 3.2 demo. ``controller`` defaults to the
+    paper's (on :func:`robot.model.paper_robot`)."""
+    ctrl = controller or VelocityAccelerationController(paper_robot())
+    model = ctrl.model
     runs = {hold: simulate(ctrl, t_final, hold=hold) for hold in ("torque", "acceleration")}
-    runs["continuous"] = simulate_continuous(ctrl, t_final)
-    runs["grasp"] = simulate(ctrl, t_final, hold="torque", grasp_radius=GRASP_RADIUS)
+    if variants:
+        runs["continuous"] = simulate_continuous(ctrl, t_final)
+        runs["grasp"] = simulate(ctrl, t_final, hold="torque", grasp_radius=GRASP_RADIUS)
     ed = ErrorDynamics((ctrl.lam1, ctrl.mu1), dim=3)
     jet0 = ctrl.target.jet(0.0)
     e0 = np.vstack([jet0[0] - kinematics.gripper_root(model, THETA0), jet0[1]])
@@ -70,7 +75,7 @@ def compute(t_final=10.0):
     prediction = np.linalg.norm(ed.free_error(e0, t), axis=1)
     steady = ErrorDynamics((ctrl.lam1, ctrl.mu1)).steady_state_circle(
         0.05, ctrl.target.radius, ctrl.target.omega)
-    sweep = sampling_sweep(ctrl, t_final) if t_final > CLAIM_TIME else []
-    demo = theorem32_demo(model, min(t_final, 4.0))
+    table = sampling_sweep(ctrl, t_final) if sweep and t_final > CLAIM_TIME else []
+    demo = theorem32_demo(model, min(t_final, 4.0)) if theorem32 else None
     return {"model": model, "controller": ctrl, "runs": runs, "prediction": prediction,
-            "steady": steady, "e0": e0, "sweep": sweep, "theorem32": demo}
+            "steady": steady, "e0": e0, "sweep": table, "theorem32": demo}
