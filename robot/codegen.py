@@ -18,7 +18,7 @@ independent check in the tests:
   the base acceleration).
 
 :func:`compiled_dynamics` caches the generated function per arm (by the arm's
-numbers), so the code is generated once per process (about a second for the paper's
+numbers), so the code is generated once per process (about 0.3 s for the paper's
 arm, reported by ``benchmarks/bench_robot.py`` as the cold cost).
 """
 

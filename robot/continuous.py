@@ -21,7 +21,8 @@ the state slides along D = D_s (Filippov). The rule used here, with three modes:
 
 So after D first reaches D_s it never exceeds it again: d_a ≤ √(2 D_s) from then on.
 Switches are located on the integrator's dense output (guards checked at every
-step, then a root solve) and recorded as events.
+step, then a root solve) and recorded as events. A run that keeps switching (more than
+``MAX_SWITCHES`` within one logging period) stops with status "chattering".
 """
 
 from __future__ import annotations
@@ -41,6 +42,10 @@ from .simulate import _log_row, _new_log, _result
 __all__ = ["MODES", "orientation_mode_rates", "simulate_continuous"]
 
 MODES = ("active", "sliding", "dead")
+#: a guard must fall below −GUARD_TOL to end a mode (so rounding at a switch is ignored)
+GUARD_TOL = 1e-12
+#: switches allowed within one logging period before the run stops as "chattering"
+MAX_SWITCHES = 50
 
 
 def orientation_mode_rates(controller: VelocityAccelerationController, t, theta, dtheta, phi,
@@ -128,19 +133,21 @@ def simulate_continuous(controller: VelocityAccelerationController, t_final=10.0
         if k == steps:
             break
         t_now, t_end = t, t + period
+        switches = 0
         while t_now < t_end - 1e-12:
             run = integrate(rhs_for(mode), (t_now, t_end), s, settings)
             nfev += run.nfev
             if not run.ok:
                 status, message = run.status, f"continuous run: {run.message}"
                 break
+            # a mode ends where its guard goes below zero (beyond rounding)
             g = [guard(tt, yy, mode) for tt, yy in zip(run.t[1:], run.y[1:])]
-            hit = next((i for i, gi in enumerate(g) if gi <= 0), None)
+            hit = next((i for i, gi in enumerate(g) if gi < -GUARD_TOL), None)
             if hit is None:
                 t_now, s = t_end, run.y[-1]
                 continue
             a, b = run.t[hit], run.t[hit + 1]
-            ga = guard(a, run(a), mode) if hit else 1.0
+            ga = guard(a, run(a), mode)
             t_sw = brentq(lambda tt: guard(tt, run(tt), mode), a, b, xtol=1e-12) \
                 if ga > 0 else a
             s = run(t_sw)
@@ -149,6 +156,13 @@ def simulate_continuous(controller: VelocityAccelerationController, t_final=10.0
                    "sliding": "dead"}[mode]
             events.append((float(t_sw), mode, new))
             mode, t_now = new, t_sw
+            switches += 1
+            if switches > MAX_SWITCHES:
+                status, message = "chattering", (
+                    f"more than {MAX_SWITCHES} mode switches in [{t:.3f}, {t_end:.3f}] s "
+                    f"(last at t = {t_sw:.6f} s, D = {D:.4g}, Ḋ₀ = {drift:.3g}): the "
+                    f"dead-zone rule does not settle here")
+                break
         if status != "ok":
             break
         if not np.max(np.abs(s[N:2 * N])) < max_speed:

@@ -92,3 +92,13 @@ def test_grasp_radius_freezes_the_orientation_target():
         assert grasp.d_a[j] == pytest.approx(np.linalg.norm(n_frozen - n), abs=1e-12)
     with pytest.raises(ValueError, match="grasp_radius"):
         simulate(CTRL, 1.0, grasp_radius=-1.0)
+
+
+def test_switch_budget_stops_with_a_reason(monkeypatch):
+    """A run that switches more often than allowed stops, says where, and keeps its log."""
+    import robot.continuous as rc
+    monkeypatch.setattr(rc, "MAX_SWITCHES", 0)
+    r = rc.simulate_continuous(CTRL, 2.5)
+    assert r.status == "chattering" and "mode switches" in r.message
+    t_sw = r.events[0][0]
+    assert len(r.t) == int(t_sw / 0.05) + 1          # logged up to the interval of the stop
