@@ -61,7 +61,20 @@ def reconstruction_rows(data):
          f"l = {model.last_link_length:g} m"),
         ("gains", "the paper's", f"λ1 = {ctrl.lam1:g}, μ1 = {ctrl.mu1:g}, λ2 = {ctrl.lam2:g}, "
          f"D_s = {ctrl.D_s:g}"),
-    ]
+    ] + choice_rows(data)
+
+
+def choice_rows(data):
+    """The measured effect of the reconstructed masses and gravity on the Q-held run."""
+    from .robot_runs import late_direction_error
+    rows = []
+    for name, r in data.get("choices", {}).items():
+        late = late_direction_error(r)
+        tail = (f", max d_a for t > 2.5 s {late[0]:.3f}" if late else "")
+        rows.append((f"Q held, {name}", "effect of a reconstructed choice",
+                     f"‖p* − p‖ at {r.t[-1]:g} s = {r.err[-1]:.6f} m{tail}, largest torque "
+                     f"{np.abs(r.Q).max():.0f} N·m; status {r.status}"))
+    return rows
 
 
 def write_report(path, theory_data, robot_rows=(), reconstruction=()):

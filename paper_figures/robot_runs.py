@@ -2,6 +2,8 @@
 and the report (computing only; the fig_* modules plot)."""
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 
 from robot import kinematics
@@ -42,6 +44,22 @@ def sampling_sweep(ctrl, t_final, periods=SWEEP_PERIODS):
     return rows
 
 
+#: reconstructed choices whose effect the report measures (Q held): name → paper_robot kwargs
+CHOICES = {"paper reconstruction (density 300 kg/m³, g = 9.81 m/s²)": {},
+           "density 100 kg/m³": {"density": 100.0},
+           "density 1000 kg/m³": {"density": 1000.0},
+           "no gravity": {"gravity": 0.0}}
+
+
+def choice_effects(ctrl, t_final):
+    """The paper scenario (Q held) on variants of the reconstruction (:data:`CHOICES`)."""
+    out = {}
+    for name, kwargs in CHOICES.items():
+        c = dataclasses.replace(ctrl, model=paper_robot(**kwargs))
+        out[name] = simulate(c, t_final, hold="torque")
+    return out
+
+
 def theorem32_demo(model, t_final, gains=(3.0, 2.0)):
     """The law (4.4) without p̈* against p*(t) = p(θ̃(t) + Δ), and the full law on the same
     target (a separate Radau solve), Δ = (0, …, 0, π)."""
@@ -65,9 +83,11 @@ def compute(t_final=10.0, controller=None, variants=True, sweep=True, theorem32=
     ctrl = controller or VelocityAccelerationController(paper_robot())
     model = ctrl.model
     runs = {hold: simulate(ctrl, t_final, hold=hold) for hold in ("torque", "acceleration")}
+    choices = {}
     if variants:
         runs["continuous"] = simulate_continuous(ctrl, t_final)
         runs["grasp"] = simulate(ctrl, t_final, hold="torque", grasp_radius=GRASP_RADIUS)
+        choices = choice_effects(ctrl, t_final)
     ed = ErrorDynamics((ctrl.lam1, ctrl.mu1), dim=3)
     jet0 = ctrl.target.jet(0.0)
     e0 = np.vstack([jet0[0] - kinematics.gripper_root(model, THETA0), jet0[1]])
@@ -78,4 +98,5 @@ def compute(t_final=10.0, controller=None, variants=True, sweep=True, theorem32=
     table = sampling_sweep(ctrl, t_final) if sweep and t_final > CLAIM_TIME else []
     demo = theorem32_demo(model, min(t_final, 4.0)) if theorem32 else None
     return {"model": model, "controller": ctrl, "runs": runs, "prediction": prediction,
-            "steady": steady, "e0": e0, "sweep": table, "theorem32": demo}
+            "steady": steady, "e0": e0, "sweep": table, "theorem32": demo,
+            "choices": choices}

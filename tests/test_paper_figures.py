@@ -21,9 +21,11 @@ def test_main_command_writes_figures_and_report(tmp_path):
     inf = float(re.search(r"inf ‖p\* − p‖ = ([0-9.]+)", report).group(1))
     assert abs(inf - 1.0) < 1e-9
     # every table row has four cells (no stray "|" inside a cell)
-    main_table = report.split("## What depends")[0]
+    main_table, recon = report.split("## What depends")
     rows = [ln for ln in main_table.splitlines() if ln.startswith("|")]
     assert rows and all(ln.count("|") == 5 for ln in rows)
+    rows = [ln for ln in recon.splitlines() if ln.startswith("|")]
+    assert len(rows) > 5 and all(ln.count("|") == 4 for ln in rows)
 
 
 def test_simulation_csv_columns_and_determinism(tmp_path):

@@ -154,3 +154,16 @@ def test_generated_and_numpy_dynamics_give_the_same_run():
     assert a.nfev == b.nfev == 20 * 13      # one DOP853 step (12 + 1 evaluations) per period
     with pytest.raises(ValueError, match="dynamics must be"):
         simulate(ctrl, 1.0, dynamics="fast")
+
+
+def test_uniform_density_does_not_change_the_motion():
+    """Scaling every mass and inertia by c scales A, B and the law's Q by c: θ(t) is the same
+    (the reconstruction's density is irrelevant to every figure; gravity is not)."""
+    light = VelocityAccelerationController(paper_robot(density=100.0))
+    heavy = VelocityAccelerationController(paper_robot(density=900.0))
+    a = simulate(light, 1.0, hold="torque")
+    b = simulate(heavy, 1.0, hold="torque")
+    np.testing.assert_allclose(a.theta, b.theta, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(b.Q, 9.0 * a.Q, rtol=1e-9)
+    no_g = simulate(VelocityAccelerationController(paper_robot(gravity=0.0)), 1.0, hold="torque")
+    assert np.max(np.abs(no_g.theta - a.theta)) > 1e-4
