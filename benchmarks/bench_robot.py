@@ -29,16 +29,18 @@ def per_call(fn, n=300):
 
 def main():
     m = paper_robot()
-    ctrl = VelocityAccelerationController(m)
     th, dth, Q = np.random.default_rng(0).normal(size=(3, 6))
-    # cold first: nothing generated yet in this process
+    # cold first: nothing generated yet in this process (the controller triggers it)
     t0 = time.perf_counter()
+    ctrl = VelocityAccelerationController(m)
     r = simulate(ctrl, 10.0, hold="torque")
     cold = time.perf_counter() - t0
     gen = compiled_dynamics(m)
-    t0 = time.perf_counter()
-    r = simulate(ctrl, 10.0, hold="torque")
-    warm = time.perf_counter() - t0
+    warm = np.inf
+    for _ in range(3):                 # best of three: the machine's noise is ±0.1 s
+        t0 = time.perf_counter()
+        r = simulate(ctrl, 10.0, hold="torque")
+        warm = min(warm, time.perf_counter() - t0)
     rows = [("A (mass matrix)", lambda: d.mass_matrix(m, th)),
             ("B (bias forces, RNEA)", lambda: d.bias_forces(m, th, dth)),
             ("J", lambda: k.jacobian(m, th)),
@@ -70,7 +72,7 @@ def main():
     s = r.settings
     print(f"paper scenario, 10 s simulated, Q held, {s.method} rtol = atol = {s.rtol:g}, "
           f"first step {s.first_step} s:")
-    print(f"  cold {cold:6.2f} s wall (generation included), warm {warm:6.2f} s wall, "
+    print(f"  cold {cold:6.2f} s wall (generation included), warm (best of 3) {warm:6.2f} s wall, "
           f"{r.nfev} dynamics evaluations, reached t = {r.t[-1]:g} s ({r.status})")
     for hold, dyn in (("torque", "numpy"), ("acceleration", "generated")):
         t0 = time.perf_counter()

@@ -11,7 +11,8 @@ import numpy as np
 
 from theory.laws import check_hurwitz
 
-from . import dynamics, kinematics
+from . import kinematics
+from .codegen import compiled_dynamics
 from .model import ArmModel
 from .targets import PAPER_CIRCLE
 
@@ -77,6 +78,7 @@ class VelocityAccelerationController:
             raise ValueError(f"D_s must be > 0 (the dead zone), got {self.D_s}")
         if self.null_damping < 0:
             raise ValueError(f"null_damping must be >= 0, got {self.null_damping}")
+        object.__setattr__(self, "_dynamics", compiled_dynamics(self.model))
 
     def commanded_acceleration(self, t, theta, dtheta, frames=None):
         """θ̈ of (4.4): J⁺(p̈* + λ1(ṗ* − Jθ̇) + μ1(p* − p) − h1), J⁺ = Jᵀ(JJᵀ)⁻¹."""
@@ -98,11 +100,14 @@ class VelocityAccelerationController:
         return dd, J, f, cond
 
     def torques(self, t, theta, dtheta):
-        """Q of (4.4, corrected; NOTES.md erratum 3): Q = A(θ) θ̈_cmd + B(θ, θ̇)."""
+        """Q of (4.4, corrected; NOTES.md erratum 3): Q = A(θ) θ̈_cmd + B(θ, θ̇).
+
+        A and B come from the generated code of :mod:`robot.codegen` (equal to those of
+        :mod:`robot.dynamics` to rounding; the tests check both against Pinocchio).
+        """
         dd, J, f, cond = self.commanded_acceleration(t, theta, dtheta)
-        Q = dynamics.mass_matrix(self.model, theta, f) @ dd + \
-            dynamics.bias_forces(self.model, theta, dtheta, f)
-        return Q, dd, J, f, cond
+        A, B = self._dynamics.mass_and_bias(theta, dtheta)
+        return A @ dd + B, dd, J, f, cond
 
     def orientation_terms(self, t, theta, dtheta, phi, J=None, frames=None, n_star=None):
         """n*, ṅ*, n, ∂n/∂θ, ∂n/∂φ and D at one instant (Section 4, (4.6)).

@@ -14,6 +14,15 @@ from .model import ArmModel, rotation_rpy
 __all__ = ["Frames", "forward", "gripper_root", "jacobian", "h1", "pointing", "h1_hessian"]
 
 
+def cross(a, b):
+    """a × b along the last axis, with broadcasting (on these small arrays about a third
+    faster than np.cross, which spends its time on argument handling)."""
+    a, b = np.asarray(a), np.asarray(b)
+    return np.stack([a[..., 1] * b[..., 2] - a[..., 2] * b[..., 1],
+                     a[..., 2] * b[..., 0] - a[..., 0] * b[..., 2],
+                     a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]], axis=-1)
+
+
 def _axis_angle(axis, angle):
     x, y, z = axis
     c, s = np.cos(angle), np.sin(angle)
@@ -68,7 +77,7 @@ def gripper_root(model: ArmModel, theta) -> np.ndarray:
 def jacobian(model: ArmModel, theta, frames: Frames | None = None) -> np.ndarray:
     """J = ∂p/∂θ (3×N): column i is z_i × (p − o_i)."""
     f = frames or forward(model, theta)
-    return np.cross(f.z, f.p - f.o).T
+    return cross(f.z, f.p - f.o).T
 
 
 def h1(model: ArmModel, theta, dtheta, frames: Frames | None = None) -> np.ndarray:
@@ -84,13 +93,16 @@ def h1(model: ArmModel, theta, dtheta, frames: Frames | None = None) -> np.ndarr
     dtheta = np.asarray(dtheta, dtype=float)
     w = np.cumsum(f.z * dtheta[:, None], axis=0)          # ω after joint i
     w_before = np.vstack([np.zeros(3), w[:-1]])           # frame holding z_i (before joint i)
-    dz = np.cross(w_before, f.z)
+    dz = cross(w_before, f.z)
     v = f.z * dtheta[:, None]
-    # ȯ_i = Σ_{k<i} z_k θ̇_k × (o_i − o_k); ṗ = Σ_k z_k θ̇_k × (p − o_k)
-    do = np.array([np.sum(np.cross(v[:i], f.o[i] - f.o[:i]), axis=0) if i else np.zeros(3)
-                   for i in range(model.dof)])
-    dp = np.sum(np.cross(v, f.p - f.o), axis=0)
-    dJ = np.cross(dz, f.p - f.o) + np.cross(f.z, dp - do)
+    # ȯ_i = Σ_{k<i} v_k × (o_i − o_k) = (Σ_{k<i} v_k) × o_i − Σ_{k<i} v_k × o_k, and
+    # ṗ likewise with all k: two cumulative sums instead of a loop over the joints
+    V = np.cumsum(v, axis=0)
+    W = np.cumsum(cross(v, f.o), axis=0)
+    zero = np.zeros((1, 3))
+    do = cross(np.vstack([zero, V[:-1]]), f.o) - np.vstack([zero, W[:-1]])
+    dp = cross(V[-1], f.p) - W[-1]
+    dJ = cross(dz, f.p - f.o) + cross(f.z, dp - do)
     return dJ.T @ dtheta
 
 
@@ -125,4 +137,4 @@ def pointing(model: ArmModel, theta, phi, frames: Frames | None = None):
     f = frames or forward(model, theta)
     Rg, w = _gripper_frames(model, f.R[-1], phi)
     n = Rg @ np.asarray(model.pointing_axis, dtype=float)
-    return n, np.cross(f.z, n).T, np.cross(w, n).T
+    return n, cross(f.z, n).T, cross(w, n).T

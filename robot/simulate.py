@@ -130,7 +130,7 @@ def simulate(controller: VelocityAccelerationController, t_final=10.0, period=0.
     N = model.dof
     settings = settings or SolverSettings(rtol=1e-10, atol=1e-10, first_step=period)
     if dynamics == "generated" and hold == "torque":
-        fd = compiled_dynamics(model).forward_dynamics
+        fd = compiled_dynamics(model).forward_dynamics_unchecked
     else:
         fd = lambda th, dth, Q: _dynamics.forward_dynamics(model, th, dth, Q)
     theta = np.array(theta0, dtype=float)

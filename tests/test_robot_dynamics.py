@@ -154,3 +154,13 @@ def test_generated_code_is_per_arm():
     assert not np.allclose(compiled_dynamics(heavier).mass_matrix(th),
                            compiled_dynamics(MODEL).mass_matrix(th))
     assert "def arm_dynamics(theta, dtheta):" in compiled_dynamics(MODEL).source
+
+
+def test_generated_code_rejects_bad_input():
+    gen = compiled_dynamics(MODEL)
+    with pytest.raises(ValueError, match="theta must be 6 finite numbers"):
+        gen.mass_and_bias(np.zeros(5), np.zeros(6))
+    with pytest.raises(ValueError, match="dtheta must be 6 finite numbers.*non-finite"):
+        gen.mass_and_bias(np.zeros(6), np.r_[np.nan, np.zeros(5)])
+    with pytest.raises(ValueError, match="Q must be"):
+        gen.forward_dynamics(np.zeros(6), np.zeros(6), np.zeros(3))
