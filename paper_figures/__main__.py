@@ -22,7 +22,8 @@ def main(argv=None):
     args = parser.parse_args(argv)
     matplotlib.use("Agg")
     from . import (fig1_robot, fig2_position_error, fig3_direction_error, fig_controls,
-                   fig_hold_modes, fig_theorem32_robot, report, robot_runs, theory_figures)
+                   fig_hold_modes, fig_long_horizon, fig_theorem32_robot, report, robot_runs,
+                   theory_figures)
     out = args.out
     out.mkdir(parents=True, exist_ok=True)
     wanted = args.only or FIGURES
@@ -43,6 +44,7 @@ def main(argv=None):
         fig_controls.make(robot_data, out)
         fig_hold_modes.make(robot_data, out)
         fig_theorem32_robot.make(robot_data, out)
+        fig_long_horizon.make(robot_data, out)
         robot_data["runs"]["torque"].write_csv(out / "simulation.csv")
         robot_data["runs"]["acceleration"].write_csv(out / "simulation_hold_acceleration.csv")
         robot_data["runs"]["continuous"].write_csv(out / "simulation_continuous.csv")

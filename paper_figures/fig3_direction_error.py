@@ -14,6 +14,9 @@ def plot(data, ax=None):
     for hold, style in (("torque", "-"), ("acceleration", "--")):
         r = runs[hold]
         ax.plot(r.t, r.d_a, style, label=f"sampled, hold {'Q' if hold == 'torque' else 'θ̈'}")
+    if "continuous" in runs:
+        c = runs["continuous"]
+        ax.plot(c.t, c.d_a, "-.", label="continuous time (sliding at D = D_s)")
     r = runs["torque"]
     ax.plot(r.t, r.d_a[0] * np.exp(-ctrl.lam2 * r.t / 2), ":", color="k",
             label="d_a(0) exp(−λ2 t / 2) (law active, continuous)")

@@ -166,6 +166,13 @@ def robot_rows(data):
                      "max angle: " + ", ".join(f"{n} {a:.2f}°" for n, a in angles),
                      "; ".join(f"{n}: {'holds' if a < 6 else 'does not hold'}"
                                for n, a in angles)))
+    for name, r in data.get("long", {}).items():
+        tail = r.t > 10.0
+        rows.append((f"long horizon ({name}), to {r.t[-1]:g} s", "not shown",
+                     f"for t > 10 s: max d_a = {r.d_a[tail].max():.3f}, max ‖p* − p‖ = "
+                     f"{r.err[tail].max():.4f} m, max null-space speed = "
+                     f"{r.null_speed[tail].max():.2f} rad/s; {r.status}: {r.message}",
+                     "bounded" if r.ok else "stops: " + r.status))
     demo = data["theorem32"]
     cx, cf = demo["counterexample"], demo["confirmation"]
     rows.append(("Theorem 3.2 on the robot: (4.4) without p̈*, p* = p(θ̃ + Δ)",

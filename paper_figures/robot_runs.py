@@ -20,6 +20,9 @@ from theory.error_dynamics import ErrorDynamics
 GRASP_RADIUS = 0.1
 #: sampling periods of the sweep that asks when the paper's Fig. 3 claim holds
 SWEEP_PERIODS = (0.05, 0.04, 0.03, 0.025, 0.02, 0.015, 0.01)
+#: the long horizon of the report's last sampled runs (s), and the null-space damping tried
+LONG_HORIZON = 40.0
+NULL_DAMPING = 2.0
 #: the claim: d_a < 0.1 for t > 2.5 s
 CLAIM_TIME, CLAIM_LEVEL = 2.5, 0.1
 
@@ -60,6 +63,15 @@ def choice_effects(ctrl, t_final):
     return out
 
 
+def long_horizon(ctrl, t_final=LONG_HORIZON):
+    """Q held, θ̈ held, and Q held with null-space damping, over a long horizon."""
+    damped = dataclasses.replace(ctrl, null_damping=NULL_DAMPING)
+    return {"Q held": simulate(ctrl, t_final, hold="torque"),
+            "θ̈ held": simulate(ctrl, t_final, hold="acceleration"),
+            f"Q held, null-space damping k = {NULL_DAMPING:g}":
+                simulate(damped, t_final, hold="torque")}
+
+
 def theorem32_demo(model, t_final, gains=(3.0, 2.0)):
     """The law (4.4) without p̈* against p*(t) = p(θ̃(t) + Δ), and the full law on the same
     target (a separate Radau solve), Δ = (0, …, 0, π)."""
@@ -88,6 +100,7 @@ def compute(t_final=10.0, controller=None, variants=True, sweep=True, theorem32=
         runs["continuous"] = simulate_continuous(ctrl, t_final)
         runs["grasp"] = simulate(ctrl, t_final, hold="torque", grasp_radius=GRASP_RADIUS)
         choices = choice_effects(ctrl, t_final)
+    long = long_horizon(ctrl) if variants and t_final >= 10.0 else {}
     ed = ErrorDynamics((ctrl.lam1, ctrl.mu1), dim=3)
     jet0 = ctrl.target.jet(0.0)
     e0 = np.vstack([jet0[0] - kinematics.gripper_root(model, THETA0), jet0[1]])
@@ -99,4 +112,4 @@ def compute(t_final=10.0, controller=None, variants=True, sweep=True, theorem32=
     demo = theorem32_demo(model, min(t_final, 4.0)) if theorem32 else None
     return {"model": model, "controller": ctrl, "runs": runs, "prediction": prediction,
             "steady": steady, "e0": e0, "sweep": table, "theorem32": demo,
-            "choices": choices}
+            "choices": choices, "long": long}

@@ -161,7 +161,10 @@ def simulate(controller: VelocityAccelerationController, t_final=10.0, period=0.
             Q = out.Q
 
             def rhs(_t, s, Q=Q):
-                return np.concatenate([s[N:], fd(s[:N], s[N:], Q)])
+                # a diverging run overflows inside the solver's stages; the integrator's
+                # own checks (non-finite, max_norm) then stop it with a reason
+                with np.errstate(over="ignore", invalid="ignore"):
+                    return np.concatenate([s[N:], fd(s[:N], s[N:], Q)])
 
             run = integrate(rhs, (t, t + period), np.concatenate([theta, dtheta]), settings,
                             dense=False)

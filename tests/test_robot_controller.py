@@ -167,3 +167,19 @@ def test_uniform_density_does_not_change_the_motion():
     np.testing.assert_allclose(b.Q, 9.0 * a.Q, rtol=1e-9)
     no_g = simulate(VelocityAccelerationController(paper_robot(gravity=0.0)), 1.0, hold="torque")
     assert np.max(np.abs(no_g.theta - a.theta)) > 1e-4
+
+
+def test_self_motion_diverges_with_q_held_and_null_damping_cures_it():
+    """The redundant arm's uncontrolled self-motion: over 35 s the Q-held run of the paper's
+    scenario diverges (stops with time and cond J, log kept); θ̈ held stays bounded; and
+    null-space damping keeps the Q-held run bounded with a smaller task error."""
+    ctrl = VelocityAccelerationController(MODEL)
+    q = simulate(ctrl, 35.0, hold="torque")
+    assert q.status == "diverged" and "cond J" in q.message and 20 < q.t[-1] < 35
+    assert len(q.t) == int(round(q.t[-1] / 0.05)) + 1
+    a = simulate(ctrl, 35.0, hold="acceleration")
+    assert a.ok and a.null_speed.max() < 2.0
+    damped = simulate(VelocityAccelerationController(MODEL, null_damping=2.0), 35.0,
+                      hold="torque")
+    assert damped.ok and damped.null_speed[damped.t > 10].max() < 0.01
+    assert damped.err[-1] < 0.1 * a.err[-1]
