@@ -39,3 +39,17 @@ def test_simulation_csv_columns_and_determinism(tmp_path):
     assert text == (b / "simulation.csv").read_text()
     cont = (a / "simulation_continuous.csv").read_text().splitlines()
     assert cont[0] == ",".join(CSV_COLUMNS) and len(cont) == 1 + 41
+
+
+def test_long_horizon_figure(tmp_path):
+    """The long-horizon figure (made only by the full run) from two short runs."""
+    from paper_figures import fig_long_horizon
+    from robot.controller import VelocityAccelerationController
+    from robot.model import paper_robot
+    from robot.simulate import simulate
+    ctrl = VelocityAccelerationController(paper_robot())
+    data = {"long": {"θ̈ held": simulate(ctrl, 0.5, hold="acceleration"),
+                     "Q held": simulate(ctrl, 0.5, hold="torque")}}
+    paths = fig_long_horizon.make(data, tmp_path)
+    assert [p.name for p in paths] == ["long_horizon.png", "long_horizon.pdf"]
+    assert fig_long_horizon.make({"long": {}}, tmp_path / "none") == []
