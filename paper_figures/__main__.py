@@ -52,7 +52,7 @@ def main(argv=None):
     if theory_data is not None:
         rows = report.robot_rows(robot_data) if robot_data is not None else ()
         recon = report.reconstruction_rows(robot_data) if robot_data is not None else ()
-        path = report.write_report(out / "report.md", theory_data, rows, recon)
+        path = report.write_report(out / "report.md", theory_data, rows, recon, robot_data)
         print(f"report: {path}")
     return 0
 
