@@ -97,8 +97,9 @@ def fig3_summary(data):
                          + (", ".join(f"{T:g} s" for T in ok) if ok else "none"))
     if not parts:
         return []
+    text = "; ".join(parts) + "."
     return ["## The Fig. 3 claim (d_a < 0.1 for t > 2.5 s) under each reading", "",
-            ("; ".join(parts) + ".").capitalize()[:1] + ("; ".join(parts) + ".")[1:], ""]
+            text[0].upper() + text[1:], ""]
 
 
 def write_report(path, theory_data, robot_rows=(), reconstruction=(), robot_data=None):
