@@ -183,3 +183,24 @@ def test_self_motion_diverges_with_q_held_and_null_damping_cures_it():
                       hold="torque")
     assert damped.ok and damped.null_speed[damped.t > 10].max() < 0.01
     assert damped.err[-1] < 0.1 * a.err[-1]
+
+
+def test_held_joint_acceleration_turns_p_ddot_like_the_circle():
+    """Why the arm's sampled lag (θ̈ held) is far below the idealised p̈-held lag: inside a
+    period p̈ = Jθ̈ + J̇θ̇ changes almost exactly as p̈* does, so the held feedforward is
+    nearly not delayed. The residual mismatch ≈ (lag ratio) ≈ 0.005 / 0.081."""
+    ctrl = VelocityAccelerationController(MODEL)
+    r = simulate(ctrl, 10.0, hold="acceleration")
+    T = r.period
+    mismatch = []
+    for i in range(160, 199):
+        th, dth = r.theta[i], r.dtheta[i]
+        dd = (r.dtheta[i + 1] - dth) / T                       # the held θ̈
+        th1, dth1 = th + dth * T + 0.5 * dd * T * T, dth + dd * T
+        a0 = k.jacobian(MODEL, th) @ dd + k.h1(MODEL, th, dth)
+        a1 = k.jacobian(MODEL, th1) @ dd + k.h1(MODEL, th1, dth1)
+        ds = ctrl.target.jet(r.t[i] + T)[2] - ctrl.target.jet(r.t[i])[2]
+        mismatch.append(np.linalg.norm((a1 - a0) - ds) / np.linalg.norm(ds))
+    assert np.mean(mismatch) < 0.1
+    ss = ErrorDynamics((ctrl.lam1, ctrl.mu1)).steady_state_circle(T)
+    assert r.err[r.t > 8].max() < 0.1 * ss.at_samples
