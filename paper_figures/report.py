@@ -57,6 +57,8 @@ def reconstruction_rows(data):
          "tests/test_robot_continuous.py, to 1e-7 relative"),
         ("lag and sawtooth of the sampled loop", "robot-dependent (J̇θ̇, A⁻¹B and n's drift "
          "inside each period)", "see the sampled rows above and hold_modes.png"),
+        ("sampled runs with θ̈ held", "the kinematics only (A and B never enter)",
+         "masses and gravity have no effect on them"),
         ("inf ‖p* − p‖ of Theorem 3.2", "2l: depends only on l",
          f"l = {model.last_link_length:g} m"),
         ("gains", "the paper's", f"λ1 = {ctrl.lam1:g}, μ1 = {ctrl.mu1:g}, λ2 = {ctrl.lam2:g}, "
