@@ -74,6 +74,23 @@ def main():
           f"first step {s.first_step} s:")
     print(f"  cold {cold:6.2f} s wall (generation included), warm (best of 3) {warm:6.2f} s wall, "
           f"{r.nfev} dynamics evaluations, reached t = {r.t[-1]:g} s ({r.status})")
+    try:                               # the optional compiled extra: pip install -e ".[fast]"
+        t0 = time.perf_counter()
+        fast_ctrl = VelocityAccelerationController(m, dynamics="llvm")
+        r = simulate(fast_ctrl, 10.0, hold="torque", dynamics="llvm")
+        cold_llvm = time.perf_counter() - t0
+        warm_llvm = np.inf
+        for _ in range(5):
+            t0 = time.perf_counter()
+            r = simulate(fast_ctrl, 10.0, hold="torque", dynamics="llvm")
+            warm_llvm = min(warm_llvm, time.perf_counter() - t0)
+        fast = compiled_dynamics(m, "llvm")
+        us = per_call(lambda: fast.forward_dynamics_unchecked(th, dth, Q))
+        print(f"  llvm backend (symengine): cold {cold_llvm:6.2f} s wall (LLVM compilation "
+              f"{fast.generation_seconds:.2f} s included), warm (best of 5) {warm_llvm:6.3f} s; "
+              f"forward dynamics {us:.1f} µs a call; reached t = {r.t[-1]:g} s ({r.status})")
+    except ImportError as exc:
+        print(f"  llvm backend: not installed ({exc})")
     for hold, dyn in (("torque", "numpy"), ("acceleration", "generated")):
         t0 = time.perf_counter()
         r = simulate(ctrl, 10.0, hold=hold, dynamics=dyn)

@@ -20,6 +20,10 @@ independent check in the tests:
 :func:`compiled_dynamics` caches the generated function per arm (by the arm's
 numbers), so the code is generated once per process (about 0.3 s for the paper's
 arm, reported by ``benchmarks/bench_robot.py`` as the cold cost).
+
+Backends: ``"python"`` executes the printed source (pure Python, always available);
+``"llvm"`` hands the same straight-line program to symengine's LLVM compiler (the
+optional extra ``pip install -e ".[fast]"``): about 3 µs a call instead of about 65 µs.
 """
 
 from __future__ import annotations
@@ -34,7 +38,9 @@ from sympy.printing.pycode import PythonCodePrinter
 
 from .model import ArmModel, rotation_rpy
 
-__all__ = ["CompiledDynamics", "compiled_dynamics", "generate_source"]
+__all__ = ["CompiledDynamics", "compiled_dynamics", "generate_source", "BACKENDS"]
+
+BACKENDS = ("python", "llvm")
 
 
 def _num(x):
@@ -204,6 +210,7 @@ class CompiledDynamics:
     generation_seconds: float
     _func: object
     dof: int = 0
+    _forward: object = None     # θ̈ in one compiled call ("llvm" backend)
 
     def _check(self, name, value):
         v = np.asarray(value, dtype=float)
@@ -214,7 +221,7 @@ class CompiledDynamics:
 
     def mass_and_bias(self, theta, dtheta):
         A, B = self._func(self._check("theta", theta), self._check("dtheta", dtheta))
-        return np.array(A), np.array(B)
+        return np.asarray(A), np.asarray(B)
 
     def mass_matrix(self, theta):
         return self.mass_and_bias(theta, np.zeros(len(theta)))[0]
@@ -229,8 +236,10 @@ class CompiledDynamics:
     def forward_dynamics_unchecked(self, theta, dtheta, Q):
         """:meth:`forward_dynamics` without the input checks, for integrator right-hand
         sides whose states the integrator already checks (saves ~10 µs a call)."""
+        if self._forward is not None:
+            return self._forward(theta, dtheta, Q)
         A, B = self._func(theta, dtheta)
-        return np.linalg.solve(np.array(A), Q - np.array(B))
+        return np.linalg.solve(np.asarray(A), Q - np.asarray(B))
 
 
 def _fingerprint(model: ArmModel):
@@ -241,17 +250,71 @@ def _fingerprint(model: ArmModel):
     return repr(parts)
 
 
-_CACHE: dict[str, CompiledDynamics] = {}
+_CACHE: dict[tuple, CompiledDynamics] = {}
 
 
-def compiled_dynamics(model: ArmModel) -> CompiledDynamics:
+def _llvm_function(model: ArmModel):
+    """The program of :func:`_derive` compiled by symengine's LLVM backend."""
+    try:
+        import symengine as se
+    except ImportError as exc:
+        raise ImportError("backend='llvm' needs symengine: pip install -e \".[fast]\"") from exc
+    prog, _, _, _, A, B = _derive(model)
+    N = model.dof
+    q, dq = se.symbols(f"q0:{N}"), se.symbols(f"dq0:{N}")
+    env = {}
+    for i in range(N):
+        env[se.Symbol(f"s{i}")] = se.sin(q[i])
+        env[se.Symbol(f"c{i}")] = se.cos(q[i])
+        env[se.Symbol(f"dq{i}")] = dq[i]
+    for name, expr in prog.lines:        # shared subexpressions stay shared in symengine
+        env[se.Symbol(str(name))] = se.sympify(expr).subs(env)
+    outs = [se.sympify(A[i][j]).subs(env) for i in range(N) for j in range(N)]
+    outs += [se.sympify(b).subs(env) for b in B]
+    f = se.Lambdify(list(q) + list(dq), outs, backend="llvm", cse=True, opt_level=2)
+    # θ̈ = A⁻¹(Q − B) by an unrolled LDLᵀ solve (A is symmetric positive definite), so a
+    # forward-dynamics call needs no numpy at all
+    Qs = se.symbols(f"Q0:{N}")
+    Am = [[outs[i * N + j] for j in range(N)] for i in range(N)]
+    L = [[se.Integer(0)] * N for _ in range(N)]
+    D = [se.Integer(0)] * N
+    for j in range(N):
+        D[j] = Am[j][j] - sum((L[j][k] ** 2 * D[k] for k in range(j)), se.Integer(0))
+        for i in range(j + 1, N):
+            L[i][j] = (Am[i][j] - sum((L[i][k] * L[j][k] * D[k] for k in range(j)),
+                                      se.Integer(0))) / D[j]
+    y = [se.Integer(0)] * N
+    for i in range(N):
+        y[i] = Qs[i] - outs[N * N + i] - sum((L[i][k] * y[k] for k in range(i)), se.Integer(0))
+    x = [se.Integer(0)] * N
+    for i in range(N - 1, -1, -1):
+        x[i] = y[i] / D[i] - sum((L[k][i] * x[k] for k in range(i + 1, N)), se.Integer(0))
+    g = se.Lambdify(list(q) + list(dq) + list(Qs), x, backend="llvm", cse=True, opt_level=2)
+
+    def arm_dynamics(theta, dtheta):
+        out = f(np.concatenate([theta, dtheta]))
+        return out[:N * N].reshape(N, N), out[N * N:]
+
+    def forward(theta, dtheta, Q):
+        return g(np.concatenate([theta, dtheta, Q]))
+    return arm_dynamics, forward
+
+
+def compiled_dynamics(model: ArmModel, backend: str = "python") -> CompiledDynamics:
     """The generated dynamics of ``model`` (generated on first use, then cached)."""
-    key = _fingerprint(model)
+    if backend not in BACKENDS:
+        raise ValueError(f"backend must be one of {BACKENDS}, got {backend!r}")
+    key = (_fingerprint(model), backend)
     if key not in _CACHE:
         t0 = time.perf_counter()
         source = generate_source(model)
-        namespace = {"sin": math.sin, "cos": math.cos}
-        exec(compile(source, f"<robot.codegen: {model.name}>", "exec"), namespace)
+        if backend == "python":
+            namespace = {"sin": math.sin, "cos": math.cos}
+            exec(compile(source, f"<robot.codegen: {model.name}>", "exec"), namespace)
+            func = namespace["arm_dynamics"]
+            forward = None
+        else:
+            func, forward = _llvm_function(model)
         _CACHE[key] = CompiledDynamics(source, source.count("\n"), time.perf_counter() - t0,
-                                       namespace["arm_dynamics"], model.dof)
+                                       func, model.dof, forward)
     return _CACHE[key]

@@ -58,6 +58,9 @@ class VelocityAccelerationController:
     min_gain : float
         ‖(∂n/∂φ)ᵀ n*‖ below which (4.9) is declared singular (n* = ±n with the law
         active, or a gimbal configuration of the gripper).
+    dynamics : {"generated", "llvm"}
+        Where A and B of (4.4) come from: :mod:`robot.codegen`'s Python code, or the
+        same code compiled by the optional symengine (``pip install -e ".[fast]"``).
     """
 
     model: ArmModel
@@ -69,6 +72,7 @@ class VelocityAccelerationController:
     null_damping: float = 0.0
     max_cond: float = 1e6
     min_gain: float = 1e-9
+    dynamics: str = "generated"
 
     def __post_init__(self):
         check_hurwitz((self.lam1, self.mu1), name="(lam1, mu1)")
@@ -78,7 +82,10 @@ class VelocityAccelerationController:
             raise ValueError(f"D_s must be > 0 (the dead zone), got {self.D_s}")
         if self.null_damping < 0:
             raise ValueError(f"null_damping must be >= 0, got {self.null_damping}")
-        object.__setattr__(self, "_dynamics", compiled_dynamics(self.model))
+        if self.dynamics not in ("generated", "llvm"):
+            raise ValueError(f"dynamics must be 'generated' or 'llvm', got {self.dynamics!r}")
+        object.__setattr__(self, "_dynamics", compiled_dynamics(
+            self.model, "llvm" if self.dynamics == "llvm" else "python"))
 
     def commanded_acceleration(self, t, theta, dtheta, frames=None):
         """θ̈ of (4.4): J⁺(p̈* + λ1(ṗ* − Jθ̇) + μ1(p* − p) − h1), J⁺ = Jᵀ(JJᵀ)⁻¹."""

@@ -8,7 +8,8 @@ Hold modes
     θ̈ = A⁻¹(θ)(Q_k − B(θ, θ̇)) is integrated with :func:`theory.integrate.integrate`
     (DOP853, rtol = atol = 1e-10, one first step of T, no dense output, by default;
     recorded); φ moves by φ̇_k (t − t_k). The right-hand side is the generated code of
-    :mod:`robot.codegen` (``dynamics="generated"``, default) or the numpy algorithms of
+    :mod:`robot.codegen` (``dynamics="generated"``, default; ``"llvm"`` compiles it with
+    the optional symengine) or the numpy algorithms of
     :mod:`robot.dynamics` (``dynamics="numpy"``); they agree to rounding.
 ``"acceleration"``
     Hold of the commanded θ̈ (the idealised reading of "the control directly changes
@@ -120,8 +121,8 @@ def simulate(controller: VelocityAccelerationController, t_final=10.0, period=0.
     """
     if hold not in ("torque", "acceleration"):
         raise ValueError(f"hold must be 'torque' or 'acceleration', got {hold!r}")
-    if dynamics not in ("generated", "numpy"):
-        raise ValueError(f"dynamics must be 'generated' or 'numpy', got {dynamics!r}")
+    if dynamics not in ("generated", "llvm", "numpy"):
+        raise ValueError(f"dynamics must be 'generated', 'llvm' or 'numpy', got {dynamics!r}")
     if grasp_radius is not None and not grasp_radius > 0:
         raise ValueError(f"grasp_radius must be None or > 0 (metres), got {grasp_radius!r}")
     if not (period > 0 and t_final > 0):
@@ -129,8 +130,10 @@ def simulate(controller: VelocityAccelerationController, t_final=10.0, period=0.
     model = controller.model
     N = model.dof
     settings = settings or SolverSettings(rtol=1e-10, atol=1e-10, first_step=period)
-    if dynamics == "generated" and hold == "torque":
-        fd = compiled_dynamics(model).forward_dynamics_unchecked
+    quiet = dynamics == "llvm"          # compiled code raises no floating-point warnings
+    if dynamics != "numpy" and hold == "torque":
+        backend = "llvm" if dynamics == "llvm" else "python"
+        fd = compiled_dynamics(model, backend).forward_dynamics_unchecked
     else:
         fd = lambda th, dth, Q: _dynamics.forward_dynamics(model, th, dth, Q)
     theta = np.array(theta0, dtype=float)
@@ -160,11 +163,15 @@ def simulate(controller: VelocityAccelerationController, t_final=10.0, period=0.
         else:
             Q = out.Q
 
-            def rhs(_t, s, Q=Q):
-                # a diverging run overflows inside the solver's stages; the integrator's
-                # own checks (non-finite, max_norm) then stop it with a reason
-                with np.errstate(over="ignore", invalid="ignore"):
+            if quiet:
+                def rhs(_t, s, Q=Q):
                     return np.concatenate([s[N:], fd(s[:N], s[N:], Q)])
+            else:
+                def rhs(_t, s, Q=Q):
+                    # a diverging run overflows inside the solver's stages; the
+                    # integrator's own checks (non-finite, max_norm) then stop it
+                    with np.errstate(over="ignore", invalid="ignore"):
+                        return np.concatenate([s[N:], fd(s[:N], s[N:], Q)])
 
             run = integrate(rhs, (t, t + period), np.concatenate([theta, dtheta]), settings,
                             dense=False)

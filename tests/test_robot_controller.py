@@ -204,3 +204,14 @@ def test_held_joint_acceleration_turns_p_ddot_like_the_circle():
     assert np.mean(mismatch) < 0.1
     ss = ErrorDynamics((ctrl.lam1, ctrl.mu1)).steady_state_circle(T)
     assert r.err[r.t > 8].max() < 0.1 * ss.at_samples
+
+
+def test_llvm_dynamics_give_the_same_run():
+    pytest.importorskip("symengine")
+    a = simulate(VelocityAccelerationController(MODEL), 1.0)
+    fast = VelocityAccelerationController(MODEL, dynamics="llvm")
+    b = simulate(fast, 1.0, dynamics="llvm")
+    np.testing.assert_allclose(a.theta, b.theta, rtol=0, atol=1e-10)
+    np.testing.assert_allclose(a.Q, b.Q, rtol=1e-10)
+    with pytest.raises(ValueError, match="dynamics must be"):
+        VelocityAccelerationController(MODEL, dynamics="numpy")

@@ -164,3 +164,33 @@ def test_generated_code_rejects_bad_input():
         gen.mass_and_bias(np.zeros(6), np.r_[np.nan, np.zeros(5)])
     with pytest.raises(ValueError, match="Q must be"):
         gen.forward_dynamics(np.zeros(6), np.zeros(6), np.zeros(3))
+
+
+def test_llvm_backend_against_pinocchio(pin_arm):
+    """The same straight-line program compiled by symengine's LLVM (optional extra)."""
+    pytest.importorskip("symengine")
+    _, red, data = pin_arm
+    fast = compiled_dynamics(MODEL, "llvm")
+    for th, dth, ddth in STATES[:3]:
+        A = pin.crba(red, data, th)
+        A = np.triu(A) + np.triu(A, 1).T
+        A_l, B_l = fast.mass_and_bias(th, dth)
+        assert _rel(A_l, A) < 1e-9
+        assert _rel(B_l, pin.rnea(red, data, th, dth, np.zeros(6))) < 1e-9
+        Q = pin.rnea(red, data, th, dth, ddth)
+        # the unrolled LDLᵀ solve gives back the acceleration
+        assert _rel(fast.forward_dynamics_unchecked(th, dth, Q), ddth) < 1e-8
+        assert _rel(fast.forward_dynamics(th, dth, Q), ddth) < 1e-8
+
+
+def test_llvm_backend_names_the_missing_extra(monkeypatch):
+    import dataclasses
+    import sys
+
+    from robot import codegen
+    other = dataclasses.replace(MODEL, gravity=(0.0, 0.0, -1.0))      # not cached yet
+    monkeypatch.setitem(sys.modules, "symengine", None)
+    with pytest.raises(ImportError, match=r"\.\[fast\]"):
+        codegen.compiled_dynamics(other, "llvm")
+    with pytest.raises(ValueError, match="backend must be"):
+        codegen.compiled_dynamics(other, "fortran")
