@@ -14,6 +14,10 @@ Hold modes
 ``"acceleration"``
     Hold of the commanded θ̈ (the idealised reading of "the control directly changes
     θ̈"): θ is exactly quadratic in each period, no integrator needed.
+
+The third reading, continuous time with an explicit dead-zone rule, is
+:func:`robot.continuous.simulate_continuous`; it returns the same
+:class:`SimulationResult`.
 """
 
 from __future__ import annotations
