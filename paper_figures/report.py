@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from robot.metrics import accuracy
 from theory.error_dynamics import ErrorDynamics
 from theory.examples import ALL_EXAMPLES
 
@@ -93,7 +94,7 @@ def fig3_summary(data):
             parts.append(f"{name}: {'holds' if late[0] < 0.1 else 'does not hold'} "
                          f"(max d_a {late[0]:.3f})")
     for hold, name in (("acceleration", "θ̈ held"), ("torque", "Q held")):
-        ok = [row["period"] for row in data.get("sweep", []) if row[hold][0][0] < 0.1]
+        ok = _periods_where_claim_holds(data.get("sweep", []), hold)
         if data.get("sweep"):
             parts.append(f"{name}, periods 0.01–0.05 s: holds at "
                          + (", ".join(f"{T:g} s" for T in ok) if ok else "none"))
@@ -121,6 +122,11 @@ def write_report(path, theory_data, robot_rows=(), reconstruction=(), robot_data
     return path
 
 
+def _periods_where_claim_holds(sweep, hold):
+    """The sampling periods of a sweep at which max d_a after 2.5 s is below 0.1."""
+    return [row["period"] for row in sweep if row[hold][0][0] < 0.1]
+
+
 def _claim_verdict(late):
     if late is None:
         return "horizon too short to tell", "not measured"
@@ -136,20 +142,12 @@ def robot_rows(data):
     for hold in ("torque", "acceleration"):
         r = data["runs"][hold]
         name = "Q held" if hold == "torque" else "θ̈ held"
-        late = r.t > 2.5
         rows.append((f"p → p* ({name})", "p approaches p*",
                      f"‖p* − p‖ = {r.err[0]:.3f} at 0 s, {r.err[-1]:.4f} at {r.t[-1]:g} s; "
-                     f"max over the last 2 s {r.err[r.t >= r.t[-1] - 2].max():.4f}; "
+                     f"max over the last 2 s {accuracy(r)[0]:.4f}; "
                      f"status {r.status}", "matches" if r.err[-1] < 0.1 else "differs"))
-        if late.any():
-            worst = float(r.d_a[late].max())
-            rows.append((f"d_a < 0.1 for t > 2.5 s ({name})", "d_a < 0.1",
-                         f"max d_a for t > 2.5 s = {worst:.3f}; fraction of samples above 0.1: "
-                         f"{np.mean(r.d_a[late] > 0.1):.2f}",
-                         "matches" if worst < 0.1 else "does not hold on this reconstruction"))
-        else:
-            rows.append((f"d_a < 0.1 for t > 2.5 s ({name})", "d_a < 0.1",
-                         f"horizon {r.t[-1]:g} s too short to tell", "not measured"))
+        text, verdict = _claim_verdict(late_direction_error(r))
+        rows.append((f"d_a < 0.1 for t > 2.5 s ({name})", "d_a < 0.1", text, verdict))
         rows.append((f"joint speeds ({name})", "not shown",
                      f"max ‖θ̇‖ = {np.linalg.norm(r.dtheta, axis=1).max():.2f} rad/s, max "
                      f"null-space ‖(I − J⁺J)θ̇‖ = {r.null_speed.max():.2f}, max cond J = "
@@ -176,7 +174,7 @@ def robot_rows(data):
                          else "; never inside the radius"), verdict))
     if data["sweep"]:
         for hold, name in (("torque", "Q held"), ("acceleration", "θ̈ held")):
-            ok = [row["period"] for row in data["sweep"] if row[hold][0][0] < 0.1]
+            ok = _periods_where_claim_holds(data["sweep"], hold)
             worst = ", ".join(f"{row['period']:g} s: {row[hold][0][0]:.3f}"
                               for row in data["sweep"])
             rows.append((f"d_a < 0.1 for t > 2.5 s against the period T ({name})",

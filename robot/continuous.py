@@ -53,19 +53,11 @@ def orientation_mode_rates(controller: VelocityAccelerationController, t, theta,
     """φ̇ of the continuous-time rule in ``mode``; returns (φ̇, D, Ḋ₀)."""
     if mode not in MODES:
         raise ValueError(f"mode must be one of {MODES}, got {mode!r}")
-    ns, dns, n, dn_dth, dn_dphi, D = controller.orientation_terms(t, theta, dtheta, phi, J,
-                                                                  frames)
-    drift = -float(n @ dns) - float(ns @ (dn_dth @ dtheta))
+    D, drift, b = controller.drift_and_gain(t, theta, dtheta, phi, J, frames)
     if mode == "dead":
         return np.zeros(controller.model.gripper_dof), D, drift
-    b = dn_dphi.T @ ns
-    nb = float(b @ b)
-    if not nb > controller.min_gain**2:
-        raise ControllerSingularity(
-            f"(4.9) is singular at t = {t:.4f} s: ‖(∂n/∂φ)ᵀ n*‖ = {np.sqrt(nb):.3g}, "
-            f"D = {D:.4g}, φ = {np.round(phi, 4).tolist()}")
     wanted = -controller.lam2 * (D if mode == "active" else D - controller.D_s)
-    return b * (drift - wanted) / nb, D, drift
+    return controller.least_norm_rate(t, b, drift - wanted, D, phi), D, drift
 
 
 def _guard(mode, D, drift, D_s):
@@ -98,24 +90,22 @@ def simulate_continuous(controller: VelocityAccelerationController, t_final=10.0
     events, log, nfev = [], _new_log(), 0
     status, message = "ok", f"reached t = {t_final} s"
 
-    def parts(t, y, mode):
-        th, dth, ph = y[:N], y[N:2 * N], y[2 * N:]
-        f = kinematics.forward(model, th)
-        dd, J, f, _ = controller.commanded_acceleration(t, th, dth, f)
-        dphi, D, drift = orientation_mode_rates(controller, t, th, dth, ph, mode, J, f)
-        return dd, dphi, D, drift
-
     def rhs_for(mode):
         def rhs(t, y):
+            th, dth, ph = y[:N], y[N:2 * N], y[2 * N:]
             try:
-                dd, dphi, _, _ = parts(t, y, mode)
+                dd, J, f, _ = controller.commanded_acceleration(t, th, dth)
+                dphi = orientation_mode_rates(controller, t, th, dth, ph, mode, J, f)[0]
             except ControllerSingularity as exc:
                 raise StopIntegration("singular", str(exc)) from exc
             return np.concatenate([y[N:2 * N], dd, dphi])
         return rhs
 
     def guard(t, y, mode):
-        _, _, D, drift = parts(t, y, mode)
+        th, dth, ph = y[:N], y[N:2 * N], y[2 * N:]
+        f = kinematics.forward(model, th)
+        J = kinematics.jacobian(model, th, f)
+        D, drift, _ = controller.drift_and_gain(t, th, dth, ph, J, f)
         return _guard(mode, D, drift, controller.D_s)
 
     steps = int(round(t_final / period))
@@ -151,7 +141,8 @@ def simulate_continuous(controller: VelocityAccelerationController, t_final=10.0
             t_sw = brentq(lambda tt: guard(tt, run(tt), mode), a, b, xtol=1e-12) \
                 if ga > 0 else a
             s = run(t_sw)
-            _, _, D, drift = parts(t_sw, s, mode)
+            th, dth, ph = s[:N], s[N:2 * N], s[2 * N:]
+            D, drift, _ = controller.drift_and_gain(t_sw, th, dth, ph)
             new = {"active": "sliding" if drift > 0 else "dead", "dead": "sliding",
                    "sliding": "dead"}[mode]
             events.append((float(t_sw), mode, new))

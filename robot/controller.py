@@ -156,20 +156,30 @@ class VelocityAccelerationController:
             \\Big(\\lambda_2 D - n^{*T}\\frac{\\partial n}{\\partial\\theta}\\dot\\theta
             - n^T \\dot n^*\\Big), \\quad D \\ge D_s; \\qquad \\dot\\varphi = 0, \\quad D < D_s.
         """
-        ns, dns, n, dn_dth, dn_dphi, D = self.orientation_terms(t, theta, dtheta, phi, J, frames,
-                                                                n_star)
-        drift = -float(n @ dns) - float(ns @ (dn_dth @ dtheta))     # Ḋ with φ̇ = 0
+        D, drift, b = self.drift_and_gain(t, theta, dtheta, phi, J, frames, n_star)
         if D < self.D_s:
             return np.zeros(self.model.gripper_dof), D, False
-        b = dn_dphi.T @ ns
+        # (4.8): bᵀφ̇ = λ2 D − n*ᵀ(∂n/∂θ)θ̇ − nᵀṅ* = λ2 D + Ḋ₀
+        return self.least_norm_rate(t, b, self.lam2 * D + drift, D, phi), D, True
+
+    def drift_and_gain(self, t, theta, dtheta, phi, J=None, frames=None, n_star=None):
+        """D, its rate with φ̇ = 0, Ḋ₀ = −nᵀṅ* − n*ᵀ(∂n/∂θ)θ̇, and b = (∂n/∂φ)ᵀ n*, so that
+        (4.6) reads Ḋ = Ḋ₀ − bᵀφ̇."""
+        ns, dns, n, dn_dth, dn_dphi, D = self.orientation_terms(t, theta, dtheta, phi, J, frames,
+                                                                n_star)
+        drift = -float(n @ dns) - float(ns @ (dn_dth @ dtheta))
+        return D, drift, dn_dphi.T @ ns
+
+    def least_norm_rate(self, t, b, rate, D, phi):
+        """The least-norm φ̇ with bᵀφ̇ = ``rate``; stops where b vanishes (n* = −n, or a
+        gimbal configuration of the gripper) instead of dividing by zero."""
         nb = float(b @ b)
         if not nb > self.min_gain**2:
             what = "n* = −n" if D > 1.9 else "a gimbal configuration of the gripper"
             raise ControllerSingularity(
                 f"(4.9) is singular at t = {t:.4f} s: ‖(∂n/∂φ)ᵀ n*‖ = {np.sqrt(nb):.3g} "
                 f"({what}), D = {D:.4g}, φ = {np.round(phi, 4).tolist()}")
-        rhs = self.lam2 * D + drift         # (4.8): λ2 D − n*ᵀ(∂n/∂θ)θ̇ − nᵀṅ*
-        return b / nb * rhs, D, True
+        return b * (rate / nb)
 
     def __call__(self, t, theta, dtheta, phi, n_star=None) -> ControlOutput:
         Q, dd, J, f, cond = self.torques(t, theta, dtheta)
