@@ -87,20 +87,21 @@ def theorem32_demo(model, t_final, gains=(3.0, 2.0)):
     return {"counterexample": cx, "confirmation": cf, "bound": model.workspace_bound(delta)}
 
 
-def compute(t_final=10.0, controller=None, variants=True, sweep=True, theorem32=True):
+def compute(t_final=10.0, controller=None, variants=True, sweep=True, theorem32=True,
+            report_runs=True):
     """Runs of the paper's scenario: Q held and θ̈ held always; with ``variants`` the
     continuous-time and grasp-radius runs, with ``sweep`` the sampling-period sweep,
-    with ``theorem32`` the robot's Theorem 3.2 demo. ``controller`` defaults to the
-    paper's (on :func:`robot.model.paper_robot`)."""
+    with ``theorem32`` the robot's Theorem 3.2 demo, with ``report_runs`` the runs only
+    the report uses (reconstruction variants; the long horizon when t_final ≥ 10 s).
+    ``controller`` defaults to the paper's (on :func:`robot.model.paper_robot`)."""
     ctrl = controller or VelocityAccelerationController(paper_robot())
     model = ctrl.model
     runs = {hold: simulate(ctrl, t_final, hold=hold) for hold in ("torque", "acceleration")}
-    choices = {}
     if variants:
         runs["continuous"] = simulate_continuous(ctrl, t_final)
         runs["grasp"] = simulate(ctrl, t_final, hold="torque", grasp_radius=GRASP_RADIUS)
-        choices = choice_effects(ctrl, t_final)
-    long = long_horizon(ctrl) if variants and t_final >= 10.0 else {}
+    choices = choice_effects(ctrl, t_final) if report_runs else {}
+    long = long_horizon(ctrl) if report_runs and t_final >= 10.0 else {}
     ed = ErrorDynamics((ctrl.lam1, ctrl.mu1), dim=3)
     jet0 = ctrl.target.jet(0.0)
     e0 = np.vstack([jet0[0] - kinematics.gripper_root(model, THETA0), jet0[1]])
