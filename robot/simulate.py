@@ -22,6 +22,7 @@ The third reading, continuous time with an explicit dead-zone rule, is
 
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -34,12 +35,21 @@ from .codegen import compiled_dynamics
 from .controller import ControllerSingularity, VelocityAccelerationController
 from .model import PHI0, THETA0
 
-__all__ = ["SimulationResult", "simulate", "CSV_COLUMNS"]
+__all__ = ["SimulationResult", "simulate", "CSV_COLUMNS", "csv_columns", "read_csv"]
 
-CSV_COLUMNS = (["t"] + [f"theta{i}" for i in range(1, 7)] + [f"dtheta{i}" for i in range(1, 7)]
-               + [f"phi{i}" for i in range(1, 4)] + [f"Q{i}" for i in range(1, 7)]
-               + [f"dphi{i}" for i in range(1, 4)]
-               + ["px", "py", "pz", "pstar_x", "pstar_y", "pstar_z", "err", "d_a"])
+
+def csv_columns(dof: int, gripper_dof: int) -> list:
+    """The columns of ``simulation.csv`` for an arm of ``dof`` joints and a gripper of
+    ``gripper_dof`` joints: t, θ, θ̇, φ, Q, φ̇, p, p*, ‖p* − p‖, d_a."""
+    def num(name, k):
+        return [f"{name}{i}" for i in range(1, k + 1)]
+    return (["t"] + num("theta", dof) + num("dtheta", dof) + num("phi", gripper_dof)
+            + num("Q", dof) + num("dphi", gripper_dof)
+            + ["px", "py", "pz", "pstar_x", "pstar_y", "pstar_z", "err", "d_a"])
+
+
+#: the columns for the paper's arm (6 joints, 3 gripper joints)
+CSV_COLUMNS = csv_columns(6, 3)
 
 
 @dataclass(frozen=True)
@@ -76,15 +86,41 @@ class SimulationResult:
     def ok(self):
         return self.status == "ok"
 
+    @property
+    def columns(self) -> list:
+        """The CSV columns of this run (sizes from the logged arrays)."""
+        return csv_columns(self.theta.shape[1], self.phi.shape[1])
+
     def table(self) -> np.ndarray:
-        """The rows of ``simulation.csv`` (columns :data:`CSV_COLUMNS`)."""
+        """The rows of ``simulation.csv`` (columns :attr:`columns`)."""
         return np.column_stack([self.t, self.theta, self.dtheta, self.phi, self.Q, self.dphi,
                                 self.p, self.p_star, self.err, self.d_a])
 
-    def write_csv(self, path, fmt="%.10e"):
-        np.savetxt(path, self.table(), delimiter=",", header=",".join(CSV_COLUMNS),
+    def write_csv(self, path, fmt="%.17g"):
+        """Write :meth:`table` as CSV. The default ``%.17g`` round-trips every float64
+        exactly, so an outside check can recompute the law from the logged state."""
+        np.savetxt(path, self.table(), delimiter=",", header=",".join(self.columns),
                    comments="", fmt=fmt)
         return path
+
+
+def read_csv(path) -> dict:
+    """Read a CSV written by :meth:`SimulationResult.write_csv` back into arrays:
+    ``{"t", "theta", "dtheta", "phi", "Q", "dphi", "p", "p_star", "err", "d_a"}``."""
+    with open(path, encoding="utf-8") as fh:
+        header = fh.readline().strip().split(",")
+    data = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
+    if data.shape[1] != len(header):
+        raise ValueError(f"{path}: {data.shape[1]} values per row but {len(header)} columns")
+    out = {}
+    for key in ("t", "err", "d_a"):
+        out[key] = data[:, header.index(key)]
+    for key in ("theta", "dtheta", "phi", "Q", "dphi"):
+        idx = [i for i, h in enumerate(header) if re.fullmatch(key + r"\d+", h)]
+        out[key] = data[:, idx]
+    out["p"] = data[:, [header.index(c) for c in ("px", "py", "pz")]]
+    out["p_star"] = data[:, [header.index(c) for c in ("pstar_x", "pstar_y", "pstar_z")]]
+    return out
 
 
 _LOG_KEYS = ("t", "theta", "dtheta", "phi", "Q", "dphi", "p", "p_star", "err", "d_a", "active",
