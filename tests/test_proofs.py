@@ -28,6 +28,25 @@ def test_printed_law_leaves_J_times_drift(n, m, l):
     assert diff == sp.zeros(m, 1)
 
 
+@pytest.mark.parametrize("n, m, l", [(1, 1, 2), (2, 1, 2), (2, 2, 2)])
+def test_printed_law_is_exact_under_reading_b(n, m, l):
+    """Erratum 2, reading B: with f = J f̃ + φ the printed (3.8) is exact, and it differs
+    from the corrected law only by P⁻¹(I − J₁J) f̃, which vanishes when J is square."""
+    sys = generic_system(n, m, l)
+    law_b = sys.printed_tracking_law(GAINS[l], reading="B")
+    assert sys.verify_tracking_law(GAINS[l], law_b).holds
+    gap = sys.P * (law_b - sys.tracking_law(GAINS[l]))
+    null = (sp.eye(n) - sys.J1 * sys.J) * sys.drift
+    simp = lambda e: sp.cancel(sp.together(e))
+    assert (gap - null).applyfunc(simp) == sp.zeros(n, 1)
+    assert (gap.applyfunc(simp) == sp.zeros(n, 1)) == (n == m)
+
+
+def test_printed_law_reading_must_be_named():
+    with pytest.raises(ValueError, match="reading must be 'A'"):
+        generic_system(1, 1, 2).printed_tracking_law(GAINS[2], reading="C")
+
+
 @pytest.mark.parametrize("n, m, l", [(1, 1, 2), (2, 2, 2), (1, 1, 3)])
 def test_one_changed_gain_leaves_a_residual(n, m, l):
     sys = generic_system(n, m, l)

@@ -116,15 +116,26 @@ def tracking_law(system, gains) -> sp.Matrix:
     return solve_opaque(system.P, v)
 
 
-def printed_tracking_law(system, gains) -> sp.Matrix:
-    """(3.8) as printed: P⁻¹ J₁ [y*^(l) + Σ λ_i (y*^(l-i) − g_{l-i}) − φ], without −f̃.
+def printed_tracking_law(system, gains, reading: str = "A") -> sp.Matrix:
+    """(3.8) as printed: P⁻¹ J₁ [y*^(l) + Σ λ_i (y*^(l-i) − g_{l-i}) − f], under one of the
+    two readings of its ``f`` (NOTES.md, erratum 2).
 
-    Substituted into (3.1) it leaves the residual J f̃ in the error equation, so it
-    tracks only when J f̃ ≡ 0 (NOTES.md, erratum 2).
+    ``reading="A"`` (the package's reading): ``f`` is what the print defines just before
+    (3.8), ``y^(l) = J x^(l) + f``, i.e. f = φ. The law then lacks −f̃ and leaves the
+    residual J f̃ in the error equation: it tracks only when J f̃ ≡ 0.
+
+    ``reading="B"``: ``f`` is J f̃ + φ, the part of y^(l) that u does not multiply
+    (y^(l) = J P u + J f̃ + φ). The printed (3.8) is then exact, and the slip is in the
+    definition line, which should read y^(l) = J P u + f. This law differs from
+    :func:`tracking_law` by P⁻¹(I − J₁J) f̃, which J P maps to zero: the same error
+    equation, another null-space motion (the two coincide when J is square).
     """
+    if reading not in ("A", "B"):
+        raise ValueError(f"reading must be 'A' (f = φ) or 'B' (f = J f̃ + φ), got {reading!r}")
     gains = check_hurwitz(gains)
     _check_gain_count(system, gains)
-    return solve_opaque(system.P, system.J1 * (_reference_term(system, gains) - system.phi))
+    f = system.phi if reading == "A" else system.J * system.drift + system.phi
+    return solve_opaque(system.P, system.J1 * (_reference_term(system, gains) - f))
 
 
 def drop_feedforward(system, law) -> sp.Matrix:

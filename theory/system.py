@@ -273,10 +273,11 @@ class TrackingSystem:
         from .laws import tracking_law
         return tracking_law(self, gains)
 
-    def printed_tracking_law(self, gains):
-        """(3.8) as printed, without -f̃; see :func:`theory.laws.printed_tracking_law`."""
+    def printed_tracking_law(self, gains, reading="A"):
+        """(3.8) as printed, under reading "A" (f = φ: lacks −f̃) or "B" (f = J f̃ + φ:
+        exact); see :func:`theory.laws.printed_tracking_law`."""
         from .laws import printed_tracking_law
-        return printed_tracking_law(self, gains)
+        return printed_tracking_law(self, gains, reading)
 
     def verify_tracking_law(self, gains, law=None):
         """Symbolic check of Theorem 3.3; see :func:`theory.proofs.verify_tracking_law`."""
