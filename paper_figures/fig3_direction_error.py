@@ -10,7 +10,7 @@ def plot(data, ax=None):
     import matplotlib.pyplot as plt
     if ax is None:
         _, ax = plt.subplots()
-    runs, ctrl = data["runs"], data["controller"]
+    runs, ctrl = data.runs, data.controller
     for hold, style in (("torque", "-"), ("acceleration", "--")):
         r = runs[hold]
         ax.plot(r.t, r.d_a, style, label=f"sampled, hold {'Q' if hold == 'torque' else 'θ̈'}")

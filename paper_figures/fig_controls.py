@@ -11,7 +11,7 @@ def plot(data, axes=None):
     import matplotlib.pyplot as plt
     if axes is None:
         _, axes = plt.subplots(3, 1, figsize=(6.4, 8.0), sharex=True)
-    r = data["runs"]["torque"]
+    r = data.runs["torque"]
     for i in range(r.Q.shape[1]):
         axes[0].step(r.t, r.Q[:, i] / 1e3, where="post", label=f"Q{i + 1}")
     axes[0].set(ylabel="Q [kN·m]", title="Torques and gripper rates (held over each period)")
@@ -22,7 +22,7 @@ def plot(data, axes=None):
     axes[1].set(ylabel="φ̇ [rad/s]")
     axes[1].legend(fontsize=7, ncol=4)
     for hold, style in (("torque", "-"), ("acceleration", "--")):
-        rr = data["runs"][hold]
+        rr = data.runs[hold]
         tag = "Q held" if hold == "torque" else "θ̈ held"
         axes[2].plot(rr.t, np.linalg.norm(rr.dtheta, axis=1), style, color="C0",
                      label=f"‖θ̇‖, {tag}")

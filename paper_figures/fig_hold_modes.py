@@ -13,16 +13,16 @@ RUNS = (("torque", "-", "sampled, Q held"), ("acceleration", "--", "sampled, θ�
 
 def plot(data, axes=None):
     import matplotlib.pyplot as plt
-    from .robot_runs import CLAIM_LEVEL, CLAIM_TIME
+    from robot.metrics import CLAIM_LEVEL, CLAIM_TIME
     if axes is None:
         _, axes = plt.subplots(3, 1, figsize=(6.4, 9.0))
-    runs, ctrl = data["runs"], data["controller"]
+    runs, ctrl = data.runs, data.controller
     for key, style, label in RUNS[:3]:
         r = runs[key]
         axes[0].semilogy(r.t, r.err, style, label=label)
-    axes[0].semilogy(runs["torque"].t, data["prediction"], color="k", lw=0.8,
+    axes[0].semilogy(runs["torque"].t, data.prediction, color="k", lw=0.8,
                      label="ErrorDynamics, continuous (4.5)")
-    axes[0].axhline(data["steady"].at_samples, color="C3", lw=1,
+    axes[0].axhline(data.steady.at_samples, color="C3", lw=1,
                     label="ErrorDynamics, idealised sampled loop: steady lag")
     axes[0].set(xlabel="t [s]", ylabel="‖p* − p‖ [m]", title="Hold modes: position error")
     axes[0].legend(fontsize=7)
@@ -35,11 +35,18 @@ def plot(data, axes=None):
     axes[1].set(xlabel="t [s]", ylabel="d_a = ‖n* − n‖", title="Hold modes: direction error",
                 ylim=(0, 0.4))
     axes[1].legend(fontsize=7)
-    sweep = data["sweep"]
-    if sweep:
-        T = [row["period"] for row in sweep]
+    if data.sweep:
         for hold, marker, label in (("torque", "o-", "Q held"), ("acceleration", "s--", "θ̈ held")):
-            axes[2].plot(T, [row[hold][0][0] for row in sweep], marker, label=label)
+            pts = [p for p in data.sweep[hold] if p.late_direction is not None]
+            ok = [p for p in pts if p.status == "ok"]
+            axes[2].plot([p.value for p in ok], [p.late_direction.max for p in ok], marker,
+                         label=label)
+            for p in pts:
+                if p.status != "ok":
+                    axes[2].plot(p.value, p.late_direction.max, "x", color="C3")
+                    axes[2].annotate(f"{p.status} at {p.t_end:g} s",
+                                     (p.value, p.late_direction.max),
+                                     fontsize=7)
         axes[2].axhline(CLAIM_LEVEL, color="C3", lw=1, label="0.1 (paper)")
         axes[2].axhline(np.sqrt(2 * ctrl.D_s), color="C2", lw=1, ls="--", label="√(2 D_s)")
         axes[2].legend(fontsize=7)

@@ -10,7 +10,7 @@ def plot(data, axes=None):
     import matplotlib.pyplot as plt
     if axes is None:
         _, axes = plt.subplots(2, 1, figsize=(6.4, 6.4), sharex=True)
-    for (name, r), style in zip(data["long"].items(), ("-", "--", "-.")):
+    for (name, r), style in zip(data.long.items(), ("-", "--", "-.")):
         end = "" if r.ok else f" (stops at {r.t[-1] + r.period:.2f} s: {r.status})"
         axes[0].semilogy(r.t, r.null_speed, style, label=name + end)
         axes[1].semilogy(r.t, r.err, style, label=name)
@@ -23,6 +23,6 @@ def plot(data, axes=None):
 
 
 def make(data, out_dir):
-    if not data.get("long"):
+    if not data.long:
         return []
     return make_figure(plot, data, out_dir, "long_horizon")

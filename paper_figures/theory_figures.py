@@ -10,7 +10,7 @@ import numpy as np
 from theory.closed_loop import confirm_untrackable
 from theory.counterexamples import untrackable_target, workspace_untrackable_target
 from theory.error_dynamics import ErrorDynamics
-from theory.examples import pendulum, two_link_arm
+from theory.examples import ALL_EXAMPLES, pendulum, two_link_arm
 from theory.laws import damped_law
 
 from .style import paper_style, save
@@ -78,10 +78,35 @@ def plot_error_dynamics(gains=(3, 2), T_values=(0.05, 0.3, 0.6), ax=None):
     return ax[0].figure
 
 
+#: worked examples whose Theorem 3.3 and erratum-2 checks the main command repeats (the
+#: two- and three-link arms take 5-15 s each and are checked by tests/test_proofs.py)
+SYMBOLIC_EXAMPLES = ("pendulum", "first_order", "third_order")
+
+
+def symbolic_checks(names=SYMBOLIC_EXAMPLES):
+    """Theorem 3.3 for the corrected (3.8) and both readings of the printed one, per example:
+    ``{name: {"corrected": bool, "A": bool, "A_is_J_drift": bool, "B": bool}}`` (True: the
+    residual of the error equation is identically zero; for reading A, whether it equals
+    J f̃ exactly)."""
+    import sympy as sp
+    out = {}
+    for name in names:
+        ex = ALL_EXAMPLES[name]()
+        s = ex.system
+        res_a = s.verify_tracking_law(ex.gains, s.printed_tracking_law(ex.gains, "A"))
+        gap = (res_a.residual - s.J * s.drift).applyfunc(lambda e: sp.simplify(sp.cancel(e)))
+        out[name] = {"corrected": s.verify_tracking_law(ex.gains).holds, "A": res_a.holds,
+                     "A_is_J_drift": gap == sp.zeros(*gap.shape),
+                     "B": s.verify_tracking_law(ex.gains,
+                                                s.printed_tracking_law(ex.gains, "B")).holds}
+    return out
+
+
 def make(out_dir, fast=False):
     """Compute and save the theory figures; return the numbers the report needs."""
     import matplotlib.pyplot as plt
     data = compute_counterexamples(t_final=5.0 if fast else 10.0)
+    data["symbolic"] = symbolic_checks()
     with paper_style():
         fig = plot_counterexamples(data)
         save(fig, out_dir, "theory_counterexamples")

@@ -79,6 +79,10 @@ def simulate_continuous(controller: VelocityAccelerationController, t_final=10.0
     """
     if not (period > 0 and t_final > 0):
         raise ValueError(f"period and t_final must be > 0, got {period}, {t_final}")
+    if not controller.is_papers_law:
+        raise ValueError("simulate_continuous runs the paper's law only: the controller's "
+                         "feedforward_at, gripper_at, D_on and dead_zone options act on "
+                         "sampled runs (robot.simulate.simulate)")
     model = controller.model
     N = model.dof
     settings = settings or SolverSettings(rtol=1e-10, atol=1e-10, first_step=period)

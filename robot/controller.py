@@ -61,6 +61,24 @@ class VelocityAccelerationController:
     dynamics : {"generated", "llvm"}
         Where A and B of (4.4) come from: :mod:`robot.codegen`'s Python code, or the
         same code compiled by the optional symengine (``pip install -e ".[fast]"``).
+
+    Options not in the paper (for the study of what would make Fig. 3's claim hold at
+    T = 0.05 s; the defaults are the paper's law). They act on the sampled runs of
+    :func:`robot.simulate.simulate`, which passes the period:
+
+    feedforward_at : {"sample", "mid"}
+        Evaluate p̈* of (4.4) at t_k ("sample") or at t_k + T/2 ("mid": the held
+        command then carries the feedforward of the middle of the period).
+    gripper_at : {"sample", "mid"}
+        Compute (4.9) from the state at t_k, or from the state the controller's own
+        model predicts at t_k + T/2 (θ̈ as commanded, φ̇ from t_k): still causal.
+    D_on : float or None
+        Hysteresis of the dead zone: once the law has switched off below D_s, it
+        switches back on only when D ≥ D_on (> D_s). None: no hysteresis.
+    dead_zone : {"hold", "drift"}
+        Inside the dead zone hold φ̇ = 0 (the paper's), or apply the least-norm φ̇ that
+        cancels the drift, bᵀφ̇ = Ḋ₀ (so Ḋ = 0 there; λ2 D is dropped, which is what
+        the dead zone is for).
     """
 
     model: ArmModel
@@ -73,6 +91,10 @@ class VelocityAccelerationController:
     max_cond: float = 1e6
     min_gain: float = 1e-9
     dynamics: str = "generated"
+    feedforward_at: str = "sample"
+    gripper_at: str = "sample"
+    D_on: float | None = None
+    dead_zone: str = "hold"
 
     def __post_init__(self):
         check_hurwitz((self.lam1, self.mu1), name="(lam1, mu1)")
@@ -84,11 +106,24 @@ class VelocityAccelerationController:
             raise ValueError(f"null_damping must be >= 0, got {self.null_damping}")
         if self.dynamics not in ("generated", "llvm"):
             raise ValueError(f"dynamics must be 'generated' or 'llvm', got {self.dynamics!r}")
+        for name, allowed in (("feedforward_at", ("sample", "mid")),
+                              ("gripper_at", ("sample", "mid")), ("dead_zone", ("hold", "drift"))):
+            if getattr(self, name) not in allowed:
+                raise ValueError(f"{name} must be one of {allowed}, got {getattr(self, name)!r}")
+        if self.D_on is not None and not self.D_on > self.D_s:
+            raise ValueError(f"D_on must be None or > D_s = {self.D_s}, got {self.D_on!r}")
         object.__setattr__(self, "_dynamics", compiled_dynamics(
             self.model, "llvm" if self.dynamics == "llvm" else "python"))
 
-    def commanded_acceleration(self, t, theta, dtheta, frames=None):
-        """θ̈ of (4.4): J⁺(p̈* + λ1(ṗ* − Jθ̇) + μ1(p* − p) − h1), J⁺ = Jᵀ(JJᵀ)⁻¹."""
+    @property
+    def is_papers_law(self) -> bool:
+        """True when none of the options beyond the paper is set."""
+        return (self.feedforward_at, self.gripper_at, self.D_on, self.dead_zone) == \
+            ("sample", "sample", None, "hold")
+
+    def commanded_acceleration(self, t, theta, dtheta, frames=None, period=None):
+        """θ̈ of (4.4): J⁺(p̈* + λ1(ṗ* − Jθ̇) + μ1(p* − p) − h1), J⁺ = Jᵀ(JJᵀ)⁻¹
+        (p̈* taken at t + T/2 with ``feedforward_at="mid"``)."""
         f = frames or kinematics.forward(self.model, theta)
         J = kinematics.jacobian(self.model, theta, f)
         cond = np.linalg.cond(J)
@@ -97,6 +132,8 @@ class VelocityAccelerationController:
                 f"J is singular at t = {t:.4f} s (cond J = {cond:.3g} > {self.max_cond:.3g}), "
                 f"θ = {np.round(theta, 4).tolist()}")
         ps, dps, ddps = self.target.jet(t)
+        if self.feedforward_at == "mid":
+            ddps = self.target.jet(t + 0.5 * _need_period(period, "feedforward_at"))[2]
         h = kinematics.h1(self.model, theta, dtheta, f)
         r = ddps + self.lam1 * (dps - J @ dtheta) + self.mu1 * (ps - f.p) - h
         JJt = J @ J.T
@@ -106,13 +143,13 @@ class VelocityAccelerationController:
             dd = dd - self.null_damping * (N @ dtheta)
         return dd, J, f, cond
 
-    def torques(self, t, theta, dtheta):
+    def torques(self, t, theta, dtheta, period=None):
         """Q of (4.4, corrected; NOTES.md erratum 3): Q = A(θ) θ̈_cmd + B(θ, θ̇).
 
         A and B come from the generated code of :mod:`robot.codegen` (equal to those of
         :mod:`robot.dynamics` to rounding; the tests check both against Pinocchio).
         """
-        dd, J, f, cond = self.commanded_acceleration(t, theta, dtheta)
+        dd, J, f, cond = self.commanded_acceleration(t, theta, dtheta, period=period)
         A, B = self._dynamics.mass_and_bias(theta, dtheta)
         return A @ dd + B, dd, J, f, cond
 
@@ -144,7 +181,8 @@ class VelocityAccelerationController:
         D = 0.5 * float((ns - n) @ (ns - n))
         return ns, dns, n, dn_dth, dn_dphi, D
 
-    def gripper_rates(self, t, theta, dtheta, phi, J=None, frames=None, n_star=None):
+    def gripper_rates(self, t, theta, dtheta, phi, J=None, frames=None, n_star=None,
+                      was_active=True):
         """φ̇ of (4.9) with the dead zone: returns (φ̇, D, active).
 
         Notes
@@ -157,7 +195,10 @@ class VelocityAccelerationController:
             - n^T \\dot n^*\\Big), \\quad D \\ge D_s; \\qquad \\dot\\varphi = 0, \\quad D < D_s.
         """
         D, drift, b = self.drift_and_gain(t, theta, dtheta, phi, J, frames, n_star)
-        if D < self.D_s:
+        off = D < self.D_s or (self.D_on is not None and not was_active and D < self.D_on)
+        if off:
+            if self.dead_zone == "drift":
+                return self.least_norm_rate(t, b, drift, D, phi), D, False
             return np.zeros(self.model.gripper_dof), D, False
         # (4.8): bᵀφ̇ = λ2 D − n*ᵀ(∂n/∂θ)θ̇ − nᵀṅ* = λ2 D + Ḋ₀
         return self.least_norm_rate(t, b, self.lam2 * D + drift, D, phi), D, True
@@ -181,7 +222,22 @@ class VelocityAccelerationController:
                 f"({what}), D = {D:.4g}, φ = {np.round(phi, 4).tolist()}")
         return b * (rate / nb)
 
-    def __call__(self, t, theta, dtheta, phi, n_star=None) -> ControlOutput:
-        Q, dd, J, f, cond = self.torques(t, theta, dtheta)
-        dphi, D, active = self.gripper_rates(t, theta, dtheta, phi, J, f, n_star)
+    def __call__(self, t, theta, dtheta, phi, n_star=None, period=None,
+                 was_active=True) -> ControlOutput:
+        """Q and φ̇ at one sample. ``period`` (T) is needed by the ``"mid"`` options;
+        ``was_active`` (the law's mode at the previous sample) by the hysteresis."""
+        Q, dd, J, f, cond = self.torques(t, theta, dtheta, period)
+        dphi, D, active = self.gripper_rates(t, theta, dtheta, phi, J, f, n_star, was_active)
+        if self.gripper_at == "mid":
+            h = 0.5 * _need_period(period, "gripper_at")
+            th_m = theta + h * dtheta + 0.5 * h * h * dd
+            dphi, _, active = self.gripper_rates(t + h, th_m, dtheta + h * dd, phi + h * dphi,
+                                                 n_star=n_star, was_active=was_active)
         return ControlOutput(Q, dd, dphi, D, active, cond, J, f.p)
+
+
+def _need_period(period, option):
+    if period is None or not period > 0:
+        raise ValueError(f"{option}='mid' needs the sampling period: call the controller "
+                         f"with period=T (robot.simulate.simulate does), got {period!r}")
+    return float(period)

@@ -14,12 +14,34 @@ from __future__ import annotations
 
 import dataclasses
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
 from .simulate import SimulationResult, simulate
 
-__all__ = ["GraspCriterion", "time_to_grasp", "accuracy", "sweep", "SweepPoint"]
+__all__ = ["GraspCriterion", "time_to_grasp", "accuracy", "sweep", "SweepPoint",
+           "LateDirection", "late_direction_error", "CLAIM_TIME", "CLAIM_LEVEL"]
+
+#: the paper's Fig. 3 claim (Section 5): d_a < 0.1 for t > 2.5 s
+CLAIM_TIME, CLAIM_LEVEL = 2.5, 0.1
+
+
+class LateDirection(NamedTuple):
+    """d_a over t > t_from: its maximum and the fraction of samples above the level."""
+
+    max: float
+    fraction_above: float
+
+
+def late_direction_error(result, t_from=CLAIM_TIME, level=CLAIM_LEVEL):
+    """:class:`LateDirection` of a run's logged d_a over t > ``t_from`` (the samples only;
+    :func:`robot.mechanism.dense_direction_error` looks between them), or None when the
+    run ends before ``t_from``."""
+    late = result.t > t_from
+    if not late.any():
+        return None
+    return LateDirection(float(result.d_a[late].max()), float(np.mean(result.d_a[late] > level)))
 
 
 @dataclass(frozen=True)
@@ -68,6 +90,9 @@ class SweepPoint:
     final_error: float          # max ‖p* − p‖ over the accuracy window
     final_direction: float      # max d_a over the accuracy window
     status: str
+    end_error: float = float("nan")     # ‖p* − p‖ at the last logged sample
+    late_direction: LateDirection | None = None   # d_a over t > 2.5 s (the Fig. 3 claim)
+    t_end: float = float("nan")         # the last logged sample (< t_final if it stopped)
 
 
 _SIMULATE_PARAMETERS = ("period",)
@@ -79,7 +104,10 @@ def sweep(controller, parameter: str, values, t_final=10.0, hold="acceleration",
 
     ``parameter`` is ``"period"`` (the sampling period T) or a field of the controller
     (``"lam1"``, ``"mu1"``, ``"lam2"``, ``"D_s"``, ``"null_damping"`` …), replaced in a
-    copy of ``controller``. Returns a list of :class:`SweepPoint`.
+    copy of ``controller``. ``hold`` defaults to θ̈ held (about 0.1 s a run, no
+    integrator); pass ``hold="torque"`` for the Q-held reading. Returns a list of
+    :class:`SweepPoint`; a run that stopped keeps its ``status`` (display it, do not plot
+    its numbers as if it had finished).
     """
     fields = {f.name for f in dataclasses.fields(controller)}
     if parameter not in fields and parameter not in _SIMULATE_PARAMETERS:
@@ -93,5 +121,6 @@ def sweep(controller, parameter: str, values, t_final=10.0, hold="acceleration",
             ctrl, kw = dataclasses.replace(controller, **{parameter: v}), {}
         r = simulate(ctrl, t_final, hold=hold, **kw, **simulate_kwargs)
         e, d = accuracy(r, window)
-        points.append(SweepPoint(float(v), time_to_grasp(r, criterion), e, d, r.status))
+        points.append(SweepPoint(float(v), time_to_grasp(r, criterion), e, d, r.status,
+                                 float(r.err[-1]), late_direction_error(r), float(r.t[-1])))
     return points

@@ -31,7 +31,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-__all__ = ["Joint", "Link", "ArmModel", "paper_robot", "rotation_rpy", "box_inertia"]
+__all__ = ["Joint", "Link", "ArmModel", "paper_robot", "rotation_rpy", "box_inertia", "GRIPPERS"]
 
 
 def rotation_rpy(rpy) -> np.ndarray:
@@ -142,8 +142,16 @@ def _box_link(name, length, width, density, along):
     return Link(name, float(mass), tuple(com), box_inertia(mass, size))
 
 
+GRIPPERS = {
+    # φ1 about z, φ2 about y, φ3 about x = n: the third joint rolls n about itself
+    "zyx": ((0.0, 0.0, 1.0), (0.0, 1.0, 0.0), (1.0, 0.0, 0.0)),
+    # φ3 about z again: at φ = 0 every gripper joint turns n
+    "zyz": ((0.0, 0.0, 1.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0)),
+}
+
+
 def paper_robot(density: float = 300.0, gravity: float = 9.81,
-                lengths=(1.0, 3.5, 3.0, 0.8, 0.5)) -> ArmModel:
+                lengths=(1.0, 3.5, 3.0, 0.8, 0.5), gripper: str = "zyx") -> ArmModel:
     """The reconstructed 6-joint arm with a 3-DOF gripper (see the module docstring).
 
     Joint axes (in the frames at θ = 0): waist z; shoulder, elbow and wrist pitch about
@@ -153,7 +161,13 @@ def paper_robot(density: float = 300.0, gravity: float = 9.81,
     hollow-ish structure, about 66 kg for the upper arm), 0.25 m thick, with the
     COM of the forearm and wrist also offset sideways by 0.05 m (a motor housing), so
     that no inertia tensor is diagonal in the joint frames along the chain.
+
+    ``gripper`` names the axes of the three gripper joints (:data:`GRIPPERS`): "zyx"
+    (the reconstruction; φ3 rolls about n, so only φ1, φ2 point it) or "zyz" (every
+    joint turns n). ``lengths`` = (shoulder height, upper arm, forearm, wrist, l).
     """
+    if gripper not in GRIPPERS:
+        raise ValueError(f"gripper must be one of {sorted(GRIPPERS)}, got {gripper!r}")
     w = 0.25
     h0, a2, a3, a5, l6 = lengths
     joints = (
@@ -178,11 +192,8 @@ def paper_robot(density: float = 300.0, gravity: float = 9.81,
         housing(_box_link("link5", a5, w * 0.6, density, 0), (0.0, 0.05, 0.0)),
         _box_link("link6", l6, w * 0.5, density, 0),
     )
-    gripper = (
-        Joint("phi1", (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), (0.0, 0.0, 1.0)),
-        Joint("phi2", (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), (0.0, 1.0, 0.0)),
-        Joint("phi3", (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), (1.0, 0.0, 0.0)),
-    )
+    gripper = tuple(Joint(f"phi{i + 1}", (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), axis)
+                    for i, axis in enumerate(GRIPPERS[gripper]))
     return ArmModel(joints, links, (l6, 0.0, 0.0), gripper, (1.0, 0.0, 0.0),
                     (0.0, 0.0, -gravity), name="zhang-huang-1985 reconstruction")
 

@@ -22,6 +22,7 @@ The third reading, continuous time with an explicit dead-zone rule, is
 
 from __future__ import annotations
 
+import dataclasses
 import re
 from dataclasses import dataclass, field
 
@@ -66,6 +67,7 @@ class SimulationResult:
     phi: np.ndarray
     Q: np.ndarray
     dphi: np.ndarray
+    ddtheta: np.ndarray        # the commanded θ̈ of (4.4) (what θ̈-held holds)
     p: np.ndarray
     p_star: np.ndarray
     err: np.ndarray            # ‖p* − p‖
@@ -123,7 +125,8 @@ def read_csv(path) -> dict:
     return out
 
 
-_LOG_KEYS = ("t", "theta", "dtheta", "phi", "Q", "dphi", "p", "p_star", "err", "d_a", "active",
+_LOG_KEYS = ("t", "theta", "dtheta", "phi", "Q", "dphi", "ddtheta", "p", "p_star", "err", "d_a",
+             "active",
              "cond_J", "null_speed")
 
 
@@ -137,7 +140,8 @@ def _log_row(log, controller, t, theta, dtheta, phi, out):
     Jp = J.T @ np.linalg.solve(J @ J.T, J)
     ps = controller.target.jet(t)[0]
     for key, val in (("t", t), ("theta", theta), ("dtheta", dtheta), ("phi", phi),
-                     ("Q", out.Q), ("dphi", out.dphi), ("p", out.p), ("p_star", ps),
+                     ("Q", out.Q), ("dphi", out.dphi), ("ddtheta", out.ddtheta), ("p", out.p),
+                     ("p_star", ps),
                      ("err", np.linalg.norm(ps - out.p)), ("d_a", np.sqrt(2 * out.D)),
                      ("active", out.active), ("cond_J", out.cond_J),
                      ("null_speed", np.linalg.norm(dtheta - Jp @ dtheta))):
@@ -151,7 +155,7 @@ def _result(log, **kw):
 def simulate(controller: VelocityAccelerationController, t_final=10.0, period=0.05,
              hold="torque", theta0=THETA0, dtheta0=None, phi0=PHI0,
              settings: SolverSettings | None = None, max_speed=1e3, dynamics="generated",
-             grasp_radius=None):
+             grasp_radius=None, dphi0=None):
     """Run the sampled closed loop from (θ0, θ̇0, φ0) for ``t_final`` seconds.
 
     ``grasp_radius`` r (off by default, as in the paper): at the first sample with
@@ -165,6 +169,11 @@ def simulate(controller: VelocityAccelerationController, t_final=10.0, period=0.
         raise ValueError(f"dynamics must be 'generated', 'llvm' or 'numpy', got {dynamics!r}")
     if grasp_radius is not None and not grasp_radius > 0:
         raise ValueError(f"grasp_radius must be None or > 0 (metres), got {grasp_radius!r}")
+    if dphi0 is not None:
+        dphi0 = np.array(dphi0, dtype=float)
+        if dphi0.shape != (controller.model.gripper_dof,) or not np.all(np.isfinite(dphi0)):
+            raise ValueError(f"dphi0 must be None or {controller.model.gripper_dof} finite "
+                             f"gripper rates, got {dphi0!r}")
     if not (period > 0 and t_final > 0):
         raise ValueError(f"period and t_final must be > 0, got {period}, {t_final}")
     model = controller.model
@@ -182,7 +191,7 @@ def simulate(controller: VelocityAccelerationController, t_final=10.0, period=0.
     steps = int(round(t_final / period))
     log = _new_log()
     status, message, nfev = "ok", f"reached t = {t_final} s", 0
-    n_star, grasp_time = None, None
+    n_star, grasp_time, was_active = None, None, True
     for k in range(steps + 1):
         t = k * period
         try:
@@ -190,7 +199,11 @@ def simulate(controller: VelocityAccelerationController, t_final=10.0, period=0.
                 d = controller.target.jet(t)[0] - kinematics.gripper_root(model, theta)
                 if np.linalg.norm(d) < grasp_radius:
                     n_star, grasp_time = d / np.linalg.norm(d), t
-            out = controller(t, theta, dtheta, phi, n_star=n_star)
+            out = controller(t, theta, dtheta, phi, n_star=n_star, period=period,
+                             was_active=was_active)
+            was_active = out.active
+            if k == 0 and dphi0 is not None:
+                out = dataclasses.replace(out, dphi=dphi0)
         except ControllerSingularity as exc:
             status, message = "singular", str(exc)
             break

@@ -8,15 +8,20 @@ catches (the error stays exactly 2l). A and B come from the generated code of
 """
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
+from theory import SolverSettings, numeric_tracking_law, workspace_untrackable_target
+from theory.closed_loop import Confirmation, confirm_untrackable
+from theory.counterexamples import WorkspaceUntrackableTarget
 from theory.numeric import NumericSystem
 
 from . import kinematics
 from .codegen import compiled_dynamics
-from .model import ArmModel
+from .model import THETA0, ArmModel
 
-__all__ = ["arm_system"]
+__all__ = ["arm_system", "theorem32_demo", "Theorem32Demo"]
 
 
 def arm_system(model: ArmModel) -> NumericSystem:
@@ -36,3 +41,28 @@ def arm_system(model: ArmModel) -> NumericSystem:
         output_drift=lambda x_jet: kinematics.h1(model, x_jet[0], x_jet[1]),
         name=model.name,
     )
+
+
+@dataclass(frozen=True)
+class Theorem32Demo:
+    """The robot's Theorem 3.2 demo: the target run, its separate confirmation, and a = 2l."""
+
+    counterexample: WorkspaceUntrackableTarget
+    confirmation: Confirmation
+    bound: float
+
+
+def theorem32_demo(model: ArmModel, t_final, gains=(3.0, 2.0), theta0=THETA0) -> Theorem32Demo:
+    """The law (4.4) without p̈* against p*(t) = p(θ̃(t) + Δ), Δ = (0, …, 0, π), and the
+    full law on the same target (a separate Radau solve)."""
+    ns = arm_system(model)
+    delta = np.zeros(model.dof)
+    delta[-1] = np.pi
+    law = numeric_tracking_law(ns, gains, feedforward=False)
+    st = SolverSettings(rtol=1e-10, atol=1e-10)
+    bound = model.workspace_bound(delta)
+    cx = workspace_untrackable_target(ns, law, delta, np.vstack([theta0, np.zeros(model.dof)]),
+                                      t_final, known_bound=bound, settings=st,
+                                      n_points=int(20 * t_final) + 1)
+    cf = confirm_untrackable(ns, cx, law, numeric_tracking_law(ns, gains), settings=st)
+    return Theorem32Demo(cx, cf, bound)

@@ -1,5 +1,6 @@
 """The main command writes the figures and a report whose numbers come from the runs."""
 import re
+from types import SimpleNamespace
 
 from paper_figures.__main__ import main
 
@@ -13,19 +14,20 @@ def test_main_command_writes_figures_and_report(tmp_path):
         pdf = (tmp_path / f"{name}.pdf").read_bytes()
         assert pdf.startswith(b"%PDF") and b"CreationDate" not in pdf
     report = (tmp_path / "report.md").read_text()
-    assert "MISMATCH" not in report
-    # the Theorem 3.2 row reports the infimum, which must equal 2 l2 = 1.2
-    inf = float(re.search(r"inf ‖y − y\*‖ = ([0-9.]+)", report).group(1))
+    # the Theorem 3.2 rows report the infimum, which must equal 2 l2 = 1.2 and 2l = 1 m
+    inf = float(re.search(r"inf ‖y − y\*‖: \*\*([0-9.]+) m", report).group(1))
     assert abs(inf - 1.2) < 1e-9
-    # the robot's Theorem 3.2 row: 2l = 1 m for the reconstruction
-    inf = float(re.search(r"inf ‖p\* − p‖ = ([0-9.]+)", report).group(1))
+    inf = float(re.search(r"p\* = p\(θ̃ \+ Δ\): \*\*([0-9.]+) m", report).group(1))
     assert abs(inf - 1.0) < 1e-9
-    # every table row has four cells (no stray "|" inside a cell)
-    main_table, recon = report.split("## What depends")
-    rows = [ln for ln in main_table.splitlines() if ln.startswith("|")]
-    assert rows and all(ln.count("|") == 5 for ln in rows)
-    rows = [ln for ln in recon.splitlines() if ln.startswith("|")]
-    assert len(rows) > 5 and all(ln.count("|") == 4 for ln in rows)
+    # every table row has as many cells as its header (no stray "|" inside a cell)
+    for table in re.findall(r"((?:^\|.*\n)+)", report, flags=re.M):
+        rows = table.splitlines()
+        cells = [len(re.split(r"(?<!\\)\|", r)) for r in rows]
+        assert len(set(cells)) == 1, rows[0]
+    # claims.json holds what the report shows
+    from theory.claims import from_json
+    ms = from_json(tmp_path / "claims.json")
+    assert ms["theorem32_two_link"].verdict == "holds" and ms["fig3_torque"].value is None
 
 
 def test_simulation_csv_columns_and_determinism(tmp_path):
@@ -48,8 +50,8 @@ def test_long_horizon_figure(tmp_path):
     from robot.model import paper_robot
     from robot.simulate import simulate
     ctrl = VelocityAccelerationController(paper_robot())
-    data = {"long": {"θ̈ held": simulate(ctrl, 0.5, hold="acceleration"),
-                     "Q held": simulate(ctrl, 0.5, hold="torque")}}
+    data = SimpleNamespace(long={"θ̈ held": simulate(ctrl, 0.5, hold="acceleration"),
+                                 "Q held": simulate(ctrl, 0.5, hold="torque")})
     paths = fig_long_horizon.make(data, tmp_path)
     assert [p.name for p in paths] == ["long_horizon.png", "long_horizon.pdf"]
-    assert fig_long_horizon.make({"long": {}}, tmp_path / "none") == []
+    assert fig_long_horizon.make(SimpleNamespace(long={}), tmp_path / "none") == []

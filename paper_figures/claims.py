@@ -1,0 +1,364 @@
+"""The paper's claims, declared once: what it says, how this package measures it, the rule.
+
+The report, claims.json and the README's marked blocks are built from :data:`CLAIMS`
+evaluated on :class:`Results` (see :mod:`theory.claims` for the rules). Each measure is
+a module-level function of the results (with :func:`functools.partial` for its
+parameters), so it pickles. Claims of the group ``"all"`` need the studies that only
+``python -m paper_figures --all`` runs; a default run keeps their last values from the
+committed ``paper_figures/gallery/claims.json``.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import partial
+
+import numpy as np
+
+from robot.mechanism import TERMS, dense_direction_error
+from robot.metrics import CLAIM_LEVEL, CLAIM_TIME, late_direction_error
+from theory.claims import Claim
+
+from .robot_runs import GRASP_RADIUS, NULL_DAMPING, SWEEP_PERIODS
+
+__all__ = ["Results", "CLAIMS", "claim_ids"]
+
+HOLDS = {"torque": "Q held", "acceleration": "θ̈ held"}
+PAPER_T = 0.05
+#: the tolerance of "the error stays constant" (Theorem 3.1) and of the robot's (4.5) check
+CONSTANT_TOL = 1e-8
+#: "p approaches p*": the final ‖p* − p‖ below this (m), about a gripper's size
+REACH_TOL = 0.1
+#: a bound holds when the infimum is at least bound × (1 − BOUND_RTOL) (rounding)
+BOUND_RTOL = 1e-9
+
+
+@dataclass(frozen=True)
+class Results:
+    """What the claims are measured on: the theory figures' data (with the symbolic checks),
+    the robot runs (:class:`paper_figures.robot_runs.RobotResults`), and the studies of
+    ``--all`` (None when not run)."""
+
+    theory: dict | None = None
+    robot: object | None = None
+    studies: object | None = None
+
+
+# --- Section 3 -------------------------------------------------------------------------
+
+def _symbolic_failures(results, key):
+    checks = results.theory["symbolic"]
+    bad = [n for n, c in checks.items() if not c[key]]
+    return len(bad), f"{len(checks)} examples ({', '.join(checks)}); not zero: " \
+        f"{', '.join(bad) or 'none'}"
+
+
+def _printed_reading_a(results):
+    checks = results.theory["symbolic"]
+    nonzero = [n for n, c in checks.items() if not c["A"]]
+    exact = all(c["A_is_J_drift"] for c in checks.values())
+    return len(nonzero), (f"residual non-zero in {len(nonzero)} of {len(checks)} examples; "
+                          f"equal to J f̃ exactly in {'all' if exact else 'not all'}")
+
+
+def _theorem31_deviation(results):
+    cx = results.theory["theorem31"]
+    return cx.relative_deviation, f"pendulum, damped law without ÿ*, over {cx.t[-1]:g} s"
+
+
+def _feedforward_decay(results):
+    """The decay rate of ‖e‖ over the second half of the run, over the slowest rate of the
+    error equation of the example's gains (1: the error dies as Theorem 3.3 says)."""
+    from theory.error_dynamics import ErrorDynamics
+    cf = results.theory["confirmation"].with_feedforward
+    t, e = cf.t, cf.error_norm
+    half = t >= t[-1] / 2
+    rate = -np.log(e[-1] / e[half][0]) / (t[-1] - t[half][0])
+    slowest = -np.max(ErrorDynamics(results.theory["pendulum"].gains).poles().real)
+    return rate / slowest, (f"‖e‖ = {e[-1]:.1e} at t = {t[-1]:g} s; decay rate {rate:.3f}/s, "
+                            f"slowest pole −{slowest:.3f}")
+
+
+def _theorem32_infimum(results):
+    ws = results.theory["theorem32"]
+    return ws.infimum, f"two-link arm; y* off g(x̃ + Δ) by {ws.target_consistency:.1e}"
+
+
+def _critical_period(results):
+    from theory.error_dynamics import ErrorDynamics
+    return ErrorDynamics((3, 2)).critical_sampling_period(), "closed form min(2/λ1, 2λ1/μ1)"
+
+
+def _steady_lag(results):
+    r = results.robot
+    ss = r.steady
+    return ss.at_samples, f"between samples {ss.min:.4f}–{ss.max:.4f}"
+
+
+# --- Sections 4-5: the robot -------------------------------------------------------------
+
+def _end_error(results, run):
+    r = results.robot.runs[run]
+    return r.err[-1], f"at t = {r.t[-1]:g} s, from {r.err[0]:.3f} m at 0 s; status {r.status}"
+
+
+def _prediction_gap(results):
+    r = results.robot
+    cont = r.runs["continuous"]
+    return float(np.max(np.abs(cont.err - r.prediction))), f"over {cont.t[-1]:g} s"
+
+
+def _late_max(results, run):
+    r = results.robot.runs[run]
+    late = late_direction_error(r)
+    if late is None:
+        return None, "run shorter than 2.5 s"
+    detail = f"fraction of samples above 0.1: {late.fraction_above:.2f}"
+    if run == "grasp":
+        detail += (f"; n* frozen at t = {r.grasp_time:g} s" if r.grasp_time is not None
+                   else "; never inside the radius")
+    return late.max, detail
+
+
+def _dense_max(results, run):
+    budget = results.robot.budgets.get(run)
+    if budget is None:
+        return None, "not computed"
+    r = results.robot.runs[run]
+    if not (r.t > CLAIM_TIME).any():
+        return None, "run shorter than 2.5 s"
+    at_samples, dense = dense_direction_error(budget, r)
+    return dense, f"at the samples {at_samples:.3f}; 10 Gauss nodes per period"
+
+
+def _angle(results, run):
+    late = late_direction_error(results.robot.runs[run])
+    if late is None:
+        return None, "run shorter than 2.5 s"
+    return float(np.degrees(2 * np.arcsin(late.max / 2))), "2 sin⁻¹(d_a/2) at max d_a"
+
+
+def _switch_time_gap(results):
+    r = results.robot
+    cont, ctrl = r.runs["continuous"], r.controller
+    if not cont.events:
+        return None, "no switch within the run"
+    closed = np.log(cont.d_a[0] ** 2 / 2 / ctrl.D_s) / ctrl.lam2
+    t = cont.events[0][0]
+    return abs(t - closed), f"switch at {t:.4f} s, closed form ln(D(0)/D_s)/λ2 = {closed:.4f} s"
+
+
+def _alpha_gap(results):
+    D_s = results.robot.controller.D_s
+    printed = np.degrees(np.arcsin(np.sqrt(D_s / 2)))
+    exact = np.degrees(2 * np.arcsin(np.sqrt(D_s / 2)))
+    return exact - printed, f"printed {printed:.2f}°, exact 2 sin⁻¹√(D_s/2) = {exact:.2f}°"
+
+
+def _robot_theorem32(results):
+    demo = results.robot.theorem32
+    cx, cf = demo.counterexample, demo.confirmation
+    return cx.infimum, (f"over {cx.t[-1]:g} s; separate Radau solve off by "
+                        f"{cf.max_deviation:.1e}; the full law: "
+                        f"{cf.with_feedforward.error_norm[-1]:.1e} m at "
+                        f"{cf.with_feedforward.t[-1]:g} s")
+
+
+def _sweep_late(results, hold, period):
+    pts = [p for p in results.robot.sweep.get(hold, ()) if np.isclose(p.value, period)]
+    if not pts or pts[0].late_direction is None:
+        return None, "not run"
+    p = pts[0]
+    return p.late_direction.max, f"status {p.status}; ‖p* − p‖ at the end {p.end_error:.4f} m"
+
+
+def _joint_speed(results, run):
+    r = results.robot.runs[run]
+    return float(np.linalg.norm(r.dtheta, axis=1).max()), (
+        f"null-space part up to {r.null_speed.max():.2f} rad/s; cond J up to {r.cond_J.max():.2f}")
+
+
+def _long_end(results, name):
+    r = results.robot.long.get(name)
+    if r is None:
+        return None, "not run (needs t_final ≥ 10 s)"
+    return r.t[-1], f"{r.status}: {r.message}"
+
+
+def _choice_gap(results, name):
+    ch = results.robot.choices
+    if name not in ch:
+        return None, "not run"
+    base = next(iter(ch.values()))
+    return abs(ch[name].err[-1] - base.err[-1]), (
+        f"‖p* − p‖ at the end {ch[name].err[-1]:.6f} m against {base.err[-1]:.6f} m")
+
+
+def _choice_end(results, name):
+    ch = results.robot.choices
+    if name not in ch:
+        return None, "not run"
+    r = ch[name]
+    late = late_direction_error(r)
+    return r.err[-1], (f"max d_a for t > 2.5 s {late.max:.3f}" if late else "") + \
+        f"; status {r.status}"
+
+
+def _budget_share(results, run, term):
+    """A term's share of ΔD, summed over the periods after 2.5 s in which d_a rises to 0.1."""
+    b = results.robot.budgets.get(run)
+    if b is None:
+        return None, "not computed"
+    ex = b.exceeding(CLAIM_LEVEL, CLAIM_TIME)
+    if not ex.any():
+        return None, "no period after 2.5 s in which d_a rises to 0.1"
+    total = b.dD[ex].sum()
+    share = b.term(term)[ex].sum() / total
+    return share, f"{int(ex.sum())} periods, Σ ΔD = {total:.4f}"
+
+
+def _budget_start_in_dead_zone(results, run):
+    b = results.robot.budgets.get(run)
+    if b is None:
+        return None, "not computed"
+    ex = b.exceeding(CLAIM_LEVEL, CLAIM_TIME)
+    if not ex.any():
+        return None, "no such period"
+    return float(np.mean(~b.active[ex])), f"of {int(ex.sum())} periods"
+
+
+def _budget_closure(results, run):
+    b = results.robot.budgets.get(run)
+    if b is None:
+        return None, "not computed"
+    return float(np.max(np.abs(b.closure))), f"{len(b.t)} periods"
+
+
+def _c(id, paper, source, quantity, measure, group="robot", **kw):
+    return Claim(id, paper, source, quantity, measure, group=group, **kw)
+
+
+def _robot_claims():
+    out = []
+    for run, name in HOLDS.items():
+        reading = {"hold": name, "period": PAPER_T, "reconstruction": "paper_robot()",
+                   "integrator": "DOP853 1e-10 per period" if run == "torque" else "exact"}
+        out.append(_c(f"fig2_end_{run}", "p approaches p*", "Fig. 2",
+                      "‖p* − p‖ at the end of the run", partial(_end_error, run=run), unit="m",
+                      rule="below", threshold=REACH_TOL, reading=reading, fmt=".4f"))
+        out.append(_c(f"fig3_{run}", "d_a < 0.1 for t > 2.5 s", "Fig. 3",
+                      "max d_a for t > 2.5 s, at the samples", partial(_late_max, run=run),
+                      rule="below", threshold=CLAIM_LEVEL, reading=reading))
+        out.append(_c(f"fig3_dense_{run}", "d_a < 0.1 for t > 2.5 s", "Fig. 3",
+                      "max d_a for t > 2.5 s, at and between the samples",
+                      partial(_dense_max, run=run), rule="below", threshold=CLAIM_LEVEL,
+                      reading=reading))
+        out.append(_c(f"angle_{run}", "angle between p* − p and n below 6° for t > 2.5 s",
+                      "Section 5", "max angle for t > 2.5 s", partial(_angle, run=run),
+                      unit="°", rule="below", threshold=6.0, reading=reading, fmt=".2f"))
+        out.append(_c(f"speed_{run}", "not shown", "not in the paper", "max ‖θ̇‖",
+                      partial(_joint_speed, run=run), unit="rad/s", reading=reading,
+                      fmt=".2f"))
+        out.append(_c(f"budget_closure_{run}", "—", "(4.6)",
+                      "max |Σ terms − ΔD| over the periods", partial(_budget_closure, run=run),
+                      rule="at_most", threshold=1e-8, reading=reading, fmt=".1e"))
+        out.append(_c(f"budget_dead_zone_{run}", "not in the paper", "Fig. 3 mechanism",
+                      "fraction of the periods (t > 2.5 s) in which d_a rises to 0.1 that "
+                      "start in the dead zone", partial(_budget_start_in_dead_zone, run=run),
+                      reading=reading, fmt=".2f"))
+        for term in TERMS:
+            out.append(_c(f"budget_{term}_{run}", "not in the paper", "Fig. 3 mechanism",
+                          f"share of the {term} term in ΔD over those periods",
+                          partial(_budget_share, run=run, term=term), reading=reading,
+                          fmt=".2f"))
+    cont = {"hold": "continuous time, sliding at D = D_s", "reconstruction": "any"}
+    out += [
+        _c("fig2_continuous_prediction", "(4.5) holds whatever the robot", "(4.5)",
+           "max |‖e‖ − the (4.5) prediction|", _prediction_gap, unit="m", rule="at_most",
+           threshold=1e-6, reading=cont, fmt=".1e"),
+        _c("fig3_continuous", "d_a < 0.1 for t > 2.5 s", "Fig. 3",
+           "max d_a for t > 2.5 s", partial(_late_max, run="continuous"), rule="below",
+           threshold=CLAIM_LEVEL, reading=cont),
+        _c("angle_continuous", "angle between p* − p and n below 6° for t > 2.5 s",
+           "Section 5", "max angle for t > 2.5 s", partial(_angle, run="continuous"), unit="°",
+           rule="below", threshold=6.0, reading=cont, fmt=".2f"),
+        _c("switch_time", "D = D(0) e^(−λ2 t) while the law is active", "(4.7)",
+           "|first switch time − ln(D(0)/D_s)/λ2|", _switch_time_gap, unit="s",
+           rule="at_most", threshold=1e-6, reading=cont, fmt=".1e"),
+        _c("fig3_grasp", "not in the paper", "not in the paper",
+           "max d_a for t > 2.5 s", partial(_late_max, run="grasp"), rule="below",
+           threshold=CLAIM_LEVEL, reading={"hold": "Q held", "period": PAPER_T,
+                                           "grasp radius": f"{GRASP_RADIUS:g} m"}),
+        _c("erratum5_alpha", "α = sin⁻¹√(D_s/2)", "Section 5 (erratum 5)",
+           "the exact bound minus the printed α", _alpha_gap, unit="°",
+           rule="erratum", threshold=1e-9, reading={"D_s": 0.0018}, fmt=".2f"),
+        _c("theorem32_robot", "‖p* − p‖ ≥ a = 2l", "Theorem 3.2, Section 4",
+           "inf ‖p* − p‖, (4.4) without p̈*, p* = p(θ̃ + Δ)", _robot_theorem32, unit="m",
+           rule="at_least", threshold=1.0 * (1 - BOUND_RTOL),
+           reading={"reconstruction": "paper_robot() (l = 0.5 m)"}, fmt=".10f"),
+        _c("density_invariance", "—", "reconstruction",
+           "|Δ final ‖p* − p‖| with density 1000 instead of 300 kg/m³",
+           partial(_choice_gap, name="density 1000 kg/m³"), unit="m", rule="at_most",
+           threshold=1e-9, reading={"hold": "Q held"}, fmt=".1e"),
+        _c("no_gravity_end", "—", "reconstruction", "‖p* − p‖ at the end without gravity",
+           partial(_choice_end, name="no gravity"), unit="m", reading={"hold": "Q held"},
+           fmt=".4f"),
+    ]
+    for run, name in HOLDS.items():
+        for T in SWEEP_PERIODS:
+            out.append(_c(f"fig3_{run}_T{T:g}", "d_a < 0.1 for t > 2.5 s", "Fig. 3",
+                          "max d_a for t > 2.5 s, at the samples",
+                          partial(_sweep_late, hold=run, period=T), rule="below",
+                          threshold=CLAIM_LEVEL, reading={"hold": name, "period": T}))
+    for name in ("Q held", "θ̈ held", f"Q held, null-space damping k = {NULL_DAMPING:g}"):
+        key = name.replace("θ̈", "thetadd").replace(" ", "_").replace(",", "").replace("=", "")
+        out.append(_c(f"long_{key}", "not shown", "not in the paper",
+                      "the time the 40 s run reaches", partial(_long_end, name=name), unit="s",
+                      reading={"hold": name, "horizon": "40 s"}, fmt=".2f"))
+    return out
+
+
+def _theory_claims():
+    return [
+        _c("theorem33_corrected", "the law (3.8) gives the linear error equation",
+           "Theorem 3.3", "worked examples whose symbolic residual is not zero",
+           partial(_symbolic_failures, key="corrected"), rule="at_most", threshold=0,
+           reading={"law": "(3.8) with −f̃ (corrected)"}, fmt="d", group="theory"),
+        _c("erratum2_reading_a", "(3.8) as printed", "Theorem 3.3 (erratum 2)",
+           "worked examples whose residual is not zero, f = φ", _printed_reading_a,
+           rule="erratum", threshold=0, reading={"reading": "A: f = φ (the package's)"},
+           fmt="d", group="theory"),
+        _c("erratum2_reading_b", "(3.8) as printed", "Theorem 3.3 (erratum 2)",
+           "worked examples whose residual is not zero, f = J f̃ + φ",
+           partial(_symbolic_failures, key="B"), rule="erratum", threshold=0,
+           reading={"reading": "B: f = J f̃ + φ"}, fmt="d", group="theory"),
+        _c("theorem31_constant", "the error stays at g(x0) − y0", "Theorem 3.1",
+           "max |e(t) − (g(x0) − y0)| / max(1, |g(x0) − y0|)", _theorem31_deviation,
+           rule="at_most", threshold=CONSTANT_TOL, reading={"integrator": "DOP853 1e-12"},
+           fmt=".1e", group="theory"),
+        _c("theorem31_feedforward", "adding y*^(l) tracks the same target", "Theorem 3.3",
+           "decay rate of ‖e‖ over the second half of the run / the slowest pole's",
+           _feedforward_decay, rule="at_least", threshold=0.9,
+           reading={"integrator": "Radau 1e-10"}, fmt=".3f", group="theory"),
+        _c("theorem32_two_link", "‖y − y*‖ ≥ a = 2 l2", "Theorem 3.2", "inf ‖y − y*‖",
+           _theorem32_infimum, unit="m", rule="at_least", threshold=1.2 * (1 - BOUND_RTOL),
+           reading={"system": "two-link arm, l2 = 0.6 m"}, fmt=".12f", group="theory"),
+        _c("critical_period", "not discussed", "not in the paper",
+           "T_c of the idealised sampled loop, λ1 = 3, μ1 = 2", _critical_period, unit="s",
+           fmt=".4f", group="theory"),
+        _c("steady_lag", "not discussed", "not in the paper",
+           "steady lag of the idealised sampled loop on the circle at T = 0.05 s",
+           _steady_lag, unit="m", reading={"period": PAPER_T}, fmt=".4f"),
+    ]
+
+
+def _study_claims():
+    """Claims of the ``--all`` studies (filled in by paper_figures.studies)."""
+    from . import studies
+    return studies.claims()
+
+
+CLAIMS = tuple(_theory_claims() + _robot_claims() + _study_claims())
+
+
+def claim_ids():
+    return [c.id for c in CLAIMS]

@@ -1,0 +1,80 @@
+"""The README's marked blocks, rendered from claims.json.
+
+A block is the text between ``<!-- claims:NAME -->`` and ``<!-- /claims:NAME -->``;
+``python -m paper_figures --update-readme`` rewrites every block from
+``paper_figures/gallery/claims.json`` and a test checks that the README equals that.
+"""
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+from theory.claims import from_json
+
+from .report import claims_table
+
+__all__ = ["BLOCKS", "render_block", "update_readme", "blocks_in", "GALLERY_JSON", "README"]
+
+ROOT = Path(__file__).resolve().parent.parent
+README = ROOT / "README.md"
+GALLERY_JSON = ROOT / "paper_figures" / "gallery" / "claims.json"
+
+_BLOCK = re.compile(r"(<!-- claims:([a-z0-9_]+) -->\n)(.*?)(<!-- /claims:\2 -->)", re.S)
+
+
+def _prefix(ms, p):
+    return [k for k in ms if k.startswith(p)]
+
+
+BLOCKS = {
+    "theorems": (lambda ms: ["theorem33_corrected", "erratum2_reading_a", "erratum2_reading_b",
+                             "theorem31_constant", "theorem31_feedforward",
+                             "theorem32_two_link", "critical_period", "steady_lag"],
+                 ("claim", "measured", "verdict")),
+    "figures": (lambda ms: ["fig2_end_torque", "fig2_end_acceleration",
+                            "fig2_continuous_prediction", "fig3_continuous", "fig3_torque",
+                            "fig3_dense_torque", "fig3_acceleration", "fig3_dense_acceleration",
+                            "fig3_grasp", "switch_time", "angle_continuous", "angle_torque",
+                            "erratum5_alpha", "theorem32_robot"],
+                ("claim", "measured", "reading", "verdict")),
+    "mechanism": (lambda ms: [i for run in ("acceleration", "torque") for i in
+                              [f"budget_dead_zone_{run}"] + [f"budget_{t}_{run}" for t in
+                              ("task", "target", "null", "law", "hold")]],
+                  ("measured", "reading", "value")),
+    "sweep": (lambda ms: _prefix(ms, "fig3_acceleration_T") + _prefix(ms, "fig3_torque_T"),
+              ("reading", "value", "verdict")),
+    "remedies": (lambda ms: _prefix(ms, "remedy_"), ("reading", "measured", "verdict")),
+    "convergence": (lambda ms: _prefix(ms, "order_"), ("measured", "reading", "value")),
+    "reconstructions": (lambda ms: _prefix(ms, "recon_"), ("claim", "reading", "value",
+                                                           "verdict")),
+    "robot_extras": (lambda ms: _prefix(ms, "speed_") + _prefix(ms, "long_")
+                     + ["density_invariance", "no_gravity_end"], ("measured", "reading", "value")),
+}
+
+
+def render_block(name, measurements) -> str:
+    pick, cols = BLOCKS[name]
+    return "\n".join(claims_table(measurements, pick(measurements), cols)) + "\n"
+
+
+def blocks_in(text) -> dict:
+    """``{name: body}`` of the marked blocks of a text."""
+    return {m.group(2): m.group(3) for m in _BLOCK.finditer(text)}
+
+
+def update_readme(json_path=GALLERY_JSON, readme=README, write=True) -> str:
+    """Rewrite every marked block of ``readme`` from ``json_path``; returns the new text.
+    An unknown block name is an error."""
+    ms = from_json(json_path)
+    text = Path(readme).read_text(encoding="utf-8")
+
+    def repl(m):
+        name = m.group(2)
+        if name not in BLOCKS:
+            raise ValueError(f"{readme}: unknown claims block {name!r}; known: {sorted(BLOCKS)}")
+        return m.group(1) + render_block(name, ms) + m.group(4)
+
+    new = _BLOCK.sub(repl, text)
+    if write and new != text:
+        Path(readme).write_text(new, encoding="utf-8")
+    return new

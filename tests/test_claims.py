@@ -1,0 +1,162 @@
+"""The claims registry: verdicts follow from values, for every rule and every claim; the
+report and the README's blocks come from it."""
+import math
+import re
+from dataclasses import replace
+
+import pytest
+
+from paper_figures.claims import CLAIMS, claim_ids
+from paper_figures.readme import (BLOCKS, GALLERY_JSON, README, blocks_in, render_block,
+                                  update_readme)
+from paper_figures.report import render_report
+from theory.claims import RULES, Claim, Measurement, evaluate, from_json, to_json, verdict
+
+
+@pytest.mark.parametrize("rule, below, above", [
+    ("below", "holds", "does not hold"),
+    ("at_most", "holds", "does not hold"),
+    ("at_least", "does not hold", "holds"),
+    ("erratum", "holds as printed", "print corrected"),
+])
+def test_verdict_flips_across_the_threshold(rule, below, above):
+    assert verdict(rule, 0.99, 1.0) == below
+    assert verdict(rule, 1.01, 1.0) == above
+
+
+def test_boundary_values_follow_the_rule_names():
+    assert verdict("below", 1.0, 1.0) == "does not hold"
+    assert verdict("at_most", 1.0, 1.0) == "holds"
+    assert verdict("at_least", 1.0, 1.0) == "holds"
+    assert verdict("erratum", 1.0, 1.0) == "holds as printed"
+
+
+def test_missing_values_are_not_measured_and_new_results_stay_new():
+    for rule in RULES:
+        assert verdict(rule, None, 1.0) == "not measured"
+        assert verdict(rule, math.nan, 1.0) == "not measured"
+    assert verdict("new", 123.0) == "new result"
+    with pytest.raises(ValueError, match="rule must be one of"):
+        verdict("roughly", 1.0, 1.0)
+    with pytest.raises(ValueError, match="needs a threshold"):
+        Claim("x", "p", "s", "q", lambda r: 1.0, rule="below")
+
+
+def _fixed(value, detail="monkeypatched"):
+    return lambda results: (value, detail)
+
+
+@pytest.mark.parametrize("claim", [c for c in CLAIMS if c.rule != "new"], ids=lambda c: c.id)
+def test_every_claim_flips_when_its_value_crosses_the_threshold(claim):
+    """Replace the measure by a value on either side of the threshold: the verdict flips."""
+    thr = claim.threshold
+    eps = max(abs(thr) * 1e-3, 1e-12)
+    lo = replace(claim, measure=_fixed(thr - eps)).evaluate(None)
+    hi = replace(claim, measure=_fixed(thr + eps)).evaluate(None)
+    assert lo.verdict != hi.verdict
+    assert {lo.verdict, hi.verdict} <= {"holds", "does not hold", "holds as printed",
+                                        "print corrected"}
+    assert lo.margin == pytest.approx(-eps) and hi.margin == pytest.approx(eps)
+
+
+def test_registry_ids_are_unique_and_measures_are_module_level():
+    ids = claim_ids()
+    assert len(ids) == len(set(ids))
+    import pickle
+    for c in CLAIMS:
+        pickle.dumps(c.measure)          # a pool can take it
+
+
+def test_report_verdicts_come_from_the_values(monkeypatch):
+    """Flip one measured value: the report's verdict and summary change with it."""
+    ms = from_json(GALLERY_JSON)
+    m = ms["fig3_continuous"]
+    assert m.verdict == "holds"
+    text = render_report(ms)
+    assert "In continuous time (sliding at D = D_s): holds" in text
+    ms["fig3_continuous"] = Measurement.of(
+        next(c for c in CLAIMS if c.id == "fig3_continuous"), 0.25, "patched")
+    flipped = render_report(ms)
+    assert "In continuous time (sliding at D = D_s): does not hold (max d_a 0.250)" in flipped
+    row = next(ln for ln in flipped.splitlines() if "patched" in ln)
+    assert row.rstrip().endswith("does not hold (margin 0.15) |")
+
+
+def test_json_round_trip(tmp_path):
+    claims = [Claim("a", "p", "s", "q", _fixed(0.1234567890123456789), rule="below",
+                    threshold=0.2, fmt=".3f"),
+              Claim("b", "p", "s", "q", _fixed(None), rule="at_least", threshold=1.0)]
+    ms = evaluate(claims, None)
+    back = from_json(to_json(ms, tmp_path / "c.json"))
+    assert back == ms
+    assert back["a"].value == 0.1234567890123456789 and back["b"].verdict == "not measured"
+
+
+def test_readme_blocks_equal_the_committed_claims():
+    """The README's marked blocks are what --update-readme renders from claims.json."""
+    text = README.read_text(encoding="utf-8")
+    blocks = blocks_in(text)
+    assert set(blocks) == set(BLOCKS), "every block kind appears once in the README"
+    ms = from_json(GALLERY_JSON)
+    for name, body in blocks.items():
+        assert body == render_block(name, ms), f"block {name} is stale: run --update-readme"
+    assert update_readme(write=False) == text
+
+
+def test_gallery_json_holds_every_claim():
+    ms = from_json(GALLERY_JSON)
+    assert list(ms) == claim_ids()
+    assert all(m.verdict != "not measured" for m in ms.values()), \
+        [k for k, m in ms.items() if m.verdict == "not measured"]
+
+
+# --- every other number in the README ------------------------------------------------------
+
+#: inputs, not results: the paper's parameters and the reconstruction's stated choices
+INPUTS = {
+    "0.05", "0.0018", "3", "2", "4", "10", "2.5", "0.1", "6", "0.5", "1", "3.5", "3.0", "0.8",
+    "5.9", "9.81", "300", "0.25", "1000", "100", "20", "40", "1e-8", "1e-10", "1e-12", "1e-13",
+    "1e-9", "1e-6", "1e10", "1e3", "0.3", "2l", "2π", "π", "1.0", "0.7", "1.3", "0.001",
+    "0.01", "0.02", "0.005", "0.0025", "0.015", "0.025", "0.03", "0.04", "0.6", "1.2",
+    "3.2", "3.6", "0.9", "0.0036", "0.0072", "5", "12", "150", "90", "15", "180",
+}
+#: section, equation, theorem, figure, erratum and issue numbers, versions, times of a run
+STRUCTURAL = re.compile(
+    r"(\((\d\.\d+[a-z]?)\)|(Theorems?|Figs?\.|Figures?|Sections?|erratum|errata|issue|"
+    r"notebook|Python|≥)\s*[\d.,–and ]+|\d+(\.\d+)?\s*(s wall|minutes?|µs|KB|MB|GiB|cores?|"
+    r"-core|lines)|\d{4}|0\d_)")
+NUMBER = re.compile(r"(?<![\w.])\d+(?:\.\d+)?(?:e-?\d+)?")
+
+
+def _prose(text):
+    text = re.sub(r"```.*?```", "", text, flags=re.S)
+    text = re.sub(r"<!-- claims:(\w+) -->.*?<!-- /claims:\1 -->", "", text, flags=re.S)
+    text = re.sub(r"`[^`]*`", "", text)
+    text = re.sub(r"!\[[^\]]*\]\([^)]*\)", "", text)
+    lines = [ln for ln in text.splitlines() if "one-off" not in ln]
+    return "\n".join(lines)
+
+
+def test_every_result_number_in_the_readme_is_in_the_registry():
+    """A number in the README's prose is a registry value (as printed), an input, a
+    structural number, or on a line marked "one-off" with the command that reproduces it."""
+    ms = from_json(GALLERY_JSON)
+    known = set(INPUTS)
+    for m in ms.values():
+        known.update(NUMBER.findall(m.text))
+        known.update(NUMBER.findall(m.detail))
+    prose = STRUCTURAL.sub(" ", _prose(README.read_text(encoding="utf-8")))
+    unknown = sorted({n for n in NUMBER.findall(prose) if n not in known})
+    assert not unknown, f"README numbers not backed by claims.json: {unknown}"
+
+
+@pytest.mark.slow
+def test_committed_claims_are_current(tmp_path):
+    """Recompute the registry's main groups and compare with claims.json as printed."""
+    from paper_figures.__main__ import main
+    assert main(["--out", str(tmp_path)]) == 0
+    new, old = from_json(tmp_path / "claims.json"), from_json(GALLERY_JSON)
+    for k, m in new.items():
+        if m.group == "all":
+            continue
+        assert (m.text, m.verdict) == (old[k].text, old[k].verdict), k

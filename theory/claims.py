@@ -1,0 +1,195 @@
+"""A registry of claims: what the paper says, what the package measures, and the verdict.
+
+Every number and verdict that a reader sees (the reproduction report, the README's
+result tables, the notebooks' statements) comes from a :class:`Claim` evaluated into a
+:class:`Measurement`. No verdict is written by hand: it follows from the measured value,
+the threshold and the claim's rule.
+
+Rules
+-----
+``"below"``       holds when value < threshold (e.g. max d_a after 2.5 s < 0.1)
+``"at_most"``     holds when value ≤ threshold (e.g. a deviation within a tolerance)
+``"at_least"``    holds when value ≥ threshold (e.g. inf ‖y − y*‖ ≥ a)
+``"erratum"``     the value measures how far the statement *as printed* is off; above the
+                  threshold the verdict is "print corrected", otherwise "holds as printed"
+``"new"``         a result the paper does not state: "new result" (threshold optional,
+                  for the margin only)
+
+A value that could not be measured (None or NaN: a run too short, a study not run) gets
+"not measured", whatever the rule. The margin is value − threshold; for "below" and
+"at_most" a negative margin is the room left.
+
+This module knows nothing of the robot or the figures, so :mod:`theory` and its command
+line can use it; the paper's claims are declared in :mod:`paper_figures.claims`.
+"""
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass, field
+from typing import Callable, Mapping
+
+__all__ = ["Claim", "Measurement", "RULES", "VERDICTS", "verdict", "evaluate", "to_json",
+           "from_json", "format_value"]
+
+RULES = ("below", "at_most", "at_least", "erratum", "new")
+VERDICTS = ("holds", "does not hold", "print corrected", "holds as printed", "new result",
+            "not measured")
+
+
+def verdict(rule: str, value, threshold=None) -> str:
+    """The verdict of ``rule`` for a measured ``value`` (see the module docstring)."""
+    if rule not in RULES:
+        raise ValueError(f"rule must be one of {RULES}, got {rule!r}")
+    if value is None or (isinstance(value, float) and math.isnan(value)):
+        return "not measured"
+    if rule == "new":
+        return "new result"
+    if threshold is None:
+        raise ValueError(f"rule {rule!r} needs a threshold")
+    if rule == "below":
+        return "holds" if value < threshold else "does not hold"
+    if rule == "at_most":
+        return "holds" if value <= threshold else "does not hold"
+    if rule == "at_least":
+        return "holds" if value >= threshold else "does not hold"
+    return "print corrected" if value > threshold else "holds as printed"
+
+
+def format_value(value, fmt: str) -> str:
+    """``value`` formatted with ``fmt`` (a format spec such as ".3f"), or "—" if missing."""
+    if value is None or (isinstance(value, float) and math.isnan(value)):
+        return "—"
+    if fmt.endswith("d"):
+        return format(int(round(value)), fmt)
+    return format(value, fmt)
+
+
+@dataclass(frozen=True)
+class Claim:
+    """One statement of the paper (or a result of this package) and how it is measured.
+
+    Parameters
+    ----------
+    id : str
+        Stable identifier (used in claims.json and the README's marked blocks).
+    paper : str
+        What the paper says, in a few words.
+    source : str
+        Where: section, equation or figure ("Fig. 3", "Theorem 3.1", "not in the paper").
+    quantity : str
+        What is measured ("max d_a for t > 2.5 s").
+    measure : callable
+        A module-level function ``measure(results)`` returning the value (float) or
+        ``(value, detail)`` with a short text computed from the results.
+    unit : str
+        Unit of the value ("" for dimensionless).
+    rule : str
+        One of :data:`RULES`.
+    threshold : float or None
+        The bar the rule compares with.
+    reading : mapping
+        The conditions the value applies to (hold mode, period, reconstruction,
+        integrator tolerance ...).
+    fmt : str
+        Format spec of the value in tables and the README.
+    group : str
+        Which results the measure needs ("main", or a study computed only with ``--all``).
+    """
+
+    id: str
+    paper: str
+    source: str
+    quantity: str
+    measure: Callable
+    unit: str = ""
+    rule: str = "new"
+    threshold: float | None = None
+    reading: Mapping = field(default_factory=dict)
+    fmt: str = ".3g"
+    group: str = "main"
+
+    def __post_init__(self):
+        if self.rule not in RULES:
+            raise ValueError(f"claim {self.id}: rule must be one of {RULES}, got {self.rule!r}")
+        if self.rule not in ("new",) and self.threshold is None:
+            raise ValueError(f"claim {self.id}: rule {self.rule!r} needs a threshold")
+        if not callable(self.measure):
+            raise TypeError(f"claim {self.id}: measure must be callable")
+
+    def evaluate(self, results) -> "Measurement":
+        """Measure on ``results`` and apply the rule."""
+        out = self.measure(results)
+        value, detail = out if isinstance(out, tuple) else (out, "")
+        value = None if value is None else float(value)
+        return Measurement.of(self, value, detail)
+
+
+@dataclass(frozen=True)
+class Measurement:
+    """A claim's measured value, margin and verdict (what claims.json stores)."""
+
+    id: str
+    paper: str
+    source: str
+    quantity: str
+    value: float | None
+    unit: str
+    rule: str
+    threshold: float | None
+    margin: float | None
+    verdict: str
+    reading: dict
+    detail: str
+    fmt: str
+    group: str
+
+    @classmethod
+    def of(cls, claim: Claim, value, detail=""):
+        margin = (None if value is None or claim.threshold is None or math.isnan(value)
+                  else value - claim.threshold)
+        return cls(claim.id, claim.paper, claim.source, claim.quantity, value, claim.unit,
+                   claim.rule, claim.threshold, margin,
+                   verdict(claim.rule, value, claim.threshold), dict(claim.reading),
+                   str(detail), claim.fmt, claim.group)
+
+    @property
+    def text(self) -> str:
+        """The value as printed, with its unit."""
+        v = format_value(self.value, self.fmt)
+        return f"{v} {self.unit}".strip() if self.value is not None else v
+
+    def as_dict(self) -> dict:
+        return {k: getattr(self, k) for k in self.__dataclass_fields__}
+
+
+def evaluate(claims, results, groups=None) -> dict:
+    """``{id: Measurement}`` for the claims whose group is in ``groups`` (default all);
+    ids must be unique."""
+    out = {}
+    for c in claims:
+        if c.id in out:
+            raise ValueError(f"duplicate claim id {c.id!r}")
+        if groups is None or c.group in groups:
+            out[c.id] = c.evaluate(results)
+    return out
+
+
+def to_json(measurements: Mapping, path=None) -> str:
+    """claims.json: ``{id: {…}}`` in registry order, full precision (float repr)."""
+    text = json.dumps({k: m.as_dict() for k, m in measurements.items()}, indent=1,
+                      ensure_ascii=False, allow_nan=False) + "\n"
+    if path is not None:
+        with open(path, "w", encoding="utf-8") as fh:
+            fh.write(text)
+    return text
+
+
+def from_json(text_or_path) -> dict:
+    """``{id: Measurement}`` from the text of claims.json or a path to it."""
+    text = str(text_or_path)
+    if not text.lstrip().startswith("{"):
+        with open(text_or_path, encoding="utf-8") as fh:
+            text = fh.read()
+    raw = json.loads(text)
+    return {k: Measurement(**v) for k, v in raw.items()}
