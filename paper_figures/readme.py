@@ -43,7 +43,13 @@ BLOCKS = {
                   ("measured", "reading", "value")),
     "sweep": (lambda ms: _prefix(ms, "fig3_acceleration_T") + _prefix(ms, "fig3_torque_T"),
               ("reading", "value", "verdict")),
-    "remedies": (lambda ms: _prefix(ms, "remedy_"), ("reading", "measured", "verdict")),
+    "remedies": (lambda ms: [k for k in _prefix(ms, "remedy_")
+                             if " + " not in ms[k].reading.get("change", "")],
+                 ("reading", "measured", "verdict")),
+    "remedy_pairs_that_hold": (lambda ms: [k for k in _prefix(ms, "remedy_")
+                                           if " + " in ms[k].reading.get("change", "")
+                                           and ms[k].verdict == "holds"],
+                               ("reading", "measured", "verdict")),
     "convergence": (lambda ms: _prefix(ms, "order_"), ("measured", "reading", "value")),
     "reconstructions": (lambda ms: _prefix(ms, "recon_"), ("claim", "reading", "value",
                                                            "verdict")),

@@ -84,11 +84,12 @@ def _order(results, hold, which):
     c = _get(results, "convergence", hold)
     if c is None:
         return None, "run python -m paper_figures --all"
-    errs = ", ".join(f"{T:g} s: {e:.4g} m" for T, e in zip(c["periods"], c["errors"]))
+    errs = ", ".join(f"{T:g} s: {e:.3g} m" for T, e in zip(c["periods"], c["errors"]))
     succ = " → ".join(f"{o:.2f}" for o in c["successive"])
     value = c["slope"] if which == "slope" else (c["successive"][-1] if c["successive"]
                                                  else None)
-    return value, f"‖p* − p‖(10 s) at {errs}; successive orders {succ}"
+    return value, (f"‖e_T − e_c‖ at 10 s for T = {errs} (‖e_c‖ = {c['continuous']:.3g} m); "
+                   f"successive orders {succ}")
 
 
 def _recon(results, name, key, hold=None):
@@ -113,7 +114,8 @@ def claims():
                              reading={"change": name, "hold": hname, "period": 0.05},
                              group="all"))
     for hold, hname in HOLDS.items():
-        for which, text in (("slope", "slope of log ‖p* − p‖(10 s) against log T"),
+        for which, text in (("slope", "slope of log ‖e_T − e_c‖(10 s) against log T "
+                                      "(e_c: continuous time)"),
                             ("last", "observed order between the two smallest T")):
             out.append(Claim(f"order_{hold}_{which}", "not in the paper", "Fig. 2",
                              text, partial(_order, hold=hold, which=which),

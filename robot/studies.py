@@ -38,19 +38,28 @@ def observed_orders(periods, errors):
     return successive, float(slope)
 
 
-def period_convergence(controller, periods, t_final=10.0, hold="torque"):
-    """‖p* − p‖ at ``t_final`` for each period (runs that stop give NaN) and the orders."""
-    errors, status = [], []
+def period_convergence(controller, periods, t_final=10.0, hold="torque", theta0=THETA0):
+    """How the sampled run approaches continuous time as T → 0: for each period the
+    distance at ``t_final`` between the sampled error e_T = p* − p and the continuous-time
+    error e_c of (4.5) (exact, from :class:`theory.ErrorDynamics`; a run that stops gives
+    NaN), and the observed orders of that distance."""
+    ed = ErrorDynamics((controller.lam1, controller.mu1), dim=3)
+    jet0 = controller.target.jet(0.0)
+    e0 = np.vstack([jet0[0] - kinematics.gripper_root(controller.model, theta0), jet0[1]])
+    e_c = ed.free_error(e0, np.array([t_final]))[0]
+    gaps, status = [], []
     for T in periods:
-        r = simulate(controller, t_final, period=T, hold=hold)
-        errors.append(float(r.err[-1]) if r.ok else np.nan)
+        r = simulate(controller, t_final, period=T, hold=hold, theta0=theta0)
+        e_T = r.p_star[-1] - r.p[-1]
+        gaps.append(float(np.linalg.norm(e_T - e_c)) if r.ok else np.nan)
         status.append(r.status)
-    errors = np.array(errors)
-    good = np.isfinite(errors)
-    successive, slope = (observed_orders(np.asarray(periods)[good], errors[good])
+    gaps = np.array(gaps)
+    good = np.isfinite(gaps)
+    successive, slope = (observed_orders(np.asarray(periods)[good], gaps[good])
                          if good.sum() >= 2 else (np.array([]), np.nan))
-    return {"periods": list(map(float, periods)), "errors": errors.tolist(),
-            "status": status, "successive": successive.tolist(), "slope": slope}
+    return {"periods": list(map(float, periods)), "errors": gaps.tolist(),
+            "continuous": float(np.linalg.norm(e_c)), "status": status,
+            "successive": successive.tolist(), "slope": slope}
 
 
 # --- what would make the Fig. 3 claim hold ------------------------------------------------

@@ -77,7 +77,8 @@ def test_report_verdicts_come_from_the_values(monkeypatch):
     ms["fig3_continuous"] = Measurement.of(
         next(c for c in CLAIMS if c.id == "fig3_continuous"), 0.25, "patched")
     flipped = render_report(ms)
-    assert "In continuous time (sliding at D = D_s): does not hold (max d_a 0.250)" in flipped
+    patched = ms["fig3_continuous"].text
+    assert f"In continuous time (sliding at D = D_s): does not hold (max d_a {patched})" in flipped
     row = next(ln for ln in flipped.splitlines() if "patched" in ln)
     assert row.rstrip().endswith("does not hold (margin 0.15) |")
 
@@ -133,13 +134,17 @@ def _prose(text):
     text = re.sub(r"<!-- claims:(\w+) -->.*?<!-- /claims:\1 -->", "", text, flags=re.S)
     text = re.sub(r"`[^`]*`", "", text)
     text = re.sub(r"!\[[^\]]*\]\([^)]*\)", "", text)
+    spans = re.findall(r"<!-- one-off:([^>]*)-->", text)
+    assert all(cmd.strip() for cmd in spans), "a one-off span names its command"
+    text = re.sub(r"<!-- one-off:[^>]*-->.*?<!-- /one-off -->", "", text, flags=re.S)
     lines = [ln for ln in text.splitlines() if "one-off" not in ln]
     return "\n".join(lines)
 
 
 def test_every_result_number_in_the_readme_is_in_the_registry():
     """A number in the README's prose is a registry value (as printed), an input, a
-    structural number, or on a line marked "one-off" with the command that reproduces it."""
+    structural number, or inside a ``<!-- one-off: COMMAND -->`` … ``<!-- /one-off -->``
+    span that names the command reproducing it."""
     ms = from_json(GALLERY_JSON)
     known = set(INPUTS)
     for m in ms.values():
