@@ -96,8 +96,15 @@ def _steady_lag(results):
 
 # --- Sections 4-5: the robot -------------------------------------------------------------
 
+def _stopped(r):
+    """Why a run that did not reach its horizon gives no value (None if it did)."""
+    return None if r.status == "ok" else f"the run stopped ({r.status}): {r.message}"
+
+
 def _end_error(results, run):
     r = results.robot.runs[run]
+    if _stopped(r):
+        return None, _stopped(r)
     return r.err[-1], f"at t = {r.t[-1]:g} s, from {r.err[0]:.3f} m at 0 s; status {r.status}"
 
 
@@ -109,6 +116,8 @@ def _prediction_gap(results):
 
 def _late_max(results, run):
     r = results.robot.runs[run]
+    if _stopped(r):
+        return None, _stopped(r)
     late = late_direction_error(r)
     if late is None:
         return None, "run shorter than 2.5 s"
@@ -168,6 +177,8 @@ def _sweep_late(results, hold, period):
     if not pts or pts[0].late_direction is None:
         return None, "not run"
     p = pts[0]
+    if p.status != "ok":
+        return None, f"the run stopped ({p.status}) at {p.t_end:g} s"
     return p.late_direction.max, f"status {p.status}; ‖p* − p‖ at the end {p.end_error:.4f} m"
 
 
@@ -203,26 +214,31 @@ def _choice_end(results, name):
         f"; status {r.status}"
 
 
-def _budget_share(results, run, term):
-    """A term's share of ΔD, summed over the periods after 2.5 s in which d_a rises to 0.1."""
+def _exceeding(results, run):
+    """(budget, mask of the periods after 2.5 s in which d_a rises to 0.1) or (None, why)."""
     b = results.robot.budgets.get(run)
     if b is None:
         return None, "not computed"
     ex = b.exceeding(CLAIM_LEVEL, CLAIM_TIME)
     if not ex.any():
         return None, "no period after 2.5 s in which d_a rises to 0.1"
+    return b, ex
+
+
+def _budget_share(results, run, term):
+    """A term's share of ΔD, summed over the periods after 2.5 s in which d_a rises to 0.1."""
+    b, ex = _exceeding(results, run)
+    if b is None:
+        return None, ex
     total = b.dD[ex].sum()
     share = b.term(term)[ex].sum() / total
     return share, f"{int(ex.sum())} periods, Σ ΔD = {total:.4f}"
 
 
 def _budget_start_in_dead_zone(results, run):
-    b = results.robot.budgets.get(run)
+    b, ex = _exceeding(results, run)
     if b is None:
-        return None, "not computed"
-    ex = b.exceeding(CLAIM_LEVEL, CLAIM_TIME)
-    if not ex.any():
-        return None, "no such period"
+        return None, ex
     return float(np.mean(~b.active[ex])), f"of {int(ex.sum())} periods"
 
 

@@ -75,6 +75,8 @@ def _remedy(results, key):
     row = _get(results, "remedies", key)
     if row is None:
         return None, "run python -m paper_figures --all"
+    if row["status"] != "ok":
+        return None, f"the run stopped ({row['status']}) at {row['t_end']:g} s"
     return row["max_d_a_dense"], (f"at the samples {row['max_d_a']:.3f}; final ‖p* − p‖ "
                                   f"{row['final_error']:.4f} m; {row['status']} at "
                                   f"{row['t_end']:g} s")
@@ -99,6 +101,8 @@ def _recon(results, name, key, hold=None):
     if key == "reach_margin":
         return rec["reach_margin"], f"path needs {rec['needed']:.2f} m, reach {rec['reach']:.2f} m"
     row = rec[hold]
+    if row["status"] != "ok":
+        return None, f"the run stopped ({row['status']}) at {row['t_end']:g} s"
     return row[key], f"status {row['status']} at {row['t_end']:g} s"
 
 

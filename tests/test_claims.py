@@ -6,7 +6,7 @@ from dataclasses import replace
 
 import pytest
 
-from paper_figures.claims import CLAIMS, claim_ids
+from paper_figures.claims import CLAIMS, Results, claim_ids
 from paper_figures.readme import (BLOCKS, GALLERY_JSON, README, blocks_in, render_block,
                                   update_readme)
 from paper_figures.report import render_report
@@ -165,3 +165,17 @@ def test_committed_claims_are_current(tmp_path):
         if m.group == "all":
             continue
         assert (m.text, m.verdict) == (old[k].text, old[k].verdict), k
+
+
+def test_a_stopped_run_is_not_measured_as_a_result():
+    """A diverged run's d_a must not count as the claim holding."""
+    from types import SimpleNamespace
+
+    import numpy as np
+    run = SimpleNamespace(status="diverged", message="joint speed exceeded",
+                          t=np.linspace(0, 3, 61), d_a=np.zeros(61), err=np.zeros(61),
+                          grasp_time=None)
+    results = Results(robot=SimpleNamespace(runs={"torque": run}))
+    for cid in ("fig3_torque", "fig2_end_torque"):
+        m = next(c for c in CLAIMS if c.id == cid).evaluate(results)
+        assert m.verdict == "not measured" and "diverged" in m.detail
