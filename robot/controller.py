@@ -9,7 +9,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from theory.laws import check_hurwitz
+from theory.hurwitz import check_hurwitz
 
 from . import kinematics
 from .codegen import compiled_dynamics

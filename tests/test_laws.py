@@ -6,7 +6,8 @@ from hypothesis import given, strategies as st
 
 from theory import NotHurwitzError, check_hurwitz
 from theory.examples import pendulum
-from theory.laws import drop_feedforward, numeric_tracking_law, target_order_of
+from theory.laws import drop_feedforward, numeric_tracking_law
+from theory.symbolic import target_order_of
 
 
 @pytest.mark.parametrize("gains", [(1,), (3, 2), (6, 11, 6), (0.5, 0.01), (4, 6, 4, 1)])

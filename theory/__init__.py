@@ -15,7 +15,8 @@ SolverSettings                                  explicit, recorded integrator se
 from .errors import (InputShapeError, LawOrderError, NotHurwitzError, SymbolicSystemError,
                      TrackingError)
 from .system import TrackingSystem, jet_symbols
-from .laws import (check_hurwitz, damped_law, drop_feedforward, numeric_tracking_law,
+from .hurwitz import check_hurwitz
+from .laws import (damped_law, drop_feedforward, numeric_tracking_law,
                    printed_tracking_law, tracking_law)
 from .proofs import VerificationResult, verify_tracking_law
 from .numeric import FeedbackLaw, NumericSystem, compile_expr

@@ -12,31 +12,10 @@ import numpy as np
 
 from .errors import InputShapeError
 from .integrate import Integration, SolverSettings, StopIntegration, integrate
-from .numeric import FeedbackLaw, NumericSystem, as_feedback_law, jet_array
+from .numeric import FeedbackLaw, NumericSystem, jet_array, to_numeric_law, to_numeric_system
 
 __all__ = ["closed_loop_acceleration", "ClosedLoopResponse", "simulate_closed_loop",
-           "Confirmation", "confirm_untrackable", "to_numeric_system"]
-
-
-def to_numeric_system(system, parameter_values=None) -> NumericSystem:
-    """A :class:`NumericSystem` from a symbolic or numeric system."""
-    if isinstance(system, NumericSystem):
-        return system
-    numeric = getattr(system, "numeric", None)
-    if numeric is None:
-        raise TypeError(f"system must be a TrackingSystem or NumericSystem, got "
-                        f"{type(system).__name__}")
-    return numeric(parameter_values)
-
-
-def to_numeric_law(system, law, parameter_values=None) -> FeedbackLaw:
-    """A :class:`FeedbackLaw` from a sympy matrix (symbolic systems) or a callable."""
-    if isinstance(law, FeedbackLaw) or callable(law):
-        return as_feedback_law(law, system.order)
-    if hasattr(system, "numeric_law"):
-        return system.numeric_law(law, parameter_values)
-    raise TypeError("law must be a callable law(t, x_jet, y_star_jet) or a FeedbackLaw "
-                    "for a numeric system")
+           "Confirmation", "confirm_untrackable"]
 
 
 def closed_loop_acceleration(system: NumericSystem, law: FeedbackLaw, t, x_jet, y_jet):

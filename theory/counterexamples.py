@@ -19,10 +19,11 @@ from dataclasses import dataclass
 import numpy as np
 import sympy as sp
 
-from .closed_loop import closed_loop_acceleration, to_numeric_law, to_numeric_system
+from .closed_loop import closed_loop_acceleration
 from .errors import InputShapeError, LawOrderError
 from .integrate import Integration, SolverSettings, integrate
-from .numeric import jet_array
+from .numeric import jet_array, to_numeric_law, to_numeric_system
+from .symbolic import target_order_of
 
 __all__ = ["TargetSignal", "UntrackableTarget", "WorkspaceUntrackableTarget",
            "untrackable_target", "workspace_untrackable_target"]
@@ -130,7 +131,6 @@ def _refuse_feedforward(system, law, parameter_values=None):
     """Theorems 3.1/3.2 are about laws (3.2) that use y* only up to order l-1."""
     l = system.order
     if isinstance(law, (sp.MatrixBase, list, tuple)):
-        from .laws import target_order_of
         k = target_order_of(system, law)
         if k >= l:
             raise LawOrderError(

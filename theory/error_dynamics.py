@@ -22,7 +22,7 @@ import control
 import numpy as np
 from scipy import linalg, optimize
 
-from .laws import check_hurwitz
+from .hurwitz import check_hurwitz
 
 __all__ = ["ErrorDynamics", "SteadyStateCircle"]
 

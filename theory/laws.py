@@ -5,74 +5,22 @@ Sign convention (Section 3): e = y − y*.
 
 from __future__ import annotations
 
-from typing import Sequence
-
 import numpy as np
 import sympy as sp
 
-from .errors import LawOrderError, NotHurwitzError, SymbolicSystemError
-from .numeric import FeedbackLaw, NumericSystem, compile_expr
-from .system import solve_opaque
+from .errors import SymbolicSystemError
+from .hurwitz import check_hurwitz
+from .numeric import FeedbackLaw, NumericSystem
+from .symbolic import solve_opaque
 
 __all__ = [
-    "check_hurwitz",
     "tracking_law",
     "printed_tracking_law",
     "drop_feedforward",
-    "to_numeric",
-    "numeric_law",
-    "target_order_of",
     "numeric_tracking_law",
     "damped_law",
+    "check_gain_count",
 ]
-
-
-def _hurwitz_minors(coeffs: Sequence) -> list:
-    """Leading principal minors of the Hurwitz matrix of z^l + a_1 z^(l-1) + … + a_l."""
-    a = [sp.Integer(1)] + list(coeffs)
-    l = len(a) - 1
-    H = sp.zeros(l, l)
-    for i in range(l):
-        for j in range(l):
-            k = 2 * j - i + 1
-            if 0 <= k <= l:
-                H[i, j] = a[k]
-    return [H[:k, :k].det() for k in range(1, l + 1)]
-
-
-def check_hurwitz(gains, name: str = "gains") -> tuple:
-    """Check that z^l + λ1 z^(l-1) + … + λl is Hurwitz; return the gains as sympy numbers.
-
-    Numeric gains are tested exactly (Hurwitz determinants in rational arithmetic;
-    a float enters as the rational it represents). Symbolic gains pass unchecked.
-
-    Raises
-    ------
-    NotHurwitzError
-        Listing the roots with non-negative real part.
-    """
-    try:
-        gains = tuple(sp.sympify(g) for g in gains)
-    except TypeError:
-        raise SymbolicSystemError(f"{name} must be a sequence (λ1, …, λl), got {gains!r}")
-    if not gains:
-        raise SymbolicSystemError(f"{name} is empty; expected l gains λ1 … λl")
-    if any(g.free_symbols for g in gains):
-        return gains
-    for g in gains:
-        if not g.is_real:
-            raise SymbolicSystemError(f"{name}: gains must be real numbers, got {g}")
-    exact = [sp.Rational(g) if g.is_Float else g for g in gains]
-    if all(m > 0 for m in _hurwitz_minors(exact)):
-        return gains
-    roots = np.roots([1.0] + [float(g) for g in gains])
-    bad = [complex(r) for r in roots if r.real >= -1e-12 * max(1.0, abs(r))]
-    if not bad:  # a root exactly on the axis that floating point puts slightly left
-        bad = [complex(r) for r in roots if r.real == max(roots.real)]
-    raise NotHurwitzError(
-        f"{name} = {tuple(float(g) for g in gains)}: z^{len(gains)} + λ1 z^{len(gains) - 1} + … "
-        f"is not Hurwitz; roots with non-negative real part: "
-        + ", ".join(f"{r.real:.6g}{r.imag:+.6g}j" for r in bad), roots=bad)
 
 
 def _reference_term(system, gains):
@@ -111,7 +59,7 @@ def tracking_law(system, gains) -> sp.Matrix:
     equation (see :func:`printed_tracking_law`).
     """
     gains = check_hurwitz(gains)
-    _check_gain_count(system, gains)
+    check_gain_count(system, gains)
     v = system.J1 * (_reference_term(system, gains) - system.phi) - system.drift
     return solve_opaque(system.P, v)
 
@@ -133,7 +81,7 @@ def printed_tracking_law(system, gains, reading: str = "A") -> sp.Matrix:
     if reading not in ("A", "B"):
         raise ValueError(f"reading must be 'A' (f = φ) or 'B' (f = J f̃ + φ), got {reading!r}")
     gains = check_hurwitz(gains)
-    _check_gain_count(system, gains)
+    check_gain_count(system, gains)
     f = system.phi if reading == "A" else system.J * system.drift + system.phi
     return solve_opaque(system.P, system.J1 * (_reference_term(system, gains) - f))
 
@@ -143,85 +91,10 @@ def drop_feedforward(system, law) -> sp.Matrix:
     return sp.Matrix(law).subs({s: 0 for s in system.y_star[system.order]})
 
 
-def _check_gain_count(system, gains):
+def check_gain_count(system, gains):
     if len(gains) != system.order:
         raise SymbolicSystemError(
             f"gains has {len(gains)} entries; expected l = {system.order} (λ1 … λl)")
-
-
-def target_order_of(system, law) -> int:
-    """The highest target derivative a sympy law uses (-1 if it uses none)."""
-    free = sp.Matrix(law).free_symbols
-    used = [k for k, row in enumerate(system.y_star) if free & set(row)]
-    return max(used, default=-1)
-
-
-def _values(system, parameter_values):
-    values = dict(parameter_values or {})
-    missing = [p for p in system.parameters if p not in values]
-    if missing:
-        raise SymbolicSystemError(
-            f"parameter_values: no value for {', '.join(map(str, missing))}")
-    return {k: sp.sympify(v) for k, v in values.items()}
-
-
-def to_numeric(system, parameter_values=None) -> NumericSystem:
-    """The symbolic system as a :class:`NumericSystem` (lambdified with cse, cached)."""
-    values = _values(system, parameter_values)
-    l, n, m = system.order, system.n, system.m
-    x0 = list(system.x[0])
-    jet = [s for k in range(l) for s in system.x[k]]
-
-    def sub(expr):
-        return sp.ImmutableMatrix(expr).subs(values)
-
-    f_drift = compile_expr(jet, sub(system.drift))
-    f_P = compile_expr(x0, sub(system.P))
-    f_g = compile_expr(x0, sub(system.output))
-    f_J = compile_expr(x0, sub(system.J))
-    f_phi = compile_expr(jet, sub(system.phi))
-    f_gjet = compile_expr(jet, sub(sp.Matrix.vstack(*[system.g[i].T for i in range(l)])))
-
-    def flat(x_jet):
-        return np.asarray(x_jet, dtype=float).reshape(-1)
-
-    return NumericSystem(
-        n=n, m=m, order=l,
-        drift=lambda xj: np.asarray(f_drift(*flat(xj)), dtype=float).reshape(n),
-        input_matrix=lambda x: np.asarray(f_P(*np.asarray(x, float)), dtype=float).reshape(n, n),
-        output=lambda x: np.asarray(f_g(*np.asarray(x, float)), dtype=float).reshape(m),
-        jacobian=lambda x: np.asarray(f_J(*np.asarray(x, float)), dtype=float).reshape(m, n),
-        output_drift=lambda xj: np.asarray(f_phi(*flat(xj)), dtype=float).reshape(m),
-        output_jet=lambda xj: np.asarray(f_gjet(*flat(xj)), dtype=float).reshape(l, m),
-        name=system.name,
-    )
-
-
-def numeric_law(system, law, parameter_values=None, name="law") -> FeedbackLaw:
-    """A sympy law u(x(0, l-1), y*(0, k)) as a numeric :class:`FeedbackLaw`.
-
-    The law's ``target_order`` is the highest target derivative it contains.
-    """
-    law = sp.Matrix(law)
-    if law.shape != (system.n, 1):
-        raise SymbolicSystemError(f"law has shape {law.shape}; expected ({system.n}, 1)")
-    values = _values(system, parameter_values)
-    l, n = system.order, system.n
-    k = max(target_order_of(system, law), l - 1)
-    if k > l:
-        raise LawOrderError(f"law uses y* derivatives beyond order l = {l}")
-    if set().union(*system.x[l:]) & law.free_symbols:
-        raise LawOrderError(f"law uses x^({l}); a feedback law may use x … x^({l - 1}) only")
-    args = [s for j in range(l) for s in system.x[j]] + \
-        [s for j in range(k + 1) for s in system.y_star[j]]
-    f = compile_expr(args, sp.ImmutableMatrix(law).subs(values))
-
-    def func(t, x_jet, y_star_jet):
-        xa = np.asarray(x_jet, dtype=float).reshape(-1)
-        ya = np.asarray(y_star_jet, dtype=float)[: k + 1].reshape(-1)
-        return np.asarray(f(*xa, *ya), dtype=float).reshape(n)
-
-    return FeedbackLaw(func, k, name)
 
 
 def numeric_tracking_law(system: NumericSystem, gains, feedforward: bool = True) -> FeedbackLaw:
@@ -265,8 +138,8 @@ def damped_law(system, gains, damping) -> sp.Matrix:
     """
     gains = check_hurwitz(gains)
     damping = check_hurwitz(damping, name="damping")
-    _check_gain_count(system, gains)
-    _check_gain_count(system, damping)
+    check_gain_count(system, gains)
+    check_gain_count(system, damping)
     l = system.order
     acc = sp.zeros(system.m, 1)
     for i in range(1, l + 1):

@@ -1,8 +1,10 @@
 """The sympy → numpy bridge, and the numeric form of system (3.1).
 
-Everything symbolic in :mod:`theory` reaches numbers through :func:`compile_expr`
-(``lambdify`` with common-subexpression elimination, cached), so there is one place
-that decides how expressions are evaluated.
+Everything symbolic in :mod:`theory` reaches numbers here: :func:`compile_expr`
+(``lambdify`` with common-subexpression elimination, cached) is the one place that
+decides how expressions are evaluated, and :func:`to_numeric`, :func:`numeric_law`,
+:func:`to_numeric_system` and :func:`to_numeric_law` turn a symbolic system or law into
+its numeric form.
 
 :class:`NumericSystem` is the numeric counterpart of
 :class:`theory.system.TrackingSystem`: system (3.1) given by callables. The
@@ -20,9 +22,11 @@ from typing import Callable, Sequence
 import numpy as np
 import sympy as sp
 
-from .errors import InputShapeError, SymbolicSystemError
+from .errors import InputShapeError, LawOrderError, SymbolicSystemError
+from .symbolic import target_order_of
 
-__all__ = ["compile_expr", "NumericSystem", "FeedbackLaw", "as_feedback_law", "jet_array"]
+__all__ = ["compile_expr", "NumericSystem", "FeedbackLaw", "as_feedback_law", "jet_array",
+           "to_numeric", "numeric_law", "to_numeric_system", "to_numeric_law"]
 
 
 def _freeze(expr):
@@ -195,3 +199,93 @@ class NumericSystem:
             name=f"{self.name} (output shifted by {delta.tolist()})",
             max_condition=self.max_condition,
         )
+
+
+# -- from sympy: systems and laws -------------------------------------------------
+def _values(system, parameter_values):
+    values = dict(parameter_values or {})
+    missing = [p for p in system.parameters if p not in values]
+    if missing:
+        raise SymbolicSystemError(
+            f"parameter_values: no value for {', '.join(map(str, missing))}")
+    return {k: sp.sympify(v) for k, v in values.items()}
+
+
+def to_numeric(system, parameter_values=None) -> NumericSystem:
+    """The symbolic system as a :class:`NumericSystem` (lambdified with cse, cached)."""
+    values = _values(system, parameter_values)
+    l, n, m = system.order, system.n, system.m
+    x0 = list(system.x[0])
+    jet = [s for k in range(l) for s in system.x[k]]
+
+    def sub(expr):
+        return sp.ImmutableMatrix(expr).subs(values)
+
+    f_drift = compile_expr(jet, sub(system.drift))
+    f_P = compile_expr(x0, sub(system.P))
+    f_g = compile_expr(x0, sub(system.output))
+    f_J = compile_expr(x0, sub(system.J))
+    f_phi = compile_expr(jet, sub(system.phi))
+    f_gjet = compile_expr(jet, sub(sp.Matrix.vstack(*[system.g[i].T for i in range(l)])))
+
+    def flat(x_jet):
+        return np.asarray(x_jet, dtype=float).reshape(-1)
+
+    return NumericSystem(
+        n=n, m=m, order=l,
+        drift=lambda xj: np.asarray(f_drift(*flat(xj)), dtype=float).reshape(n),
+        input_matrix=lambda x: np.asarray(f_P(*np.asarray(x, float)), dtype=float).reshape(n, n),
+        output=lambda x: np.asarray(f_g(*np.asarray(x, float)), dtype=float).reshape(m),
+        jacobian=lambda x: np.asarray(f_J(*np.asarray(x, float)), dtype=float).reshape(m, n),
+        output_drift=lambda xj: np.asarray(f_phi(*flat(xj)), dtype=float).reshape(m),
+        output_jet=lambda xj: np.asarray(f_gjet(*flat(xj)), dtype=float).reshape(l, m),
+        name=system.name,
+    )
+
+
+def numeric_law(system, law, parameter_values=None, name="law") -> FeedbackLaw:
+    """A sympy law u(x(0, l-1), y*(0, k)) as a numeric :class:`FeedbackLaw`.
+
+    The law's ``target_order`` is the highest target derivative it contains.
+    """
+    law = sp.Matrix(law)
+    if law.shape != (system.n, 1):
+        raise SymbolicSystemError(f"law has shape {law.shape}; expected ({system.n}, 1)")
+    values = _values(system, parameter_values)
+    l, n = system.order, system.n
+    k = max(target_order_of(system, law), l - 1)
+    if k > l:
+        raise LawOrderError(f"law uses y* derivatives beyond order l = {l}")
+    if set().union(*system.x[l:]) & law.free_symbols:
+        raise LawOrderError(f"law uses x^({l}); a feedback law may use x … x^({l - 1}) only")
+    args = [s for j in range(l) for s in system.x[j]] + \
+        [s for j in range(k + 1) for s in system.y_star[j]]
+    f = compile_expr(args, sp.ImmutableMatrix(law).subs(values))
+
+    def func(t, x_jet, y_star_jet):
+        xa = np.asarray(x_jet, dtype=float).reshape(-1)
+        ya = np.asarray(y_star_jet, dtype=float)[: k + 1].reshape(-1)
+        return np.asarray(f(*xa, *ya), dtype=float).reshape(n)
+
+    return FeedbackLaw(func, k, name)
+
+
+def to_numeric_system(system, parameter_values=None) -> NumericSystem:
+    """A :class:`NumericSystem` from a symbolic or numeric system."""
+    if isinstance(system, NumericSystem):
+        return system
+    numeric = getattr(system, "numeric", None)
+    if numeric is None:
+        raise TypeError(f"system must be a TrackingSystem or NumericSystem, got "
+                        f"{type(system).__name__}")
+    return numeric(parameter_values)
+
+
+def to_numeric_law(system, law, parameter_values=None) -> FeedbackLaw:
+    """A :class:`FeedbackLaw` from a sympy matrix (symbolic systems) or a callable."""
+    if isinstance(law, FeedbackLaw) or callable(law):
+        return as_feedback_law(law, system.order)
+    if hasattr(system, "numeric_law"):
+        return system.numeric_law(law, parameter_values)
+    raise TypeError("law must be a callable law(t, x_jet, y_star_jet) or a FeedbackLaw "
+                    "for a numeric system")

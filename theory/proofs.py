@@ -7,8 +7,9 @@ from dataclasses import dataclass
 import sympy as sp
 
 from .errors import SymbolicSystemError
-from .laws import _check_gain_count, check_hurwitz, tracking_law
-from .system import opaque_atoms
+from .hurwitz import check_hurwitz
+from .laws import check_gain_count, tracking_law
+from .symbolic import opaque_atoms
 
 __all__ = ["VerificationResult", "verify_tracking_law", "simplify_exact"]
 
@@ -68,7 +69,7 @@ def verify_tracking_law(system, gains, law=None) -> VerificationResult:
     (NOTES.md, erratum 2).
     """
     gains = check_hurwitz(gains)
-    _check_gain_count(system, gains)
+    check_gain_count(system, gains)
     l = system.order
     if law is None:
         law = tracking_law(system, gains)

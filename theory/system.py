@@ -9,46 +9,13 @@
 
 from __future__ import annotations
 
-
 import sympy as sp
 
 from .errors import SymbolicSystemError
 
-__all__ = ["jet_symbols", "TrackingSystem", "opaque_atoms", "solve_opaque"]
+from .symbolic import solve_opaque
 
-def opaque_atoms(exprs, all_functions: bool = False):
-    """Map every undefined function application and derivative to a fresh symbol.
-
-    The proof of Theorem 3.3 uses no identity between f̃, P, g and their derivatives:
-    they are independent quantities, so treating each as a symbol is exact, and
-    rational-function cancellation in plain symbols is much faster than in
-    ``Function`` objects. With ``all_functions`` every function application
-    (sin, cos, …) becomes a symbol too: an expression that cancels to zero then is
-    zero, while a non-zero result may still vanish by a trigonometric identity.
-    """
-    kind = sp.Function if all_functions else sp.core.function.AppliedUndef
-    atoms = set()
-    for e in exprs:
-        atoms |= e.atoms(sp.Derivative) | e.atoms(kind)
-    forward = {a: sp.Dummy(f"a{i}") for i, a in enumerate(sorted(atoms, key=sp.default_sort_key))}
-    return forward, {v: k for k, v in forward.items()}
-
-
-def solve_opaque(M: sp.Matrix, rhs: sp.Matrix) -> sp.Matrix:
-    """M⁻¹ rhs for a symbolic square M, with M⁻¹ computed in opaque symbols.
-
-    Inverting a matrix of functions directly makes sympy drag the function objects
-    through every elimination step; inverting a matrix of plain symbols (then
-    substituting back) is fast and gives the same exact result. The right-hand
-    side is multiplied afterwards, unsimplified, so its size does not enter the
-    elimination.
-    """
-    forward, backward = opaque_atoms([M])
-    Ms = M.xreplace(forward)
-    generic = {e: sp.Dummy(f"m{i}") for i, e in enumerate(Ms) if not e.is_number}
-    inv = Ms.xreplace(generic).inv(method="LU").applyfunc(sp.cancel)
-    inv = inv.xreplace({v: k for k, v in generic.items()}).xreplace(backward)
-    return inv * rhs
+__all__ = ["jet_symbols", "TrackingSystem"]
 
 
 def _state_symbol(state) -> sp.Symbol:
@@ -285,13 +252,13 @@ class TrackingSystem:
         return verify_tracking_law(self, gains, law)
 
     def numeric(self, parameter_values=None):
-        """This system as a ``NumericSystem`` (see :func:`theory.laws.to_numeric`)."""
-        from .laws import to_numeric
+        """This system as a ``NumericSystem`` (see :func:`theory.numeric.to_numeric`)."""
+        from .numeric import to_numeric
         return to_numeric(self, parameter_values)
 
     def numeric_law(self, law, parameter_values=None):
-        """A sympy law as a ``FeedbackLaw`` (see :func:`theory.laws.numeric_law`)."""
-        from .laws import numeric_law
+        """A sympy law as a ``FeedbackLaw`` (see :func:`theory.numeric.numeric_law`)."""
+        from .numeric import numeric_law
         return numeric_law(self, law, parameter_values)
 
     def untrackable_target(self, law, x0, y0, t_final, parameter_values=None, **solver):
