@@ -4,5 +4,7 @@ Velocity–acceleration control (4.4)/(4.9) in robot.controller, the sampled run
 """
 from .model import PHI0, THETA0, ArmModel, Joint, Link, paper_robot
 from . import dynamics, kinematics
+from .backends import BACKENDS, Dynamics, make_dynamics
 
-__all__ = ["PHI0", "THETA0", "ArmModel", "Joint", "Link", "paper_robot", "dynamics", "kinematics"]
+__all__ = ["PHI0", "THETA0", "ArmModel", "Joint", "Link", "paper_robot", "dynamics", "kinematics",
+           "BACKENDS", "Dynamics", "make_dynamics"]

@@ -11,8 +11,7 @@ import numpy as np
 
 from theory.hurwitz import check_hurwitz
 
-from . import kinematics
-from .codegen import compiled_dynamics
+from .backends import Dynamics, make_dynamics
 from .model import ArmModel
 from .targets import PAPER_CIRCLE
 
@@ -58,9 +57,11 @@ class VelocityAccelerationController:
     min_gain : float
         ‖(∂n/∂φ)ᵀ n*‖ below which (4.9) is declared singular (n* = ±n with the law
         active, or a gimbal configuration of the gripper).
-    dynamics : {"generated", "llvm"}
-        Where A and B of (4.4) come from: :mod:`robot.codegen`'s Python code, or the
-        same code compiled by the optional symengine (``pip install -e ".[fast]"``).
+    dynamics : {"generated", "llvm", "numpy", "pinocchio"} or robot.Dynamics
+        Where A, B and the kinematics of (4.4) come from (:mod:`robot.backends`); chosen
+        once here: :func:`robot.simulate.simulate` integrates the same object as the
+        plant unless given another. A :class:`~robot.backends.Dynamics` object of
+        another model of the same sizes makes the law use that model (model error).
 
     Options not in the paper (for the study of what would make Fig. 3's claim hold at
     T = 0.05 s; the defaults are the paper's law). They act on the sampled runs of
@@ -90,7 +91,7 @@ class VelocityAccelerationController:
     null_damping: float = 0.0
     max_cond: float = 1e6
     min_gain: float = 1e-9
-    dynamics: str = "generated"
+    dynamics: object = "generated"
     feedforward_at: str = "sample"
     gripper_at: str = "sample"
     D_on: float | None = None
@@ -104,16 +105,25 @@ class VelocityAccelerationController:
             raise ValueError(f"D_s must be > 0 (the dead zone), got {self.D_s}")
         if self.null_damping < 0:
             raise ValueError(f"null_damping must be >= 0, got {self.null_damping}")
-        if self.dynamics not in ("generated", "llvm"):
-            raise ValueError(f"dynamics must be 'generated' or 'llvm', got {self.dynamics!r}")
         for name, allowed in (("feedforward_at", ("sample", "mid")),
                               ("gripper_at", ("sample", "mid")), ("dead_zone", ("hold", "drift"))):
             if getattr(self, name) not in allowed:
                 raise ValueError(f"{name} must be one of {allowed}, got {getattr(self, name)!r}")
         if self.D_on is not None and not self.D_on > self.D_s:
             raise ValueError(f"D_on must be None or > D_s = {self.D_s}, got {self.D_on!r}")
-        object.__setattr__(self, "_dynamics", compiled_dynamics(
-            self.model, "llvm" if self.dynamics == "llvm" else "python"))
+        backend = make_dynamics(self.model, self.dynamics)
+        if (backend.model.dof, backend.model.gripper_dof) != (self.model.dof,
+                                                               self.model.gripper_dof):
+            raise ValueError(
+                f"dynamics: its model has {backend.model.dof} arm and "
+                f"{backend.model.gripper_dof} gripper joints; the controller's model has "
+                f"{self.model.dof} and {self.model.gripper_dof}")
+        object.__setattr__(self, "_backend", backend)
+
+    @property
+    def backend(self) -> Dynamics:
+        """The :class:`~robot.backends.Dynamics` object the law computes with."""
+        return self._backend
 
     @property
     def is_papers_law(self) -> bool:
@@ -124,8 +134,8 @@ class VelocityAccelerationController:
     def commanded_acceleration(self, t, theta, dtheta, frames=None, period=None):
         """θ̈ of (4.4): J⁺(p̈* + λ1(ṗ* − Jθ̇) + μ1(p* − p) − h1), J⁺ = Jᵀ(JJᵀ)⁻¹
         (p̈* taken at t + T/2 with ``feedforward_at="mid"``)."""
-        f = frames or kinematics.forward(self.model, theta)
-        J = kinematics.jacobian(self.model, theta, f)
+        f = frames or self._backend.frames(theta)
+        J = self._backend.jacobian(theta, f)
         cond = np.linalg.cond(J)
         if not cond < self.max_cond:
             raise ControllerSingularity(
@@ -134,7 +144,7 @@ class VelocityAccelerationController:
         ps, dps, ddps = self.target.jet(t)
         if self.feedforward_at == "mid":
             ddps = self.target.jet(t + 0.5 * _need_period(period, "feedforward_at"))[2]
-        h = kinematics.h1(self.model, theta, dtheta, f)
+        h = self._backend.h1(theta, dtheta, f)
         r = ddps + self.lam1 * (dps - J @ dtheta) + self.mu1 * (ps - f.p) - h
         JJt = J @ J.T
         dd = J.T @ np.linalg.solve(JJt, r)
@@ -146,11 +156,11 @@ class VelocityAccelerationController:
     def torques(self, t, theta, dtheta, period=None):
         """Q of (4.4, corrected; NOTES.md erratum 3): Q = A(θ) θ̈_cmd + B(θ, θ̇).
 
-        A and B come from the generated code of :mod:`robot.codegen` (equal to those of
-        :mod:`robot.dynamics` to rounding; the tests check both against Pinocchio).
+        A and B come from :attr:`backend` (by default the generated code of
+        :mod:`robot.codegen`; every backend agrees with :mod:`robot.dynamics` to rounding).
         """
         dd, J, f, cond = self.commanded_acceleration(t, theta, dtheta, period=period)
-        A, B = self._dynamics.mass_and_bias(theta, dtheta)
+        A, B = self._backend.mass_and_bias(theta, dtheta)
         return A @ dd + B, dd, J, f, cond
 
     def orientation_terms(self, t, theta, dtheta, phi, J=None, frames=None, n_star=None):
@@ -159,9 +169,9 @@ class VelocityAccelerationController:
         ``n_star`` (a unit vector) replaces the paper's n* = (p* − p)/‖p* − p‖ by a fixed
         direction (ṅ* = 0): the grasp-radius option of :func:`robot.simulate.simulate`.
         """
-        f = frames or kinematics.forward(self.model, theta)
+        f = frames or self._backend.frames(theta)
         if J is None:
-            J = kinematics.jacobian(self.model, theta, f)
+            J = self._backend.jacobian(theta, f)
         if n_star is None:
             ps, dps, _ = self.target.jet(t)
             d = ps - f.p
@@ -177,7 +187,7 @@ class VelocityAccelerationController:
             if ns.shape != (3,) or not np.isclose(np.linalg.norm(ns), 1.0):
                 raise ValueError(f"n_star must be a unit 3-vector, got {n_star!r}")
             dns = np.zeros(3)
-        n, dn_dth, dn_dphi = kinematics.pointing(self.model, theta, phi, f)
+        n, dn_dth, dn_dphi = self._backend.pointing(theta, phi, f)
         D = 0.5 * float((ns - n) @ (ns - n))
         return ns, dns, n, dn_dth, dn_dphi, D
 

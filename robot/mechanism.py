@@ -26,7 +26,6 @@ import numpy as np
 from theory.integrate import SolverSettings, integrate
 
 from . import kinematics
-from .codegen import compiled_dynamics
 from .controller import VelocityAccelerationController
 
 __all__ = ["TERMS", "DirectionBudget", "direction_budget", "dense_direction_error",
@@ -57,7 +56,7 @@ def period_states(controller: VelocityAccelerationController, result, k, times):
         raise ValueError(f"period_states needs a sampled run (hold 'torque' or "
                          f"'acceleration'), got hold {result.hold!r}")
     N = controller.model.dof
-    fd = compiled_dynamics(controller.model).forward_dynamics_unchecked
+    fd = controller.backend.forward_dynamics_unchecked
     Q = result.Q[k]
     run = integrate(lambda _t, y: np.concatenate([y[N:], fd(y[:N], y[N:], Q)]),
                     (t0, t0 + T), np.concatenate([th0, dth0]), _TIGHT)

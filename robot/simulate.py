@@ -7,10 +7,10 @@ Hold modes
     Zero-order hold of Q and φ̇ (the natural reading of the paper): between samples
     θ̈ = A⁻¹(θ)(Q_k − B(θ, θ̇)) is integrated with :func:`theory.integrate.integrate`
     (DOP853, rtol = atol = 1e-10, one first step of T, no dense output, by default;
-    recorded); φ moves by φ̇_k (t − t_k). The right-hand side is the generated code of
-    :mod:`robot.codegen` (``dynamics="generated"``, default; ``"llvm"`` compiles it with
-    the optional symengine) or the numpy algorithms of
-    :mod:`robot.dynamics` (``dynamics="numpy"``); they agree to rounding.
+    recorded); φ moves by φ̇_k (t − t_k). The right-hand side is the plant's forward
+    dynamics: by default the controller's own :class:`~robot.backends.Dynamics`
+    (``controller.backend``), or ``plant=`` (another backend, another model of the same
+    sizes, any :class:`~robot.backends.Dynamics` object).
 ``"acceleration"``
     Hold of the commanded θ̈ (the idealised reading of "the control directly changes
     θ̈"): θ is exactly quadratic in each period, no integrator needed.
@@ -30,11 +30,10 @@ import numpy as np
 
 from theory.integrate import SolverSettings, integrate
 
-from . import dynamics as _dynamics
 from . import kinematics
-from .codegen import compiled_dynamics
+from .backends import Dynamics, make_dynamics
 from .controller import ControllerSingularity, VelocityAccelerationController
-from .model import PHI0, THETA0
+from .model import PHI0, THETA0, ArmModel
 
 __all__ = ["SimulationResult", "simulate", "CSV_COLUMNS", "csv_columns", "read_csv"]
 
@@ -152,9 +151,31 @@ def _result(log, **kw):
     return SimulationResult(**{k: np.array(v) for k, v in log.items()}, **kw)
 
 
+def _plant(controller, plant, hold) -> Dynamics:
+    """The plant's :class:`~robot.backends.Dynamics` for ``simulate(..., plant=)``."""
+    if plant is None:
+        return controller.backend
+    if hold != "torque":
+        raise ValueError("plant: the held-θ̈ run (hold='acceleration') has no plant to "
+                         "replace; pass plant only with hold='torque'")
+    if isinstance(plant, str):
+        plant = make_dynamics(controller.model, plant)
+    elif isinstance(plant, ArmModel):
+        kind = controller.backend.name
+        plant = make_dynamics(plant, kind if kind in ("generated", "llvm", "numpy",
+                                                      "pinocchio") else "generated")
+    elif not isinstance(plant, Dynamics):
+        raise TypeError(f"plant must be None, a backend name, an ArmModel or a robot.Dynamics "
+                        f"object, got {type(plant).__name__}")
+    if plant.model.dof != controller.model.dof:
+        raise ValueError(f"plant has {plant.model.dof} joints; the controller's model has "
+                         f"{controller.model.dof}")
+    return plant
+
+
 def simulate(controller: VelocityAccelerationController, t_final=10.0, period=0.05,
              hold="torque", theta0=THETA0, dtheta0=None, phi0=PHI0,
-             settings: SolverSettings | None = None, max_speed=1e3, dynamics="generated",
+             settings: SolverSettings | None = None, max_speed=1e3, plant=None,
              grasp_radius=None, dphi0=None):
     """Run the sampled closed loop from (θ0, θ̇0, φ0) for ``t_final`` seconds.
 
@@ -162,11 +183,16 @@ def simulate(controller: VelocityAccelerationController, t_final=10.0, period=0.
     ‖p* − p‖ < r the orientation target is frozen at the n* of that sample, so the
     gripper keeps its approach direction instead of following the direction of a
     small, turning lag vector; d_a is then measured against the frozen n*.
+
+    ``plant`` (held-torque runs only): what the arm really is, when it differs from what
+    the law assumes. None: the controller's backend; a backend name of
+    :data:`robot.backends.BACKENDS` for the controller's model; an
+    :class:`~robot.model.ArmModel` (a payload, other masses) with the controller's
+    backend kind; or any :class:`~robot.backends.Dynamics` object.
     """
     if hold not in ("torque", "acceleration"):
         raise ValueError(f"hold must be 'torque' or 'acceleration', got {hold!r}")
-    if dynamics not in ("generated", "llvm", "numpy"):
-        raise ValueError(f"dynamics must be 'generated', 'llvm' or 'numpy', got {dynamics!r}")
+    plant = _plant(controller, plant, hold)
     if grasp_radius is not None and not grasp_radius > 0:
         raise ValueError(f"grasp_radius must be None or > 0 (metres), got {grasp_radius!r}")
     if dphi0 is not None:
@@ -179,12 +205,8 @@ def simulate(controller: VelocityAccelerationController, t_final=10.0, period=0.
     model = controller.model
     N = model.dof
     settings = settings or SolverSettings(rtol=1e-10, atol=1e-10, first_step=period)
-    quiet = dynamics == "llvm"          # compiled code raises no floating-point warnings
-    if dynamics != "numpy" and hold == "torque":
-        backend = "llvm" if dynamics == "llvm" else "python"
-        fd = compiled_dynamics(model, backend).forward_dynamics_unchecked
-    else:
-        fd = lambda th, dth, Q: _dynamics.forward_dynamics(model, th, dth, Q)
+    quiet = plant.quiet          # compiled code raises no floating-point warnings
+    fd = plant.forward_dynamics_unchecked
     theta = np.array(theta0, dtype=float)
     dtheta = np.zeros(N) if dtheta0 is None else np.array(dtheta0, dtype=float)
     phi = np.array(phi0, dtype=float)

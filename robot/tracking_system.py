@@ -18,23 +18,23 @@ from theory.counterexamples import WorkspaceUntrackableTarget
 from theory.numeric import NumericSystem
 
 from . import kinematics
-from .codegen import compiled_dynamics
+from .backends import make_dynamics
 from .model import THETA0, ArmModel
 
 __all__ = ["arm_system", "theorem32_demo", "Theorem32Demo"]
 
 
-def arm_system(model: ArmModel) -> NumericSystem:
-    """The arm as a :class:`theory.NumericSystem` (n = N joints, m = 3, l = 2)."""
-    N = model.dof
-    gen = compiled_dynamics(model)
+def arm_system(model: ArmModel, dynamics="generated") -> NumericSystem:
+    """The arm as a :class:`theory.NumericSystem` (n = N joints, m = 3, l = 2), with A and B
+    from ``dynamics`` (a backend name or a :class:`~robot.backends.Dynamics`)."""
+    gen = make_dynamics(model, dynamics)
 
     def drift(x_jet):
         A, B = gen.mass_and_bias(x_jet[0], x_jet[1])
         return -np.linalg.solve(A, B)
 
     return NumericSystem(
-        n=N, m=3, order=2, drift=drift,
+        n=model.dof, m=3, order=2, drift=drift,
         input_matrix=lambda th: np.linalg.inv(gen.mass_matrix(th)),
         output=lambda th: kinematics.gripper_root(model, th),
         jacobian=lambda th: kinematics.jacobian(model, th),

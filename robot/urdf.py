@@ -31,8 +31,8 @@ def _joint(name, parent, child, xyz, rpy, axis):
             f'  </joint>\n')
 
 
-def to_urdf(model: ArmModel) -> str:
-    """The URDF text of the arm and its gripper."""
+def to_urdf(model: ArmModel, gripper: bool = True) -> str:
+    """The URDF text of the arm and (``gripper=True``) its massless gripper."""
     out = [f'<?xml version="1.0"?>\n<robot name="{model.name.replace(" ", "_")}">\n',
            '  <link name="base_link"/>\n']
     parent = "base_link"
@@ -53,7 +53,7 @@ def to_urdf(model: ArmModel) -> str:
                f'    <child link="gripper_root"/>\n'
                f'    <origin xyz="{_v(model.tool_xyz)}" rpy="0 0 0"/>\n  </joint>\n')
     parent = "gripper_root"
-    for k, jt in enumerate(model.gripper_joints):
+    for k, jt in enumerate(model.gripper_joints if gripper else ()):
         child = "gripper" if k == model.gripper_dof - 1 else f"gripper_link{k + 1}"
         out.append(f'  <link name="{child}"/>\n')
         out.append(_joint(jt.name, parent, child, jt.xyz, jt.rpy, jt.axis))

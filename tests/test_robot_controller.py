@@ -148,12 +148,12 @@ def test_torque_hold_interval_accuracy_against_radau():
 
 def test_generated_and_numpy_dynamics_give_the_same_run():
     ctrl = VelocityAccelerationController(MODEL)
-    a = simulate(ctrl, 1.0, dynamics="generated")
-    b = simulate(ctrl, 1.0, dynamics="numpy")
+    a = simulate(ctrl, 1.0, plant="generated")
+    b = simulate(ctrl, 1.0, plant="numpy")
     np.testing.assert_allclose(a.theta, b.theta, rtol=0, atol=1e-10)
     assert a.nfev == b.nfev == 20 * 13      # one DOP853 step (12 + 1 evaluations) per period
     with pytest.raises(ValueError, match="dynamics must be"):
-        simulate(ctrl, 1.0, dynamics="fast")
+        simulate(ctrl, 1.0, plant="fast")
 
 
 def test_uniform_density_does_not_change_the_motion():
@@ -210,8 +210,8 @@ def test_llvm_dynamics_give_the_same_run():
     pytest.importorskip("symengine")
     a = simulate(VelocityAccelerationController(MODEL), 1.0)
     fast = VelocityAccelerationController(MODEL, dynamics="llvm")
-    b = simulate(fast, 1.0, dynamics="llvm")
+    b = simulate(fast, 1.0)
     np.testing.assert_allclose(a.theta, b.theta, rtol=0, atol=1e-10)
     np.testing.assert_allclose(a.Q, b.Q, rtol=1e-10)
-    with pytest.raises(ValueError, match="dynamics must be"):
-        VelocityAccelerationController(MODEL, dynamics="numpy")
+    with pytest.raises(ValueError, match="dynamics must be one of"):
+        VelocityAccelerationController(MODEL, dynamics="fast")

@@ -1,0 +1,191 @@
+"""One dynamics interface for (4.1) and the kinematics the controller needs.
+
+A :class:`Dynamics` object is chosen once, on the controller
+(``VelocityAccelerationController(model, dynamics=...)``), and
+:func:`robot.simulate.simulate` integrates the same object as the plant unless it is
+given another one (``plant=``: a different model, a payload, torque limits).
+
+======================  ====================================================  =========
+name                    what computes A(θ) and B(θ, θ̇)                        needs
+======================  ====================================================  =========
+``"generated"``         :mod:`robot.codegen`'s straight-line Python code      —
+``"llvm"``              the same program compiled by symengine's LLVM         ``[fast]``
+``"numpy"``             :mod:`robot.dynamics` (energy form of A, Newton–Euler) —
+``"pinocchio"``         Pinocchio's CRBA and RNEA on :func:`robot.urdf.to_urdf` ``pin``
+======================  ====================================================  =========
+
+All four agree to rounding (the tests hold them to 1e-9 relative against
+``"numpy"``, the package's reference). The kinematics (p, J, h1 = J̇θ̇, n and its
+derivatives) are the package's own (:mod:`robot.kinematics`) for every backend, so a
+backend changes only where the dynamics come from.
+"""
+
+from __future__ import annotations
+
+from typing import Protocol, runtime_checkable
+
+import numpy as np
+
+from . import dynamics as _numpy_dynamics
+from . import kinematics
+from .codegen import compiled_dynamics
+from .model import ArmModel
+
+__all__ = ["Dynamics", "BACKENDS", "make_dynamics", "GeneratedDynamics", "NumpyDynamics",
+           "PinocchioDynamics"]
+
+BACKENDS = ("generated", "llvm", "numpy", "pinocchio")
+
+
+@runtime_checkable
+class Dynamics(Protocol):
+    """What the controller and the simulation need of an arm: (4.1) and its kinematics."""
+
+    model: ArmModel
+    name: str
+
+    def mass_and_bias(self, theta, dtheta) -> tuple[np.ndarray, np.ndarray]: ...
+    def mass_matrix(self, theta) -> np.ndarray: ...
+    def bias_forces(self, theta, dtheta) -> np.ndarray: ...
+    def forward_dynamics(self, theta, dtheta, Q) -> np.ndarray: ...
+    def forward_dynamics_unchecked(self, theta, dtheta, Q) -> np.ndarray: ...
+    def frames(self, theta) -> kinematics.Frames: ...
+    def jacobian(self, theta, frames=None) -> np.ndarray: ...
+    def h1(self, theta, dtheta, frames=None) -> np.ndarray: ...
+    def pointing(self, theta, phi, frames=None): ...
+
+
+class _Base:
+    """The package's kinematics and the checked entry points, shared by every backend."""
+
+    name = "base"
+    quiet = False      # True: the plant raises no floating-point warnings (compiled code)
+
+    def __init__(self, model: ArmModel):
+        if not isinstance(model, ArmModel):
+            raise TypeError(f"model must be a robot.ArmModel, got {type(model).__name__}")
+        self.model = model
+
+    def _vector(self, name, value):
+        v = np.asarray(value, dtype=float)
+        N = self.model.dof
+        if v.shape != (N,):
+            raise ValueError(f"{name} must be {N} numbers (one per arm joint), got shape "
+                             f"{v.shape}")
+        if not np.all(np.isfinite(v)):
+            raise ValueError(f"{name} has non-finite entries: {v.tolist()}")
+        return v
+
+    def mass_matrix(self, theta):
+        return self.mass_and_bias(theta, np.zeros(self.model.dof))[0]
+
+    def bias_forces(self, theta, dtheta):
+        return self.mass_and_bias(theta, dtheta)[1]
+
+    def forward_dynamics(self, theta, dtheta, Q):
+        """θ̈ = A⁻¹(θ)(Q − B(θ, θ̇)), (4.1), with the inputs checked."""
+        theta, dtheta = self._vector("theta", theta), self._vector("dtheta", dtheta)
+        return self.forward_dynamics_unchecked(theta, dtheta, self._vector("Q", Q))
+
+    def forward_dynamics_unchecked(self, theta, dtheta, Q):
+        A, B = self.mass_and_bias(theta, dtheta)
+        return np.linalg.solve(A, Q - B)
+
+    # the kinematics the controller needs (the package's own for every backend)
+    def frames(self, theta):
+        return kinematics.forward(self.model, theta)
+
+    def jacobian(self, theta, frames=None):
+        return kinematics.jacobian(self.model, theta, frames)
+
+    def h1(self, theta, dtheta, frames=None):
+        return kinematics.h1(self.model, theta, dtheta, frames)
+
+    def pointing(self, theta, phi, frames=None):
+        return kinematics.pointing(self.model, theta, phi, frames)
+
+    def __repr__(self):
+        return f"{type(self).__name__}({self.model.name!r}, name={self.name!r})"
+
+
+class GeneratedDynamics(_Base):
+    """:mod:`robot.codegen`'s generated code, executed as Python (``compiler="python"``)
+    or compiled by symengine's LLVM backend (``compiler="llvm"``)."""
+
+    def __init__(self, model: ArmModel, compiler: str = "python"):
+        super().__init__(model)
+        self.code = compiled_dynamics(model, compiler)
+        self.name = "generated" if compiler == "python" else "llvm"
+        self.quiet = compiler == "llvm"
+
+    def mass_and_bias(self, theta, dtheta):
+        return self.code.mass_and_bias(theta, dtheta)
+
+    def forward_dynamics_unchecked(self, theta, dtheta, Q):
+        return self.code.forward_dynamics_unchecked(theta, dtheta, Q)
+
+
+class NumpyDynamics(_Base):
+    """:mod:`robot.dynamics`: A from the kinetic energy, B by Newton–Euler (the reference)."""
+
+    name = "numpy"
+
+    def mass_and_bias(self, theta, dtheta):
+        f = kinematics.forward(self.model, theta)
+        return (_numpy_dynamics.mass_matrix(self.model, theta, f),
+                _numpy_dynamics.bias_forces(self.model, theta, dtheta, f))
+
+
+class PinocchioDynamics(_Base):
+    """Pinocchio's CRBA (A) and RNEA (B) on the arm's URDF (:func:`robot.urdf.to_urdf`,
+    without the massless gripper). Optional (``pip install pin``): a speed reference and
+    a check of the package's own dynamics, never a dependency of the core."""
+
+    name = "pinocchio"
+
+    def __init__(self, model: ArmModel):
+        super().__init__(model)
+        try:
+            import pinocchio as pin
+        except ImportError as exc:
+            raise ImportError("dynamics='pinocchio' needs Pinocchio: pip install pin") from exc
+        from .urdf import to_urdf
+        self._pin = pin
+        self._model = pin.buildModelFromXML(to_urdf(model, gripper=False))
+        if self._model.nq != model.dof or self._model.nv != model.dof:
+            raise ValueError(f"Pinocchio's model of {model.name!r} has nq = {self._model.nq}, "
+                             f"nv = {self._model.nv}; expected {model.dof} revolute joints")
+        self._model.gravity.linear = np.asarray(model.gravity, dtype=float)
+        self._data = self._model.createData()
+
+    def mass_and_bias(self, theta, dtheta):
+        pin = self._pin
+        A = pin.crba(self._model, self._data, np.asarray(theta, dtype=float))
+        A = np.triu(A) + np.triu(A, 1).T
+        B = pin.nonLinearEffects(self._model, self._data, np.asarray(theta, dtype=float),
+                                 np.asarray(dtheta, dtype=float))
+        return A, np.array(B)
+
+    def forward_dynamics_unchecked(self, theta, dtheta, Q):
+        return np.array(self._pin.aba(self._model, self._data, np.asarray(theta, float),
+                                      np.asarray(dtheta, float), np.asarray(Q, float)))
+
+
+def make_dynamics(model: ArmModel, backend="generated") -> Dynamics:
+    """The :class:`Dynamics` of ``model`` named by ``backend`` (one of :data:`BACKENDS`),
+    or ``backend`` itself when it already is a :class:`Dynamics` of this model."""
+    if isinstance(backend, str):
+        if backend == "generated":
+            return GeneratedDynamics(model, "python")
+        if backend == "llvm":
+            return GeneratedDynamics(model, "llvm")
+        if backend == "numpy":
+            return NumpyDynamics(model)
+        if backend == "pinocchio":
+            return PinocchioDynamics(model)
+        raise ValueError(f"dynamics must be one of {BACKENDS} or a robot.Dynamics object, "
+                         f"got {backend!r}")
+    if isinstance(backend, Dynamics):
+        return backend
+    raise TypeError(f"dynamics must be one of {BACKENDS} or a robot.Dynamics object, got "
+                    f"{type(backend).__name__}")

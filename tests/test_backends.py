@@ -1,0 +1,110 @@
+"""robot.backends: one Dynamics interface, four backends that agree, a plant that differs."""
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from robot import BACKENDS, Dynamics, make_dynamics, paper_robot
+from robot.backends import NumpyDynamics
+from robot.controller import VelocityAccelerationController
+from robot.model import Link
+from robot.simulate import simulate
+
+MODEL = paper_robot()
+RNG = np.random.default_rng(7)
+STATES = [(RNG.uniform(-np.pi, np.pi, 6), RNG.normal(0, 1.5, 6), RNG.normal(0, 500, 6))
+          for _ in range(5)]
+
+
+def available(name):
+    if name == "llvm":
+        pytest.importorskip("symengine")
+    if name == "pinocchio":
+        pytest.importorskip("pinocchio")
+    return make_dynamics(MODEL, name)
+
+
+@pytest.mark.parametrize("name", BACKENDS)
+def test_every_backend_agrees_with_the_numpy_reference(name):
+    dyn, ref = available(name), NumpyDynamics(MODEL)
+    assert isinstance(dyn, Dynamics) and dyn.name == name
+    for th, dth, Q in STATES:
+        A, B = dyn.mass_and_bias(th, dth)
+        A0, B0 = ref.mass_and_bias(th, dth)
+        np.testing.assert_allclose(A, A0, rtol=1e-9, atol=1e-9 * np.abs(A0).max())
+        np.testing.assert_allclose(B, B0, rtol=1e-9, atol=1e-9 * np.abs(B0).max())
+        dd0 = ref.forward_dynamics(th, dth, Q)
+        np.testing.assert_allclose(dyn.forward_dynamics(th, dth, Q), dd0, rtol=1e-9,
+                                   atol=1e-9 * np.abs(dd0).max())
+        np.testing.assert_allclose(dyn.forward_dynamics_unchecked(th, dth, Q), dd0, rtol=1e-9,
+                                   atol=1e-9 * np.abs(dd0).max())
+        # (4.1) closes: A θ̈ + B = Q
+        np.testing.assert_allclose(A0 @ dd0 + B0, Q, rtol=1e-10, atol=1e-8)
+
+
+@pytest.mark.parametrize("name", BACKENDS)
+def test_a_controller_on_each_backend_runs_the_same_loop(name):
+    dyn = available(name)
+    ref = simulate(VelocityAccelerationController(MODEL), 0.5)
+    run = simulate(VelocityAccelerationController(MODEL, dynamics=dyn), 0.5)
+    assert run.ok and ref.ok
+    np.testing.assert_allclose(run.theta, ref.theta, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(run.Q, ref.Q, rtol=1e-8, atol=1e-8)
+
+
+def test_bad_inputs_name_the_argument():
+    dyn = make_dynamics(MODEL, "numpy")
+    with pytest.raises(ValueError, match="theta must be 6 numbers"):
+        dyn.forward_dynamics(np.zeros(5), np.zeros(6), np.zeros(6))
+    with pytest.raises(ValueError, match="Q has non-finite"):
+        dyn.forward_dynamics(np.zeros(6), np.zeros(6), [0, 0, np.nan, 0, 0, 0])
+    with pytest.raises(ValueError, match="dynamics must be one of"):
+        make_dynamics(MODEL, "fast")
+    with pytest.raises(TypeError, match="robot.Dynamics"):
+        make_dynamics(MODEL, 3.0)
+
+
+def heavier_last_link(model, extra):
+    """The arm with a point payload of ``extra`` kg at p, lumped into the last link."""
+    last = model.links[-1]
+    p = np.asarray(model.tool_xyz)
+    m = last.mass + extra
+    com = (last.mass * np.asarray(last.com) + extra * p) / m
+    d1, d2 = np.asarray(last.com) - com, p - com
+    shift = lambda mass, d: mass * (d @ d * np.eye(3) - np.outer(d, d))
+    inertia = np.asarray(last.inertia) + shift(last.mass, d1) + shift(extra, d2)
+    return dataclasses.replace(model, links=model.links[:-1] + (
+        Link(last.name, m, tuple(com), inertia),))
+
+
+def test_plant_other_than_the_law_model():
+    ctrl = VelocityAccelerationController(MODEL)
+    same = simulate(ctrl, 1.0, plant=MODEL)
+    np.testing.assert_array_equal(same.theta, simulate(ctrl, 1.0).theta)
+    payload = heavier_last_link(MODEL, 0.05)
+    run = simulate(ctrl, 1.0, plant=payload)
+    assert run.ok
+    # the law's Q is computed without the 50 g at p: the motion differs
+    assert np.max(np.abs(run.p - same.p)) > 1e-3
+    # the plant integrated is the payload's: one period from a logged state agrees with
+    # the payload's forward dynamics, not with the law's model
+    plant = make_dynamics(payload, "numpy")
+    from scipy.integrate import solve_ivp
+    for dyn, close in ((plant, True), (NumpyDynamics(MODEL), False)):
+        rhs = lambda t, s, d=dyn: np.concatenate([s[6:], d.forward_dynamics(s[:6], s[6:],
+                                                                           run.Q[3])])
+        ref = solve_ivp(rhs, (0, 0.05), np.concatenate([run.theta[3], run.dtheta[3]]),
+                        rtol=1e-12, atol=1e-12).y[:6, -1]
+        assert (np.max(np.abs(ref - run.theta[4])) < 1e-8) == close
+    with pytest.raises(ValueError, match="hold='torque'"):
+        simulate(ctrl, 1.0, hold="acceleration", plant=payload)
+    with pytest.raises(TypeError, match="plant must be"):
+        simulate(ctrl, 1.0, plant=3)
+
+
+def test_controller_refuses_dynamics_of_another_size():
+    other = paper_robot()
+    small = dataclasses.replace(other, joints=other.joints[:5], links=other.links[:5])
+    with pytest.raises(ValueError, match="5 arm and 3 gripper joints"):
+        VelocityAccelerationController(MODEL, dynamics=make_dynamics(small, "numpy"))
