@@ -37,6 +37,7 @@ from theory.integrate import SolverSettings, StopIntegration, integrate
 from . import kinematics
 from .controller import ControllerSingularity, VelocityAccelerationController
 from .model import PHI0, THETA0
+from .preflight import check_run
 from .simulate import _log_row, _new_log, _result
 
 __all__ = ["MODES", "orientation_mode_rates", "simulate_continuous"]
@@ -77,8 +78,8 @@ def simulate_continuous(controller: VelocityAccelerationController, t_final=10.0
     The logged ``Q`` and ``dphi`` are the continuous controls at t_k (nothing is held);
     ``active`` is True outside the ``dead`` mode; ``events`` lists (t, from, to).
     """
-    if not (period > 0 and t_final > 0):
-        raise ValueError(f"period and t_final must be > 0, got {period}, {t_final}")
+    steps, theta0, dtheta0, phi0 = check_run(controller, t_final, period, theta0, dtheta0,
+                                             phi0)
     if not controller.is_papers_law:
         raise ValueError("simulate_continuous runs the paper's law only: the controller's "
                          "feedforward_at, gripper_at, D_on and dead_zone options act on "
@@ -86,9 +87,7 @@ def simulate_continuous(controller: VelocityAccelerationController, t_final=10.0
     model = controller.model
     N = model.dof
     settings = settings or SolverSettings(rtol=1e-10, atol=1e-10, first_step=period)
-    s = np.concatenate([np.asarray(theta0, float),
-                        np.zeros(N) if dtheta0 is None else np.asarray(dtheta0, float),
-                        np.asarray(phi0, float)])
+    s = np.concatenate([theta0, dtheta0, phi0])
     D0 = controller.orientation_terms(0.0, s[:N], s[N:2 * N], s[2 * N:])[5]
     mode = "active" if D0 >= controller.D_s else "dead"
     events, log, nfev = [], _new_log(), 0
@@ -112,7 +111,6 @@ def simulate_continuous(controller: VelocityAccelerationController, t_final=10.0
         D, drift, _ = controller.drift_and_gain(t, th, dth, ph, J, f)
         return _guard(mode, D, drift, controller.D_s)
 
-    steps = int(round(t_final / period))
     for k in range(steps + 1):
         t = k * period
         th, dth, ph = s[:N], s[N:2 * N], s[2 * N:]

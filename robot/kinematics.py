@@ -11,7 +11,8 @@ import numpy as np
 
 from .model import ArmModel, rotation_rpy
 
-__all__ = ["Frames", "forward", "gripper_root", "jacobian", "h1", "pointing", "h1_hessian"]
+__all__ = ["Frames", "forward", "gripper_root", "gripper_frames", "jacobian", "h1", "pointing",
+           "h1_hessian"]
 
 
 def cross(a, b):
@@ -114,18 +115,33 @@ def h1_hessian(model: ArmModel, theta, dtheta, eps=1e-5) -> np.ndarray:
     return dJ @ dtheta
 
 
-def _gripper_frames(model, R_last, phi):
+def _gripper_frames(model, R_last, phi, p=None):
+    """Rotation of the last gripper link, the gripper's world axes, and (given p) the
+    world rotations and origins of every gripper link (the joints' xyz offsets honoured)."""
     phi = np.asarray(phi, dtype=float)
     if phi.shape != (model.gripper_dof,) or not np.all(np.isfinite(phi)):
         raise ValueError(f"phi must be {model.gripper_dof} finite gripper angles, got shape "
                          f"{phi.shape}")
-    Rc = R_last
-    axes = []
+    Rc, oc = R_last, p
+    axes, rots, origins = [], [], []
     for jt, q in zip(model.gripper_joints, phi):
+        if p is not None:
+            oc = oc + Rc @ np.asarray(jt.xyz, dtype=float)
         Rc = Rc @ rotation_rpy(jt.rpy)
         axes.append(Rc @ np.asarray(jt.axis))
         Rc = Rc @ _axis_angle(jt.axis, q)
-    return Rc, np.array(axes)
+        rots.append(Rc)
+        origins.append(oc)
+    return Rc, np.array(axes), rots, origins
+
+
+def gripper_frames(model: ArmModel, theta, phi, frames: Frames | None = None) -> Frames:
+    """The gripper links' frames: ``R[k]`` and ``o[k]`` of gripper link k (after joint k),
+    ``z[k]`` joint k's world axis, ``p`` the gripper's last origin. The joints' xyz
+    offsets move these frames; they never change n, which is a direction (4.3)."""
+    f = frames or forward(model, theta)
+    _, axes, rots, origins = _gripper_frames(model, f.R[-1], phi, f.p)
+    return Frames(np.array(rots), np.array(origins), axes, origins[-1] if origins else f.p)
 
 
 def pointing(model: ArmModel, theta, phi, frames: Frames | None = None):
@@ -135,6 +151,6 @@ def pointing(model: ArmModel, theta, phi, frames: Frames | None = None):
     rigidly, so ∂n/∂θ_i = z_i × n and ∂n/∂φ_j = w_j × n (w_j the gripper axes).
     """
     f = frames or forward(model, theta)
-    Rg, w = _gripper_frames(model, f.R[-1], phi)
+    Rg, w, _, _ = _gripper_frames(model, f.R[-1], phi)
     n = Rg @ np.asarray(model.pointing_axis, dtype=float)
     return n, cross(f.z, n).T, cross(w, n).T

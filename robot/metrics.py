@@ -18,6 +18,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from .preflight import whole_periods
 from .simulate import SimulationResult, simulate
 
 __all__ = ["GraspCriterion", "time_to_grasp", "accuracy", "sweep", "SweepPoint",
@@ -107,7 +108,8 @@ def sweep(controller, parameter: str, values, t_final=10.0, hold="acceleration",
     copy of ``controller``. ``hold`` defaults to θ̈ held (about 0.1 s a run, no
     integrator); pass ``hold="torque"`` for the Q-held reading. Returns a list of
     :class:`SweepPoint`; a run that stopped keeps its ``status`` (display it, do not plot
-    its numbers as if it had finished).
+    its numbers as if it had finished). Each run ends at the last whole period
+    k·T ≤ ``t_final`` (:func:`robot.preflight.whole_periods`), recorded as ``t_end``.
     """
     fields = {f.name for f in dataclasses.fields(controller)}
     if parameter not in fields and parameter not in _SIMULATE_PARAMETERS:
@@ -119,7 +121,8 @@ def sweep(controller, parameter: str, values, t_final=10.0, hold="acceleration",
             ctrl, kw = controller, {"period": float(v)}
         else:
             ctrl, kw = dataclasses.replace(controller, **{parameter: v}), {}
-        r = simulate(ctrl, t_final, hold=hold, **kw, **simulate_kwargs)
+        horizon = whole_periods(t_final, kw.get("period", simulate_kwargs.get("period", 0.05)))
+        r = simulate(ctrl, horizon, hold=hold, **kw, **simulate_kwargs)
         e, d = accuracy(r, window)
         points.append(SweepPoint(float(v), time_to_grasp(r, criterion), e, d, r.status,
                                  float(r.err[-1]), late_direction_error(r), float(r.t[-1])))

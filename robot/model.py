@@ -31,7 +31,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-__all__ = ["Joint", "Link", "ArmModel", "paper_robot", "rotation_rpy", "box_inertia", "GRIPPERS"]
+__all__ = ["Joint", "Link", "ArmModel", "paper_robot", "rotation_rpy", "rpy_from_rotation",
+           "box_inertia", "GRIPPERS"]
 
 
 def rotation_rpy(rpy) -> np.ndarray:
@@ -41,6 +42,16 @@ def rotation_rpy(rpy) -> np.ndarray:
     return np.array([[cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
                      [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
                      [-sp, cp * sr, cp * cr]])
+
+
+def rpy_from_rotation(R) -> tuple:
+    """URDF roll-pitch-yaw angles of a rotation matrix (the inverse of :func:`rotation_rpy`;
+    at pitch = ±π/2 the roll is set to 0 and the yaw takes the whole turn)."""
+    R = np.asarray(R, dtype=float)
+    pitch = float(np.arctan2(-R[2, 0], np.hypot(R[0, 0], R[1, 0])))
+    if np.hypot(R[0, 0], R[1, 0]) < 1e-12:
+        return 0.0, pitch, float(np.arctan2(-R[0, 1], R[1, 1]))
+    return (float(np.arctan2(R[2, 1], R[2, 2])), pitch, float(np.arctan2(R[1, 0], R[0, 0])))
 
 
 def box_inertia(mass, size) -> np.ndarray:
@@ -57,11 +68,16 @@ class Joint:
     xyz: tuple            # origin in the parent frame
     rpy: tuple            # fixed rotation from the parent frame (URDF convention)
     axis: tuple           # unit rotation axis in the joint's own frame
+    lower: float = -np.inf   # joint limits (rad), from a URDF's <limit>; ±inf: none
+    upper: float = np.inf
 
     def __post_init__(self):
         a = np.asarray(self.axis, dtype=float)
         if a.shape != (3,) or not np.isclose(np.linalg.norm(a), 1.0):
             raise ValueError(f"joint {self.name}: axis must be a unit 3-vector, got {self.axis}")
+        if not self.lower < self.upper:
+            raise ValueError(f"joint {self.name}: lower limit {self.lower} must be below the "
+                             f"upper limit {self.upper}")
 
 
 @dataclass(frozen=True)
@@ -89,7 +105,8 @@ class ArmModel:
     ----------
     joints, links : tuples of N arm joints and the N links they move
     tool_xyz : p in the frame of the last link
-    gripper_joints : the m massless gripper joints at p (their xyz are offsets)
+    gripper_joints : the m massless gripper joints at p (their xyz are offsets between
+        them: they move the gripper's frames, never n, which is a direction)
     pointing_axis : n in the frame of the last gripper link (+x by convention)
     gravity : the gravity vector (m/s²)
     last_link_length : l, the distance of p from the last joint's axis
@@ -102,6 +119,7 @@ class ArmModel:
     pointing_axis: tuple = (1.0, 0.0, 0.0)
     gravity: tuple = (0.0, 0.0, -9.81)
     name: str = "arm"
+    notes: tuple = field(default=(), compare=False)   # e.g. what a URDF import left out
 
     def __post_init__(self):
         if len(self.joints) != len(self.links) or not self.joints:

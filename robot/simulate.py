@@ -29,11 +29,13 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from theory.integrate import SolverSettings, integrate
+from theory.status import check_status
 
 from . import kinematics
 from .backends import Dynamics, make_dynamics
 from .controller import ControllerSingularity, VelocityAccelerationController
 from .model import PHI0, THETA0, ArmModel
+from .preflight import check_run, unreachable_message
 
 __all__ = ["SimulationResult", "simulate", "CSV_COLUMNS", "csv_columns", "read_csv"]
 
@@ -56,8 +58,8 @@ CSV_COLUMNS = csv_columns(6, 3)
 class SimulationResult:
     """One logged row per sample t_k: the state at t_k and the controls computed there.
 
-    ``status`` is "ok" or why and when the run stopped ("singular", "diverged",
-    "integrator: …"); everything up to the stop is kept.
+    ``status`` is "ok" or why the run stopped (one of :data:`theory.status.STATUSES`), and
+    ``message`` says when and where; everything up to the stop is kept.
     """
 
     t: np.ndarray
@@ -82,6 +84,9 @@ class SimulationResult:
     nfev: int = 0
     grasp_time: float | None = None   # when n* was frozen (grasp-radius option)
     events: tuple = ()                # (t, from mode, to mode) of the continuous run
+
+    def __post_init__(self):
+        check_status(self.status)
 
     @property
     def ok(self):
@@ -176,7 +181,7 @@ def _plant(controller, plant, hold) -> Dynamics:
 def simulate(controller: VelocityAccelerationController, t_final=10.0, period=0.05,
              hold="torque", theta0=THETA0, dtheta0=None, phi0=PHI0,
              settings: SolverSettings | None = None, max_speed=1e3, plant=None,
-             grasp_radius=None, dphi0=None):
+             grasp_radius=None, dphi0=None, reach="refuse"):
     """Run the sampled closed loop from (θ0, θ̇0, φ0) for ``t_final`` seconds.
 
     ``grasp_radius`` r (off by default, as in the paper): at the first sample with
@@ -200,22 +205,23 @@ def simulate(controller: VelocityAccelerationController, t_final=10.0, period=0.
         if dphi0.shape != (controller.model.gripper_dof,) or not np.all(np.isfinite(dphi0)):
             raise ValueError(f"dphi0 must be None or {controller.model.gripper_dof} finite "
                              f"gripper rates, got {dphi0!r}")
-    if not (period > 0 and t_final > 0):
-        raise ValueError(f"period and t_final must be > 0, got {period}, {t_final}")
+    steps, theta, dtheta, phi = check_run(controller, t_final, period, theta0, dtheta0, phi0,
+                                          reach)
     model = controller.model
     N = model.dof
     settings = settings or SolverSettings(rtol=1e-10, atol=1e-10, first_step=period)
     quiet = plant.quiet          # compiled code raises no floating-point warnings
     fd = plant.forward_dynamics_unchecked
-    theta = np.array(theta0, dtype=float)
-    dtheta = np.zeros(N) if dtheta0 is None else np.array(dtheta0, dtype=float)
-    phi = np.array(phi0, dtype=float)
-    steps = int(round(t_final / period))
     log = _new_log()
     status, message, nfev = "ok", f"reached t = {t_final} s", 0
     n_star, grasp_time, was_active = None, None, True
     for k in range(steps + 1):
         t = k * period
+        if reach == "stop":
+            far = unreachable_message(model, t, controller.target.jet(t)[0])
+            if far:
+                status, message = "unreachable", far
+                break
         try:
             if grasp_radius is not None and n_star is None:
                 d = controller.target.jet(t)[0] - kinematics.gripper_root(model, theta)
@@ -252,7 +258,7 @@ def simulate(controller: VelocityAccelerationController, t_final=10.0, period=0.
                             dense=False)
             nfev += run.nfev
             if not run.ok:
-                status, message = "integrator", f"interval [{t:.3f}, {t + period:.3f}]: " \
+                status, message = run.status, f"interval [{t:.3f}, {t + period:.3f}]: " \
                     f"{run.message}"
                 break
             theta, dtheta = run.y[-1, :N], run.y[-1, N:]

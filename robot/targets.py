@@ -13,17 +13,30 @@ __all__ = ["CircleTarget", "PAPER_CIRCLE"]
 class CircleTarget:
     """The paper's target (Section 5): x = R sin(ωt), y = R cos(ωt), z = h.
 
-    ``jet(t)`` returns the (3, 3) array (p*, ṗ*, p̈*).
+    ``centre`` (c_x, c_y) and ``phase`` β place it elsewhere (defaults: the paper's):
+    x = c_x + R sin(ωt − β), y = c_y + R cos(ωt − β). ``jet(t)`` returns the (3, 3) array
+    (p*, ṗ*, p̈*).
     """
 
     radius: float = 4.0
     omega: float = np.pi / 2
     height: float = 4.0
+    centre: tuple = (0.0, 0.0)
+    phase: float = 0.0
+
+    def __post_init__(self):
+        for name in ("radius", "omega", "height", "phase"):
+            if not np.isfinite(getattr(self, name)):
+                raise ValueError(f"{name} must be a finite number, got {getattr(self, name)!r}")
+        if np.shape(self.centre) != (2,) or not np.all(np.isfinite(self.centre)):
+            raise ValueError(f"centre must be two finite numbers (c_x, c_y), got "
+                             f"{self.centre!r}")
 
     def jet(self, t) -> np.ndarray:
         R, w = self.radius, self.omega
-        s, c = np.sin(w * t), np.cos(w * t)
-        return np.array([[R * s, R * c, self.height],
+        s, c = np.sin(w * t - self.phase), np.cos(w * t - self.phase)
+        cx, cy = self.centre
+        return np.array([[cx + R * s, cy + R * c, self.height],
                          [R * w * c, -R * w * s, 0.0],
                          [-R * w * w * s, -R * w * w * c, 0.0]])
 

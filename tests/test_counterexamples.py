@@ -85,7 +85,7 @@ def test_finite_escape_is_a_status_not_a_crash():
     sys = TrackingSystem(["x"], [x**2], [[1]], [x], order=1)
     cx = untrackable_target(sys, sp.Matrix([0]), [[1.0]], [0.0], 5.0,
                             settings=SolverSettings(max_norm=1e6))
-    assert cx.status in ("blowup", "step_size")
+    assert cx.status in ("diverged", "step_size")
     assert 0.9 < cx.integration.t_stop < 1.0
     assert np.all(np.isfinite(cx.error))
 

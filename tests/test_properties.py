@@ -31,4 +31,4 @@ def test_random_starts_keep_the_error_constant(x, dx, offset, sign):
         assert cx.relative_deviation <= 1e-8
         np.testing.assert_allclose(cx.expected_error, [off], rtol=1e-12)
     else:
-        assert cx.status in ("blowup", "step_size", "singular", "step_budget")
+        assert cx.status in ("diverged", "step_size", "singular", "step_budget")

@@ -14,10 +14,10 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy import integrate as _si
 
+from .status import STATUSES, check_status
+
 __all__ = ["SolverSettings", "Integration", "StopIntegration", "integrate", "STATUSES"]
 
-STATUSES = ("ok", "nonfinite", "singular", "blowup", "step_size", "step_budget",
-            "solver_failed")
 
 _METHODS = {"RK45": _si.RK45, "RK23": _si.RK23, "DOP853": _si.DOP853, "Radau": _si.Radau,
             "BDF": _si.BDF, "LSODA": _si.LSODA}
@@ -34,7 +34,7 @@ class SolverSettings:
     max_step : float
         Largest step (``inf``: no limit).
     max_norm : float
-        The run stops with status ``"blowup"`` when ‖state‖∞ exceeds it.
+        The run stops with status ``"diverged"`` when ‖state‖∞ exceeds it.
     first_step : float or None
         First step size (None: scipy's estimate, which costs two evaluations). A
         sampled-data loop knows its period and can start with it.
@@ -73,7 +73,7 @@ class StopIntegration(Exception):
 
     def __init__(self, status: str, message: str):
         super().__init__(message)
-        self.status = status
+        self.status = check_status(status)
         self.message = message
 
 
@@ -83,7 +83,7 @@ class Integration:
 
     ``t``/``y`` are the solver's own steps (``y[i]`` the state at ``t[i]``);
     ``solution`` is the dense interpolant on [t[0], t_stop]. ``status`` is one of
-    :data:`STATUSES`; anything but ``"ok"`` comes with ``message`` and ``t_stop``.
+    :data:`theory.status.STATUSES`; anything but ``"ok"`` comes with ``message`` and ``t_stop``.
     """
 
     t: np.ndarray
@@ -151,7 +151,7 @@ def integrate(rhs, t_span, y0, settings: SolverSettings | None = None,
         ts.append(solver.t)
         ys.append(y.copy())
         if np.max(np.abs(y)) > settings.max_norm:
-            status, message = "blowup", (
+            status, message = "diverged", (
                 f"‖state‖∞ = {np.max(np.abs(y)):.3g} exceeded max_norm = {settings.max_norm:.3g} "
                 f"at t = {solver.t:.6g}")
             break
@@ -166,7 +166,7 @@ def integrate(rhs, t_span, y0, settings: SolverSettings | None = None,
                 f"step size collapsed to {solver.step_size:.3g} at t = {solver.t:.6g} "
                 f"(finite escape or a singularity near)")
             break
-    if status != "ok":
+    if check_status(status) != "ok":
         message = f"{message} (stopped at t = {ts[-1]:.6g} of {t1:.6g})"
     if interpolants:
         solution = _si.OdeSolution(np.array(ts), interpolants)
