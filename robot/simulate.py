@@ -29,6 +29,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from theory.integrate import SolverSettings, integrate
+from theory.responses import time_response
 from theory.status import check_status
 
 from . import kinematics
@@ -37,7 +38,8 @@ from .controller import ControllerSingularity, VelocityAccelerationController
 from .model import PHI0, THETA0, ArmModel
 from .preflight import check_run, unreachable_message
 
-__all__ = ["SimulationResult", "simulate", "CSV_COLUMNS", "csv_columns", "read_csv"]
+__all__ = ["SimulationResult", "simulate", "hold_period", "CSV_COLUMNS", "csv_columns",
+           "read_csv"]
 
 
 def csv_columns(dof: int, gripper_dof: int) -> list:
@@ -101,6 +103,23 @@ class SimulationResult:
         """The rows of ``simulation.csv`` (columns :attr:`columns`)."""
         return np.column_stack([self.t, self.theta, self.dtheta, self.phi, self.Q, self.dphi,
                                 self.p, self.p_star, self.err, self.d_a])
+
+    def to_time_response(self):
+        """This run as ``control.TimeResponseData``: states θ, θ̇, φ; input p*; outputs p,
+        e = p* − p, ‖e‖, d_a, Q, φ̇ (labels as the CSV columns); ``success`` and
+        ``message`` from the run's status."""
+        N, m = self.theta.shape[1], self.phi.shape[1]
+        cols = self.columns
+        state_labels = cols[1:1 + 2 * N + m]
+        control_labels = cols[1 + 2 * N + m:1 + 3 * N + 2 * m]
+        return time_response(
+            self.t, np.column_stack([self.p, self.p_star - self.p, self.err, self.d_a,
+                                     self.Q, self.dphi]),
+            ["px", "py", "pz", "ex", "ey", "ez", "err", "d_a"] + control_labels,
+            states=np.column_stack([self.theta, self.dtheta, self.phi]),
+            state_labels=state_labels, inputs=self.p_star,
+            input_labels=["pstar_x", "pstar_y", "pstar_z"], status=self.status,
+            message=self.message, title=f"{self.hold} run, T = {self.period} s")
 
     def write_csv(self, path, fmt="%.17g"):
         """Write :meth:`table` as CSV. The default ``%.17g`` round-trips every float64
@@ -178,6 +197,26 @@ def _plant(controller, plant, hold) -> Dynamics:
     return plant
 
 
+def hold_period(plant: Dynamics, hold, t, theta, dtheta, out, period, settings):
+    """One period of the held loop from (θ, θ̇) at t_k with the controls ``out`` of t_k:
+    the plant's integration under held Q (an :class:`~theory.integrate.Integration`), or
+    None for the held θ̈ (then θ is exactly quadratic over the period)."""
+    if hold == "acceleration":
+        return None
+    N, Q, fd = len(theta), out.Q, plant.forward_dynamics_unchecked
+    if plant.quiet:            # compiled code raises no floating-point warnings
+        def rhs(_t, s):
+            return np.concatenate([s[N:], fd(s[:N], s[N:], Q)])
+    else:
+        def rhs(_t, s):
+            # a diverging run overflows inside the solver's stages; the integrator's own
+            # checks (non-finite, max_norm) then stop it
+            with np.errstate(over="ignore", invalid="ignore"):
+                return np.concatenate([s[N:], fd(s[:N], s[N:], Q)])
+    return integrate(rhs, (t, t + period), np.concatenate([theta, dtheta]), settings,
+                     dense=False)
+
+
 def simulate(controller: VelocityAccelerationController, t_final=10.0, period=0.05,
              hold="torque", theta0=THETA0, dtheta0=None, phi0=PHI0,
              settings: SolverSettings | None = None, max_speed=1e3, plant=None,
@@ -210,8 +249,6 @@ def simulate(controller: VelocityAccelerationController, t_final=10.0, period=0.
     model = controller.model
     N = model.dof
     settings = settings or SolverSettings(rtol=1e-10, atol=1e-10, first_step=period)
-    quiet = plant.quiet          # compiled code raises no floating-point warnings
-    fd = plant.forward_dynamics_unchecked
     log = _new_log()
     status, message, nfev = "ok", f"reached t = {t_final} s", 0
     n_star, grasp_time, was_active = None, None, True
@@ -238,30 +275,17 @@ def simulate(controller: VelocityAccelerationController, t_final=10.0, period=0.
         _log_row(log, controller, t, theta, dtheta, phi, out)
         if k == steps:
             break
-        if hold == "acceleration":
-            theta = theta + dtheta * period + 0.5 * out.ddtheta * period**2
-            dtheta = dtheta + out.ddtheta * period
-        else:
-            Q = out.Q
-
-            if quiet:
-                def rhs(_t, s, Q=Q):
-                    return np.concatenate([s[N:], fd(s[:N], s[N:], Q)])
-            else:
-                def rhs(_t, s, Q=Q):
-                    # a diverging run overflows inside the solver's stages; the
-                    # integrator's own checks (non-finite, max_norm) then stop it
-                    with np.errstate(over="ignore", invalid="ignore"):
-                        return np.concatenate([s[N:], fd(s[:N], s[N:], Q)])
-
-            run = integrate(rhs, (t, t + period), np.concatenate([theta, dtheta]), settings,
-                            dense=False)
+        run = hold_period(plant, hold, t, theta, dtheta, out, period, settings)
+        if run is not None:
             nfev += run.nfev
             if not run.ok:
                 status, message = run.status, f"interval [{t:.3f}, {t + period:.3f}]: " \
                     f"{run.message}"
                 break
             theta, dtheta = run.y[-1, :N], run.y[-1, N:]
+        else:
+            theta = theta + dtheta * period + 0.5 * out.ddtheta * period**2
+            dtheta = dtheta + out.ddtheta * period
         phi = phi + out.dphi * period
         if not np.max(np.abs(dtheta)) < max_speed:
             status, message = "diverged", (

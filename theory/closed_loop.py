@@ -13,6 +13,7 @@ import numpy as np
 from .errors import InputShapeError
 from .integrate import Integration, SolverSettings, StopIntegration, integrate
 from .numeric import FeedbackLaw, NumericSystem, jet_array, to_numeric_law, to_numeric_system
+from .responses import jet_labels, time_response
 
 __all__ = ["closed_loop_acceleration", "ClosedLoopResponse", "simulate_closed_loop",
            "Confirmation", "confirm_untrackable"]
@@ -62,6 +63,26 @@ class ClosedLoopResponse:
     @property
     def error_norm(self):
         return np.linalg.norm(self.error, axis=-1)
+
+    @property
+    def status(self) -> str:
+        return self.integration.status
+
+    def to_time_response(self, state_names=None):
+        """This run as ``control.TimeResponseData``: states the jet of x, inputs the
+        target's jet, outputs y and e; ``success``/``message`` from the integration."""
+        N, l, n = self.x.shape
+        m = self.output.shape[1]
+        names = state_names or [f"x{i + 1}" for i in range(n)]
+        k = self.target.shape[1]
+        return time_response(
+            self.t, np.hstack([self.output, self.error]),
+            [f"y{i + 1}" for i in range(m)] + [f"e{i + 1}" for i in range(m)],
+            states=self.x.reshape(N, -1), state_labels=jet_labels(names, l),
+            inputs=self.target.reshape(N, -1),
+            input_labels=jet_labels([f"ystar{i + 1}" for i in range(m)], k),
+            status=self.integration.status, message=self.integration.message,
+            title="closed loop (3.3)")
 
 
 def simulate_closed_loop(system, law, target, x0, t_final, parameter_values=None,

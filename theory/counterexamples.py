@@ -23,6 +23,7 @@ from .closed_loop import closed_loop_acceleration
 from .errors import InputShapeError, LawOrderError
 from .integrate import Integration, SolverSettings, integrate
 from .numeric import jet_array, to_numeric_law, to_numeric_system
+from .responses import jet_labels, time_response
 from .symbolic import target_order_of
 
 __all__ = ["TargetSignal", "UntrackableTarget", "WorkspaceUntrackableTarget",
@@ -48,7 +49,7 @@ class TargetSignal:
 
 
 class _RunStatus:
-    """``status`` and ``ok`` of a result that carries an ``integration``."""
+    """``status``, ``ok`` and ``to_time_response()`` of a counter-example run."""
 
     @property
     def status(self) -> str:
@@ -57,6 +58,21 @@ class _RunStatus:
     @property
     def ok(self) -> bool:
         return self.integration.ok
+
+    def to_time_response(self, state_names=None):
+        """The run as ``control.TimeResponseData``: states the jet of x, inputs the
+        constructed target's jet y*, …, y*^(l), outputs y and e = y − y*."""
+        N, l, n = self.x.shape
+        m = self.output.shape[1]
+        names = state_names or [f"x{i + 1}" for i in range(n)]
+        return time_response(
+            self.t, np.hstack([self.output, self.error]),
+            [f"y{i + 1}" for i in range(m)] + [f"e{i + 1}" for i in range(m)],
+            states=self.x.reshape(N, -1), state_labels=jet_labels(names, l),
+            inputs=self.target.reshape(N, -1),
+            input_labels=jet_labels([f"ystar{i + 1}" for i in range(m)], self.target.shape[1]),
+            status=self.integration.status, message=self.integration.message,
+            title=type(self).__name__)
 
 
 @dataclass(frozen=True)

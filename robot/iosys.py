@@ -1,0 +1,129 @@
+"""The arm's loops as python-control systems.
+
+* :func:`continuous_iosys`: the continuous closed loop of (4.1), (4.4), (4.9) as a
+  ``control.NonlinearIOSystem`` (states θ, θ̇, φ; outputs p, e = p* − p, d_a). The dead
+  zone is the paper's instantaneous rule (φ̇ = 0 while D < D_s); python-control's
+  solver has no events, so this system agrees with
+  :func:`robot.continuous.simulate_continuous` (which locates each switch and slides
+  along D = D_s) up to the first switch only.
+* :func:`sampled_iosys`: the sampled loop of :func:`robot.simulate.simulate`, Q held or
+  θ̈ held, as a discrete-time ``control.nlsys(..., dt=T)``. Its update is one period of
+  the package's own step (:func:`robot.simulate.hold_period`, with the run's recorded
+  integrator settings), so ``control.input_output_response`` on it reproduces
+  ``simulate`` sample by sample. python-control cannot build this loop from its parts
+  (it refuses to connect a continuous plant with a discrete controller).
+
+Signal names follow ``simulation.csv``: theta1 …, dtheta1 …, phi1 …; px, py, pz;
+ex, ey, ez; d_a.
+"""
+
+from __future__ import annotations
+
+import control
+import numpy as np
+
+from theory.integrate import SolverSettings, StopIntegration
+from theory.responses import system_name
+
+from .controller import ControllerSingularity, VelocityAccelerationController
+from .preflight import check_horizon
+from .simulate import _plant, csv_columns, hold_period
+
+__all__ = ["continuous_iosys", "sampled_iosys", "OUTPUTS"]
+
+#: the outputs of both systems
+OUTPUTS = ["px", "py", "pz", "ex", "ey", "ez", "d_a"]
+
+
+def _labels(model):
+    cols = csv_columns(model.dof, model.gripper_dof)
+    return cols[1:1 + 2 * model.dof + model.gripper_dof]
+
+
+def _split(model, x):
+    N = model.dof
+    x = np.asarray(x, dtype=float)
+    return x[:N], x[N:2 * N], x[2 * N:]
+
+
+def _outputs(controller, t, x):
+    th, dth, ph = _split(controller.model, x)
+    f = controller.backend.frames(th)
+    try:
+        D = controller.orientation_terms(t, th, dth, ph, frames=f)[5]
+    except ControllerSingularity:       # p = p*: the direction is undefined
+        D = np.nan
+    return np.concatenate([f.p, controller.target.jet(t)[0] - f.p, [np.sqrt(2 * D)]])
+
+
+def _refuse_memory(controller, what):
+    if controller.D_on is not None:
+        raise ValueError(f"{what}: the controller's D_on (hysteresis) needs the law's mode "
+                         f"of the previous sample as a state; use robot.simulate.simulate")
+
+
+def continuous_iosys(controller: VelocityAccelerationController, plant=None,
+                     name: str | None = None) -> control.NonlinearIOSystem:
+    """The continuous-time loop as a ``control.NonlinearIOSystem`` (no inputs; the target
+    is the controller's). ``plant``: as in :func:`robot.simulate.simulate`."""
+    if not controller.is_papers_law:
+        raise ValueError("continuous_iosys runs the paper's law only (the options "
+                         "feedforward_at, gripper_at, D_on, dead_zone act on sampled runs)")
+    plant = _plant(controller, plant, "torque")
+    model = controller.model
+
+    def updfcn(t, x, u, params):
+        th, dth, ph = _split(model, x)
+        try:
+            Q = controller.torques(t, th, dth)[0]
+            dphi = controller.gripper_rates(t, th, dth, ph)[0]
+        except ControllerSingularity as exc:
+            raise StopIntegration("singular", str(exc)) from exc
+        return np.concatenate([dth, plant.forward_dynamics_unchecked(th, dth, Q), dphi])
+
+    return control.nlsys(updfcn, lambda t, x, u, p: _outputs(controller, t, x),
+                         states=_labels(model), outputs=OUTPUTS, inputs=0,
+                         name=system_name(name or f"continuous loop of {model.name}"))
+
+
+def sampled_iosys(controller: VelocityAccelerationController, period=0.05, hold="torque",
+                  settings: SolverSettings | None = None, plant=None,
+                  name: str | None = None) -> control.NonlinearIOSystem:
+    """The sampled loop as a discrete-time ``control.nlsys(..., dt=period)``.
+
+    The update from x_k = (θ, θ̇, φ)(t_k) computes Q and φ̇ at t_k, holds Q (``hold="torque"``,
+    integrated with ``settings``: by default those of :func:`robot.simulate.simulate`) or θ̈
+    (``hold="acceleration"``, exact) over the period, and moves φ by φ̇ T. A singular law or
+    a failed period raises :class:`~theory.integrate.StopIntegration` with the time.
+    """
+    check_horizon(period, period)
+    if hold not in ("torque", "acceleration"):
+        raise ValueError(f"hold must be 'torque' or 'acceleration', got {hold!r}")
+    _refuse_memory(controller, "sampled_iosys")
+    plant = _plant(controller, plant, hold)
+    settings = settings or SolverSettings(rtol=1e-10, atol=1e-10, first_step=period)
+    model = controller.model
+    N = model.dof
+
+    def updfcn(t, x, u, params):
+        th, dth, ph = _split(model, x)
+        try:
+            out = controller(t, th, dth, ph, period=period)
+        except ControllerSingularity as exc:
+            raise StopIntegration("singular", str(exc)) from exc
+        run = hold_period(plant, hold, t, th, dth, out, period, settings)
+        if run is None:
+            th_next = th + dth * period + 0.5 * out.ddtheta * period**2
+            dth_next = dth + out.ddtheta * period
+        elif not run.ok:
+            raise StopIntegration(run.status, f"interval [{t:.3f}, {t + period:.3f}]: "
+                                  f"{run.message}")
+        else:
+            th_next, dth_next = run.y[-1, :N], run.y[-1, N:]
+        return np.concatenate([th_next, dth_next, ph + out.dphi * period])
+
+    return control.nlsys(updfcn, lambda t, x, u, p: _outputs(controller, t, x),
+                         states=_labels(model), outputs=OUTPUTS, inputs=0, dt=period,
+                         params={"hold": hold, "settings": settings},
+                         name=system_name(name or f"sampled loop ({hold} held, T = {period} "
+                                                  f"s) of {model.name}"))
