@@ -53,6 +53,8 @@ BLOCKS = {
     "convergence": (lambda ms: _prefix(ms, "order_"), ("measured", "reading", "value")),
     "reconstructions": (lambda ms: _prefix(ms, "recon_"), ("claim", "reading", "value",
                                                            "verdict")),
+    "real_arms": (lambda ms: _prefix(ms, "arm_"), ("claim", "reading", "measured", "value",
+                                                    "verdict")),
     "robot_extras": (lambda ms: _prefix(ms, "speed_") + _prefix(ms, "long_")
                      + ["density_invariance", "no_gravity_end"], ("measured", "reading", "value")),
 }

@@ -1,19 +1,26 @@
 """The studies behind ``python -m paper_figures --all`` (issue: claims held to numbers):
-convergence in T, the remedies for the Fig. 3 claim, and other reconstructions. The
-computing is in :mod:`robot.studies`; this module runs it and declares the claims."""
+convergence in T, the remedies for the Fig. 3 claim, other reconstructions, and the
+paper's scenario on two real arms (UR5, Franka Panda). The computing is in
+:mod:`robot.studies` and :mod:`robot.arms`; this module runs it and declares the claims."""
 from __future__ import annotations
 
 import re
 from functools import partial
 
+import numpy as np
+
+from robot.arms import ARMS, START_POSTURES, joint_limit_violations, scaled_circle
 from robot.controller import VelocityAccelerationController
 from robot.metrics import CLAIM_LEVEL, late_direction_error
 from robot.model import paper_robot
 from robot.simulate import simulate
+from robot.preflight import preflight
 from robot.studies import path_reach, period_convergence, remedy_list, remedy_runs
+from robot.tracking_system import theorem32_demo
 from theory.claims import Claim
 
-__all__ = ["compute_studies", "claims", "CONVERGENCE_PERIODS", "RECONSTRUCTIONS"]
+__all__ = ["compute_studies", "claims", "CONVERGENCE_PERIODS", "RECONSTRUCTIONS",
+           "real_arm_study", "ARM_TEXT"]
 
 CONVERGENCE_PERIODS = (0.05, 0.02, 0.01, 0.005, 0.0025, 0.001)
 HOLDS = {"torque": "Q held", "acceleration": "θ̈ held"}
@@ -34,11 +41,42 @@ def slug(text: str) -> str:
                   .replace("φ̇", "dphi")).strip("_")
 
 
+ARM_TEXT = {"ur5": "UR5 (robot.arms.ur5())", "panda": "Franka Panda (robot.arms.panda())"}
+#: the Theorem 3.2 demo's horizon on the real arms (s)
+ARM_THEOREM32_T = 5.0
+
+
+def real_arm_study(name, t_final=10.0) -> dict:
+    """The paper's scenario on a real arm (robot/arms.py's stated choices): both holds at
+    T = 0.05 s, joint limits, and the Theorem 3.2 demo. Plain data for the claims."""
+    model = ARMS[name]()
+    th0 = START_POSTURES[name]
+    target = scaled_circle(model, th0)
+    c = VelocityAccelerationController(model, target=target)
+    pre = preflight(c, t_final, theta0=th0, phi0=np.zeros(model.gripper_dof))
+    rec = {"dof": model.dof, "radius": target.radius, "height": target.height,
+           "reach_ok": pre["reach"].ok, "reach": pre["reach"].message}
+    for hold in HOLDS:
+        r = simulate(c, t_final, hold=hold, theta0=th0, phi0=np.zeros(model.gripper_dof))
+        late = late_direction_error(r)
+        bad = joint_limit_violations(model, r)
+        rec[hold] = {"status": r.status, "t_end": float(r.t[-1]), "message": r.message,
+                     "end_error": float(r.err[-1]),
+                     "max_d_a": late.max if late else None,
+                     "limits": [[v.joint, v.first_time, v.worst] for v in bad]}
+    demo = theorem32_demo(model, ARM_THEOREM32_T, theta0=th0)
+    cx = demo.counterexample
+    rec["theorem32"] = {"status": cx.status, "infimum": float(cx.infimum),
+                        "bound": float(demo.bound),
+                        "confirmed": float(demo.confirmation.max_deviation)}
+    return rec
+
+
 def compute_studies(t_final=10.0, convergence_periods=CONVERGENCE_PERIODS, pairs=True,
                     progress=print) -> dict:
-    """Run the three studies on the paper's scenario; returns plain data for the claims."""
+    """Run the four studies on the paper's scenario; returns plain data for the claims."""
     ctrl = VelocityAccelerationController(paper_robot())
-    out = {"convergence": {}, "remedies": {}, "reconstructions": {}}
+    out = {"convergence": {}, "remedies": {}, "reconstructions": {}, "real_arms": {}}
     for hold in HOLDS:
         out["convergence"][hold] = period_convergence(ctrl, convergence_periods, t_final, hold)
         progress(f"  convergence in T, {HOLDS[hold]}: done")
@@ -57,6 +95,9 @@ def compute_studies(t_final=10.0, convergence_periods=CONVERGENCE_PERIODS, pairs
                          "status": r.status, "t_end": float(r.t[-1])}
         out["reconstructions"][name] = rec
     progress("  reconstructions: done")
+    for name in ARMS:
+        out["real_arms"][name] = real_arm_study(name, t_final)
+    progress("  real arms: done")
     return out
 
 
@@ -106,6 +147,32 @@ def _recon(results, name, key, hold=None):
     return row[key], f"status {row['status']} at {row['t_end']:g} s"
 
 
+def _arm(results, name, key, hold=None):
+    rec = _get(results, "real_arms", name)
+    if rec is None:
+        return None, "run python -m paper_figures --all"
+    if key == "theorem32":
+        th = rec["theorem32"]
+        if th["status"] != "ok":
+            return None, f"the run stopped ({th['status']})"
+        return th["infimum"] / th["bound"], (
+            f"inf ‖e‖ = {th['infimum']:.6g} m, a = 2 × 0.1 m = {th['bound']:.3g} m over "
+            f"{ARM_THEOREM32_T:g} s; the full law on the same target tracks it to "
+            f"{th['confirmed']:.2g} m")
+    row = rec[hold]
+    if key == "limits":
+        names = ", ".join(f"{j} ({w:.2f} rad beyond, from {t:.2f} s)"
+                          for j, t, w in row["limits"]) or "none"
+        return len(row["limits"]), f"{names}; run {row['status']} at {row['t_end']:g} s"
+    if row["status"] != "ok":
+        # on a real arm the stop is the result: the claim fails (value ∞), and says why
+        return float("inf"), f"the run stopped ({row['status']}) at {row['t_end']:g} s"
+    if key == "end_error_ratio":
+        return row["end_error"] / rec["radius"], (
+            f"‖p* − p‖ = {row['end_error']:.4g} m on a circle of radius {rec['radius']:.3f} m")
+    return row[key], f"status {row['status']} at {row['t_end']:g} s"
+
+
 def claims():
     out = []
     for remedy in [None] + remedy_list():
@@ -142,4 +209,27 @@ def claims():
                              "max d_a for t > 2.5 s, at the samples",
                              partial(_recon, name=name, key="max_d_a", hold=hold),
                              rule="below", threshold=CLAIM_LEVEL, reading=r, group="all"))
+    for name in ARMS:
+        reading = {"arm": ARM_TEXT[name], "period": 0.05}
+        out.append(Claim(f"arm_{name}_theorem32", "‖e‖ ≥ a for all t",
+                         "Theorem 3.2", "inf ‖e‖ / a, p* = p(θ̃ + Δ), Δ = (0, …, 0, π)",
+                         partial(_arm, name=name, key="theorem32"), rule="at_least",
+                         threshold=1 - 1e-9, reading={"arm": ARM_TEXT[name]}, fmt=".12f",
+                         group="all"))
+        for hold, hname in HOLDS.items():
+            r = dict(reading, hold=hname)
+            out.append(Claim(f"arm_{name}_fig2_{hold}", "p approaches p* (Fig. 2's 0.1 m on a "
+                             "4 m circle, scaled: 2.5 % of the radius)", "Fig. 2",
+                             "‖p* − p‖ at 10 s / circle radius",
+                             partial(_arm, name=name, key="end_error_ratio", hold=hold),
+                             rule="below", threshold=0.025, reading=r, fmt=".5f",
+                             group="all"))
+            out.append(Claim(f"arm_{name}_fig3_{hold}", "d_a < 0.1 for t > 2.5 s", "Fig. 3",
+                             "max d_a for t > 2.5 s, at the samples",
+                             partial(_arm, name=name, key="max_d_a", hold=hold),
+                             rule="below", threshold=CLAIM_LEVEL, reading=r, group="all"))
+            out.append(Claim(f"arm_{name}_limits_{hold}", "not in the paper", "URDF limits",
+                             "joints beyond their URDF limits during the run",
+                             partial(_arm, name=name, key="limits", hold=hold), rule="new",
+                             reading=r, fmt="d", group="all"))
     return out

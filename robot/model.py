@@ -93,8 +93,11 @@ class Link:
         I = np.asarray(self.inertia, dtype=float)
         if self.mass < 0 or I.shape != (3, 3) or not np.allclose(I, I.T):
             raise ValueError(f"link {self.name}: mass >= 0 and a symmetric 3×3 inertia needed")
-        if self.mass > 0 and np.min(np.linalg.eigvalsh(I)) <= 0:
-            raise ValueError(f"link {self.name}: inertia must be positive definite")
+        scale = max(1.0, float(np.abs(I).max()))
+        if np.min(np.linalg.eigvalsh(I)) < -1e-12 * scale:
+            # positive semi-definite: a point mass (inertia 0 about its centre) is allowed
+            raise ValueError(f"link {self.name}: inertia must be positive semi-definite, "
+                             f"eigenvalues {np.linalg.eigvalsh(I).tolist()}")
 
 
 @dataclass(frozen=True)

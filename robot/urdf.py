@@ -21,7 +21,8 @@ Import
 
 * the chain is the path from ``base`` (default: the tree's root) to ``tip`` (default: the
   one leaf, when there is one); ``revolute`` and ``continuous`` joints become arm joints
-  (a continuous joint is a revolute joint without limits), ``fixed`` joints are folded
+  (a continuous joint is a revolute joint without limits; a missing ``lower`` or
+  ``upper`` means no limit on that side), ``fixed`` joints are folded
   into the next joint's origin; ``prismatic``, ``floating`` and ``planar`` joints on the
   chain are refused;
 * every link rigidly attached to an arm link (by fixed joints, on or off the chain) is

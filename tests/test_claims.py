@@ -86,11 +86,15 @@ def test_report_verdicts_come_from_the_values(monkeypatch):
 def test_json_round_trip(tmp_path):
     claims = [Claim("a", "p", "s", "q", _fixed(0.1234567890123456789), rule="below",
                     threshold=0.2, fmt=".3f"),
-              Claim("b", "p", "s", "q", _fixed(None), rule="at_least", threshold=1.0)]
+              Claim("b", "p", "s", "q", _fixed(None), rule="at_least", threshold=1.0),
+              Claim("c", "p", "s", "q", _fixed(float("inf")), rule="below", threshold=0.1)]
     ms = evaluate(claims, None)
-    back = from_json(to_json(ms, tmp_path / "c.json"))
+    text = to_json(ms, tmp_path / "c.json")
+    assert "Infinity" not in text and '"inf"' in text          # strict JSON
+    back = from_json(text)
     assert back == ms
     assert back["a"].value == 0.1234567890123456789 and back["b"].verdict == "not measured"
+    assert back["c"].value == float("inf") and back["c"].verdict == "does not hold"
 
 
 def test_readme_blocks_equal_the_committed_claims():

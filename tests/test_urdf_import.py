@@ -211,3 +211,26 @@ def test_chain_choice_errors():
         from_urdf(HANDMADE, base="c", tip="flange")
     with pytest.raises(URDFError, match="neither URDF text nor a file"):
         from_urdf("no/such/file.urdf")
+
+
+def test_point_mass_link_and_missing_limits():
+    text = """<robot name="point"><link name="w"/>
+      <link name="a"><inertial><origin xyz="0.5 0 0"/><mass value="2"/>
+        <inertia ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0"/></inertial></link>
+      <joint name="j1" type="revolute"><parent link="w"/><child link="a"/>
+        <axis xyz="0 1 0"/><limit upper="1.5" effort="1" velocity="1"/></joint>
+      <link name="b"><inertial><origin xyz="0.3 0 0"/><mass value="1"/>
+        <inertia ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0"/></inertial></link>
+      <joint name="j2" type="revolute"><parent link="a"/><child link="b"/>
+        <origin xyz="1 0 0"/><axis xyz="0 1 0"/>
+        <limit lower="-1" upper="1" effort="1" velocity="1"/></joint></robot>"""
+    arm = from_urdf(text, tip="b")
+    assert arm.joints[0].lower == -np.inf and arm.joints[0].upper == 1.5
+    # two point masses on a planar two-link arm: A in closed form
+    th = np.array([0.3, 0.7])
+    A = NumpyDynamics(arm).mass_matrix(th)
+    c2 = np.cos(th[1])
+    m1, m2, r1, l1, r2 = 2.0, 1.0, 0.5, 1.0, 0.3
+    a11 = m1 * r1**2 + m2 * (l1**2 + r2**2 + 2 * l1 * r2 * c2)
+    a12 = m2 * (r2**2 + l1 * r2 * c2)
+    np.testing.assert_allclose(A, [[a11, a12], [a12, m2 * r2**2]], rtol=1e-12)

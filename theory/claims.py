@@ -175,9 +175,20 @@ def evaluate(claims, results, groups=None) -> dict:
     return out
 
 
+def _encode(d: dict) -> dict:
+    """±∞ (a run whose stop is its result) as the strings "inf"/"-inf": strict JSON."""
+    return {k: (("inf" if v > 0 else "-inf") if isinstance(v, float) and math.isinf(v) else v)
+            for k, v in d.items()}
+
+
+def _decode(d: dict) -> dict:
+    return {k: (float(v) if v in ("inf", "-inf") else v) for k, v in d.items()}
+
+
 def to_json(measurements: Mapping, path=None) -> str:
-    """claims.json: ``{id: {…}}`` in registry order, full precision (float repr)."""
-    text = json.dumps({k: m.as_dict() for k, m in measurements.items()}, indent=1,
+    """claims.json: ``{id: {…}}`` in registry order, full precision (float repr); an
+    infinite value is written as the string "inf"."""
+    text = json.dumps({k: _encode(m.as_dict()) for k, m in measurements.items()}, indent=1,
                       ensure_ascii=False, allow_nan=False) + "\n"
     if path is not None:
         with open(path, "w", encoding="utf-8") as fh:
@@ -192,4 +203,4 @@ def from_json(text_or_path) -> dict:
         with open(text_or_path, encoding="utf-8") as fh:
             text = fh.read()
     raw = json.loads(text)
-    return {k: Measurement(**v) for k, v in raw.items()}
+    return {k: Measurement(**_decode(v)) for k, v in raw.items()}
