@@ -1,6 +1,9 @@
 """Per-call times of the robot's kinematics and dynamics, and the paper scenario's wall time.
 
-Run: python benchmarks/bench_robot.py   (prints numbers; nothing is asserted)
+Run: python benchmarks/bench_robot.py [--main-command]   (prints numbers; nothing is asserted)
+``--main-command`` also times ``python -m paper_figures`` serial and uncached against the
+default (parallel, empty cache) and a rerun (cache warm), in the same invocation, and
+prints the ratios (the machine's speed varies 2–2.5× between days; ratios do not).
 Pinocchio's times for the same robot (from the exported URDF) are printed when it is
 installed. "cold" is a fresh process's first run, including the one-off generation of
 robot.codegen's code (reported separately); "warm" is the same run again.
@@ -77,12 +80,12 @@ def main():
     try:                               # the optional compiled extra: pip install -e ".[fast]"
         t0 = time.perf_counter()
         fast_ctrl = VelocityAccelerationController(m, dynamics="llvm")
-        r = simulate(fast_ctrl, 10.0, hold="torque", dynamics="llvm")
+        r = simulate(fast_ctrl, 10.0, hold="torque")
         cold_llvm = time.perf_counter() - t0
         warm_llvm = np.inf
         for _ in range(5):
             t0 = time.perf_counter()
-            r = simulate(fast_ctrl, 10.0, hold="torque", dynamics="llvm")
+            r = simulate(fast_ctrl, 10.0, hold="torque")
             warm_llvm = min(warm_llvm, time.perf_counter() - t0)
         fast = compiled_dynamics(m, "llvm")
         us = per_call(lambda: fast.forward_dynamics_unchecked(th, dth, Q))
@@ -91,11 +94,42 @@ def main():
               f"forward dynamics {us:.1f} µs a call; reached t = {r.t[-1]:g} s ({r.status})")
     except ImportError as exc:
         print(f"  llvm backend: not installed ({exc})")
-    for hold, dyn in (("torque", "numpy"), ("acceleration", "generated")):
+    rows = [("torque", "numpy"), ("acceleration", "generated")]
+    if pin_times:
+        rows.insert(0, ("torque", "pinocchio"))
+    for hold, dyn in rows:
+        c = VelocityAccelerationController(m, dynamics=dyn)
+        simulate(c, 0.1, hold=hold)                  # warm-up
         t0 = time.perf_counter()
-        r = simulate(ctrl, 10.0, hold=hold, dynamics=dyn)
-        print(f"  hold {hold:12s}, {dyn:9s} dynamics: {time.perf_counter() - t0:6.2f} s wall, "
-              f"{r.nfev} dynamics evaluations, reached t = {r.t[-1]:g} s ({r.status})")
+        r = simulate(c, 10.0, hold=hold)
+        wall = time.perf_counter() - t0
+        print(f"  hold {hold:12s}, {dyn:9s} dynamics (law and plant): {wall:6.2f} s wall "
+              f"({wall / warm:.2f}× the generated path), {r.nfev} dynamics evaluations, "
+              f"reached t = {r.t[-1]:g} s ({r.status}), ‖p* − p‖(10 s) = {r.err[-1]:.6f} m")
+    if "--main-command" in sys.argv:
+        main_command()
+
+
+def _timed(args, env=None):
+    import os
+    t0 = time.perf_counter()
+    subprocess.run([sys.executable, "-m", "paper_figures"] + args, check=True,
+                   capture_output=True, env=dict(os.environ, **(env or {})))
+    return time.perf_counter() - t0
+
+
+def main_command():
+    """python -m paper_figures: serial uncached, default (parallel) with an empty cache, and
+    a rerun, in one invocation."""
+    import tempfile
+    with tempfile.TemporaryDirectory() as tmp:
+        serial = _timed(["--out", f"{tmp}/s", "--jobs", "1", "--no-cache"])
+        fresh = _timed(["--out", f"{tmp}/p", "--cache-dir", f"{tmp}/cache"])
+        rerun = _timed(["--out", f"{tmp}/p", "--cache-dir", f"{tmp}/cache"])
+    print(f"\npython -m paper_figures (wall, fresh processes):\n"
+          f"  serial, no cache          {serial:6.1f} s\n"
+          f"  parallel, empty cache     {fresh:6.1f} s  ({fresh / serial:.0%} of serial)\n"
+          f"  rerun, cache warm         {rerun:6.1f} s  ({rerun / serial:.0%} of serial)")
 
 
 if __name__ == "__main__":

@@ -1,8 +1,16 @@
-"""`python -m paper_figures [--out DIR] [--only NAME] [--fast] [--all] [--update-readme]`:
-regenerate every figure, the CSVs, claims.json and the reproduction report."""
+"""`python -m paper_figures [--out DIR] [--only NAME] [--fast] [--all] [--jobs N]
+[--no-cache] [--cache-dir DIR] [--update-readme]`: regenerate every figure, the CSVs,
+claims.json and the reproduction report.
+
+The independent runs go to a process pool (``--jobs``, default one per core), each result
+is kept in an on-disk cache keyed by the code, the parameters, the backend and the
+dependencies' versions (:class:`robot.parallel.RunCache`; ``--no-cache`` bypasses it),
+and a progress bar shows on a terminal."""
 from __future__ import annotations
 
 import argparse
+import dataclasses
+import os
 import sys
 import time
 from pathlib import Path
@@ -10,6 +18,9 @@ from pathlib import Path
 import matplotlib
 
 FIGURES = ("fig1", "robot", "theory")
+#: rough relative cost of the job kinds (measured once), to start the longest first
+COST = {"theorem32": 5.0, "continuous": 5.0, "theorem31": 3.0, "long": 1.5, "sweep": 0.9,
+        "choice": 0.5, "torque": 0.4, "grasp": 0.4, "symbolic": 0.6, "acceleration": 0.1}
 
 
 def _merge_previous(measurements, previous_path):
@@ -22,6 +33,22 @@ def _merge_previous(measurements, previous_path):
             if i in measurements or i in previous}
 
 
+def _draw(module: str, blob: bytes, out: Path, **kwargs):
+    """Draw one figure module's figures from pickled data (a job of the second stage: the
+    data may hold closures, so it travels as cloudpickle bytes)."""
+    import importlib
+    import pickle
+    matplotlib.use("Agg")
+    return importlib.import_module(module).make(pickle.loads(blob), out, **kwargs)
+
+
+def _draw_theory(blob: bytes, out: Path):
+    import pickle
+    matplotlib.use("Agg")
+    from .theory_figures import make
+    return make(out, data=pickle.loads(blob))
+
+
 def main(argv=None):
     parser = argparse.ArgumentParser(prog="python -m paper_figures", description=__doc__)
     parser.add_argument("--out", type=Path, default=Path("paper_figures_output"),
@@ -32,6 +59,13 @@ def main(argv=None):
     parser.add_argument("--all", action="store_true",
                         help="also run the studies (convergence in T, remedies, other "
                              "reconstructions; about two minutes)")
+    parser.add_argument("--jobs", type=int, default=None,
+                        help="worker processes (default: one per core; 1: serial, here)")
+    parser.add_argument("--no-cache", action="store_true",
+                        help="compute every run, neither reading nor writing the cache")
+    parser.add_argument("--cache-dir", type=Path, default=None,
+                        help="the run cache (default: $ZH_CACHE_DIR or "
+                             "~/.cache/zhanghuang-tracking)")
     parser.add_argument("--update-readme", action="store_true",
                         help="only rewrite README.md's marked blocks from "
                              "paper_figures/gallery/claims.json, and exit")
@@ -47,28 +81,52 @@ def main(argv=None):
                    fig_hold_modes, fig_long_horizon, fig_theorem32_robot, report, robot_runs,
                    theory_figures)
     from .claims import CLAIMS, Results
+    from robot.parallel import Job, RunCache, SerialExecutor, default_executor, run_jobs
     out = args.out
     out.mkdir(parents=True, exist_ok=True)
     wanted = args.only or FIGURES
+    if args.jobs is not None and args.jobs < 1:
+        parser.error(f"--jobs must be a positive number of processes, got {args.jobs}")
+    executor = SerialExecutor() if args.jobs == 1 else default_executor(args.jobs)
+    cache = None if args.no_cache else RunCache(
+        args.cache_dir or os.environ.get("ZH_CACHE_DIR")
+        or Path.home() / ".cache" / "zhanghuang-tracking")
     t0 = time.perf_counter()
     theory_data = robot_data = studies = None
+    t_final = 2.0 if args.fast else 10.0
+    todo = (robot_runs.jobs(t_final) if "robot" in wanted else []) + \
+        (theory_figures.jobs(args.fast) if "theory" in wanted else [])
+    # longest first (the pool starts jobs in order): a shorter makespan on few cores
+    todo.sort(key=lambda j: -COST.get(j.name.split(":")[1], 1.0))
+    results = run_jobs(todo, executor, cache, desc="runs")
+    print(f"runs ({len(todo)}, {'cached where unchanged' if cache else 'no cache'}): "
+          f"{time.perf_counter() - t0:.1f} s")
+    import cloudpickle
+    stage2 = []
     if "fig1" in wanted:
-        fig1_robot.make(out)
-        print(f"fig1_robot written to {out}")
+        stage2.append(Job("draw:fig1", fig1_robot.make, (out,), cacheable=False))
     if "theory" in wanted:
-        theory_data = theory_figures.make(out, fast=args.fast)
-        print(f"theory figures and symbolic checks ({time.perf_counter() - t0:.1f} s)")
+        theory_data = theory_figures.assemble(results)
+        stage2.append(Job("draw:theory", _draw_theory, (cloudpickle.dumps(theory_data), out),
+                          cacheable=False))
     if "robot" in wanted:
-        t1 = time.perf_counter()
-        robot_data = robot_runs.compute(t_final=2.0 if args.fast else 10.0)
-        for fig in (fig2_position_error, fig3_direction_error, fig_controls, fig_hold_modes,
-                    fig_theorem32_robot, fig_long_horizon):
-            fig.make(robot_data, out)
+        ctrl = next(j.args[0] for j in todo if j.name == "robot:torque")
+        robot_data = robot_runs.assemble(ctrl, t_final, results, {})
+        blob = cloudpickle.dumps(robot_data)
+        stage2 += [Job(f"draw:{fig.__name__}", _draw, (fig.__name__, blob, out),
+                       cacheable=False)
+                   for fig in (fig2_position_error, fig3_direction_error, fig_controls,
+                               fig_hold_modes, fig_theorem32_robot, fig_long_horizon)]
         for key, name in (("torque", "simulation.csv"),
                           ("acceleration", "simulation_hold_acceleration.csv"),
                           ("continuous", "simulation_continuous.csv")):
             robot_data.runs[key].write_csv(out / name)
-        print(f"robot runs, Figures 2, 3 and the CSVs ({time.perf_counter() - t1:.1f} s)")
+    budget_jobs = robot_runs.budget_jobs(ctrl, robot_data.runs) if "robot" in wanted else []
+    drawn = run_jobs(stage2 + budget_jobs, executor, cache, desc="figures, ΔD per period")
+    if "robot" in wanted:
+        robot_data = dataclasses.replace(robot_data, budgets={
+            j.name.rsplit(":", 1)[1]: drawn[j.name] for j in budget_jobs})
+    print(f"figures, the CSVs and ΔD per period: {time.perf_counter() - t0:.1f} s")
     if args.all and not args.fast:
         from .studies import compute_studies
         t1 = time.perf_counter()

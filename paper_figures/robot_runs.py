@@ -14,12 +14,13 @@ from robot.controller import VelocityAccelerationController
 from robot.mechanism import direction_budget
 from robot.metrics import CLAIM_LEVEL, CLAIM_TIME, sweep
 from robot.model import THETA0, ArmModel, paper_robot
+from robot.parallel import Job, SerialExecutor, run_jobs
 from robot.simulate import simulate
 from robot.tracking_system import Theorem32Demo, theorem32_demo
 from theory.error_dynamics import ErrorDynamics, SteadyStateCircle
 
-__all__ = ["RobotResults", "compute", "sampling_sweep", "GRASP_RADIUS", "SWEEP_PERIODS",
-           "CLAIM_LEVEL", "CLAIM_TIME"]
+__all__ = ["RobotResults", "compute", "jobs", "budget_jobs", "assemble", "sampling_sweep",
+           "GRASP_RADIUS", "SWEEP_PERIODS", "CLAIM_LEVEL", "CLAIM_TIME"]
 
 #: grasp radius of the variant run (m): about a gripper's size, far below the circle's 4 m
 GRASP_RADIUS = 0.1
@@ -43,24 +44,6 @@ CHOICES = {"paper reconstruction (density 300 kg/m³, g = 9.81 m/s²)": {},
            "no gravity": {"gravity": 0.0}}
 
 
-def choice_effects(ctrl, t_final):
-    """The paper scenario (Q held) on variants of the reconstruction (:data:`CHOICES`)."""
-    out = {}
-    for name, kwargs in CHOICES.items():
-        c = dataclasses.replace(ctrl, model=paper_robot(**kwargs))
-        out[name] = simulate(c, t_final, hold="torque")
-    return out
-
-
-def long_horizon(ctrl, t_final=LONG_HORIZON):
-    """Q held, θ̈ held, and Q held with null-space damping, over a long horizon."""
-    damped = dataclasses.replace(ctrl, null_damping=NULL_DAMPING)
-    return {"Q held": simulate(ctrl, t_final, hold="torque"),
-            "θ̈ held": simulate(ctrl, t_final, hold="acceleration"),
-            f"Q held, null-space damping k = {NULL_DAMPING:g}":
-                simulate(damped, t_final, hold="torque")}
-
-
 @dataclass(frozen=True)
 class RobotResults:
     """Everything the robot figures, the CSVs and the claims use, computed once."""
@@ -78,32 +61,88 @@ class RobotResults:
     budgets: dict = field(default_factory=dict)    # run → robot.mechanism.DirectionBudget
 
 
+def jobs(t_final=10.0, controller=None, variants=True, sweep_periods=True, theorem32=True,
+         report_runs=True) -> list:
+    """The independent runs of :func:`compute` as jobs (:func:`robot.parallel.run_jobs`)."""
+    ctrl = controller or VelocityAccelerationController(paper_robot())
+    out = [Job(f"robot:{hold}", simulate, (ctrl, t_final), {"hold": hold})
+           for hold in ("torque", "acceleration")]
+    if variants:
+        out += [Job("robot:continuous", simulate_continuous, (ctrl, t_final)),
+                Job("robot:grasp", simulate, (ctrl, t_final),
+                    {"hold": "torque", "grasp_radius": GRASP_RADIUS})]
+    if report_runs:
+        out += [Job(f"robot:choice:{name}", simulate,
+                    (dataclasses.replace(ctrl, model=paper_robot(**kwargs)), t_final),
+                    {"hold": "torque"}) for name, kwargs in CHOICES.items()]
+        if t_final >= 10.0:
+            damped = dataclasses.replace(ctrl, null_damping=NULL_DAMPING)
+            for name, (c, hold) in _long_cases(ctrl, damped).items():
+                out.append(Job(f"robot:long:{name}", simulate, (c, LONG_HORIZON), {"hold": hold}))
+    if sweep_periods and t_final > CLAIM_TIME:
+        for hold in ("torque", "acceleration"):
+            out += [Job(f"robot:sweep:{hold}:{T}", sweep, (ctrl, "period", [T]),
+                        {"t_final": t_final, "hold": hold, "executor": SerialExecutor()})
+                    for T in SWEEP_PERIODS]
+    if theorem32:
+        out.append(Job("robot:theorem32", theorem32_demo, (ctrl.model, min(t_final, 4.0))))
+    return out
+
+
+def _long_cases(ctrl, damped):
+    return {"Q held": (ctrl, "torque"), "θ̈ held": (ctrl, "acceleration"),
+            f"Q held, null-space damping k = {NULL_DAMPING:g}": (damped, "torque")}
+
+
+def budget_jobs(ctrl, runs) -> list:
+    """The second stage: ΔD split per period of the two held runs."""
+    return [Job(f"robot:budget:{hold}", direction_budget, (ctrl, runs[hold]))
+            for hold in ("torque", "acceleration")]
+
+
+def assemble(ctrl, t_final, results: dict, budgets: dict) -> RobotResults:
+    """:class:`RobotResults` from the results of :func:`jobs` and :func:`budget_jobs`."""
+    model = ctrl.model
+    runs = {k.split(":", 1)[1]: v for k, v in results.items()
+            if k.count(":") == 1 and k.split(":")[1] in ("torque", "acceleration", "continuous",
+                                                        "grasp")}
+    choices = {name: results[f"robot:choice:{name}"] for name in CHOICES
+               if f"robot:choice:{name}" in results}
+    long = {name: results[f"robot:long:{name}"] for name in _long_cases(ctrl, ctrl)
+            if f"robot:long:{name}" in results}
+    table = {}
+    for hold in ("torque", "acceleration"):
+        pts = [results[f"robot:sweep:{hold}:{T}"][0] for T in SWEEP_PERIODS
+               if f"robot:sweep:{hold}:{T}" in results]
+        if pts:
+            table[hold] = pts
+    ed = ErrorDynamics((ctrl.lam1, ctrl.mu1), dim=3)
+    jet0 = ctrl.target.jet(0.0)
+    e0 = np.vstack([jet0[0] - kinematics.gripper_root(model, THETA0), jet0[1]])
+    prediction = np.linalg.norm(ed.free_error(e0, runs["torque"].t), axis=1)
+    steady = ErrorDynamics((ctrl.lam1, ctrl.mu1)).steady_state_circle(
+        0.05, ctrl.target.radius, ctrl.target.omega)
+    budgets = {k.rsplit(":", 1)[1]: v for k, v in budgets.items()}
+    return RobotResults(model, ctrl, runs, prediction, steady, e0, table,
+                        results.get("robot:theorem32"), choices, long, budgets)
+
+
 def compute(t_final=10.0, controller=None, variants=True, sweep_periods=True, theorem32=True,
-            report_runs=True, mechanism=True) -> RobotResults:
+            report_runs=True, mechanism=True, executor=None, cache=None,
+            progress=None) -> RobotResults:
     """Runs of the paper's scenario: Q held and θ̈ held always; with ``variants`` the
     continuous-time and grasp-radius runs, with ``sweep_periods`` the sampling-period sweep,
     with ``theorem32`` the robot's Theorem 3.2 demo, with ``report_runs`` the runs only
     the report uses (reconstruction variants; the long horizon when t_final ≥ 10 s), with
     ``mechanism`` the split of ΔD per period (:func:`robot.mechanism.direction_budget`).
-    ``controller`` defaults to the paper's (on :func:`robot.model.paper_robot`)."""
+    ``controller`` defaults to the paper's (on :func:`robot.model.paper_robot`). The runs go
+    to ``executor`` (default the local process pool) and ``cache``
+    (:class:`robot.parallel.RunCache`, default none)."""
     ctrl = controller or VelocityAccelerationController(paper_robot())
-    model = ctrl.model
-    runs = {hold: simulate(ctrl, t_final, hold=hold) for hold in ("torque", "acceleration")}
-    if variants:
-        runs["continuous"] = simulate_continuous(ctrl, t_final)
-        runs["grasp"] = simulate(ctrl, t_final, hold="torque", grasp_radius=GRASP_RADIUS)
-    choices = choice_effects(ctrl, t_final) if report_runs else {}
-    long = long_horizon(ctrl) if report_runs and t_final >= 10.0 else {}
-    ed = ErrorDynamics((ctrl.lam1, ctrl.mu1), dim=3)
-    jet0 = ctrl.target.jet(0.0)
-    e0 = np.vstack([jet0[0] - kinematics.gripper_root(model, THETA0), jet0[1]])
-    t = runs["torque"].t
-    prediction = np.linalg.norm(ed.free_error(e0, t), axis=1)
-    steady = ErrorDynamics((ctrl.lam1, ctrl.mu1)).steady_state_circle(
-        0.05, ctrl.target.radius, ctrl.target.omega)
-    table = sampling_sweep(ctrl, t_final) if sweep_periods and t_final > CLAIM_TIME else {}
-    demo = theorem32_demo(model, min(t_final, 4.0)) if theorem32 else None
-    budgets = ({hold: direction_budget(ctrl, runs[hold]) for hold in ("torque", "acceleration")}
+    results = run_jobs(jobs(t_final, ctrl, variants, sweep_periods, theorem32, report_runs),
+                       executor, cache, progress, desc="robot runs")
+    budgets = (run_jobs(budget_jobs(ctrl, {h: results[f"robot:{h}"] for h in
+                                           ("torque", "acceleration")}),
+                        executor, cache, progress, desc="ΔD per period")
                if mechanism else {})
-    return RobotResults(model, ctrl, runs, prediction, steady, e0, table, demo, choices, long,
-                        budgets)
+    return assemble(ctrl, t_final, results, budgets)

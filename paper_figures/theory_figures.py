@@ -16,19 +16,28 @@ from theory.laws import damped_law
 from .style import paper_style, save
 
 
-def compute_counterexamples(t_final=10.0):
-    """The Theorem 3.1 pendulum and Theorem 3.2 two-link runs, with their confirmations."""
+def pendulum_counterexample(t_final=10.0) -> dict:
+    """The Theorem 3.1 pendulum run and its confirmation."""
     pend = pendulum()
     law_p = damped_law(pend.system, pend.gains, (2.5, 1.2))
     cx = untrackable_target(pend.system, law_p, pend.x0, pend.y0, t_final, pend.parameter_values)
     cf = confirm_untrackable(pend.system, cx, law_p, pend.system.tracking_law(pend.gains),
                              parameter_values=pend.parameter_values)
+    return {"theorem31": cx, "confirmation": cf, "pendulum": pend}
+
+
+def two_link_counterexample(t_final=10.0) -> dict:
+    """The Theorem 3.2 two-link run."""
     arm = two_link_arm()
     law_a = damped_law(arm.system, arm.gains, (2.5, 1.2))
     ws = workspace_untrackable_target(arm.system, law_a, arm.shift, arm.x0, t_final,
                                       arm.parameter_values, known_bound=arm.workspace_bound)
-    return {"theorem31": cx, "confirmation": cf, "theorem32": ws, "pendulum": pend,
-            "arm": arm}
+    return {"theorem32": ws, "arm": arm}
+
+
+def compute_counterexamples(t_final=10.0):
+    """The Theorem 3.1 pendulum and Theorem 3.2 two-link runs, with their confirmations."""
+    return {**pendulum_counterexample(t_final), **two_link_counterexample(t_final)}
 
 
 def plot_counterexamples(data, ax=None):
@@ -102,11 +111,28 @@ def symbolic_checks(names=SYMBOLIC_EXAMPLES):
     return out
 
 
-def make(out_dir, fast=False):
-    """Compute and save the theory figures; return the numbers the report needs."""
+def jobs(fast=False) -> list:
+    """The theory computations as independent jobs (:func:`robot.parallel.run_jobs`)."""
+    from robot.parallel import Job
+    t_final = 5.0 if fast else 10.0
+    return [Job("theory:theorem31", pendulum_counterexample, (t_final,)),
+            Job("theory:theorem32", two_link_counterexample, (t_final,)),
+            Job("theory:symbolic", symbolic_checks)]
+
+
+def assemble(results: dict) -> dict:
+    """The theory data from the results of :func:`jobs`."""
+    return {**results["theory:theorem31"], **results["theory:theorem32"],
+            "symbolic": results["theory:symbolic"]}
+
+
+def make(out_dir, fast=False, data=None):
+    """Save the theory figures (computing them unless ``data`` is given, the output of
+    :func:`assemble`); return the numbers the report needs."""
     import matplotlib.pyplot as plt
-    data = compute_counterexamples(t_final=5.0 if fast else 10.0)
-    data["symbolic"] = symbolic_checks()
+    if data is None:
+        data = compute_counterexamples(t_final=5.0 if fast else 10.0)
+        data["symbolic"] = symbolic_checks()
     with paper_style():
         fig = plot_counterexamples(data)
         save(fig, out_dir, "theory_counterexamples")

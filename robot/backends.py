@@ -118,6 +118,9 @@ class GeneratedDynamics(_Base):
         self.name = "generated" if compiler == "python" else "llvm"
         self.quiet = compiler == "llvm"
 
+    def __reduce__(self):          # the generated code is rebuilt (and cached) on arrival
+        return (GeneratedDynamics, (self.model, "python" if self.name == "generated" else "llvm"))
+
     def mass_and_bias(self, theta, dtheta):
         return self.code.mass_and_bias(theta, dtheta)
 
@@ -157,6 +160,9 @@ class PinocchioDynamics(_Base):
                              f"nv = {self._model.nv}; expected {model.dof} revolute joints")
         self._model.gravity.linear = np.asarray(model.gravity, dtype=float)
         self._data = self._model.createData()
+
+    def __reduce__(self):
+        return (PinocchioDynamics, (self.model,))
 
     def mass_and_bias(self, theta, dtheta):
         pin = self._pin

@@ -18,6 +18,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from .parallel import pmap
 from .preflight import whole_periods
 from .simulate import SimulationResult, simulate
 
@@ -100,7 +101,8 @@ _SIMULATE_PARAMETERS = ("period",)
 
 
 def sweep(controller, parameter: str, values, t_final=10.0, hold="acceleration",
-          criterion: GraspCriterion = GraspCriterion(), window=2.0, **simulate_kwargs):
+          criterion: GraspCriterion = GraspCriterion(), window=2.0, executor=None,
+          **simulate_kwargs):
     """Run :func:`robot.simulate.simulate` for each value of one parameter.
 
     ``parameter`` is ``"period"`` (the sampling period T) or a field of the controller
@@ -110,20 +112,29 @@ def sweep(controller, parameter: str, values, t_final=10.0, hold="acceleration",
     :class:`SweepPoint`; a run that stopped keeps its ``status`` (display it, do not plot
     its numbers as if it had finished). Each run ends at the last whole period
     k·T ≤ ``t_final`` (:func:`robot.preflight.whole_periods`), recorded as ``t_end``.
+
+    ``executor``: any ``concurrent.futures.Executor`` for the runs (default
+    :func:`robot.parallel.default_executor`, the local process pool;
+    :class:`robot.parallel.SerialExecutor` runs them here, in order).
     """
     fields = {f.name for f in dataclasses.fields(controller)}
     if parameter not in fields and parameter not in _SIMULATE_PARAMETERS:
         raise ValueError(f"parameter must be 'period' or a controller field "
                          f"({sorted(fields - {'model', 'target'})}), got {parameter!r}")
-    points = []
+    cases = []
     for v in values:
         if parameter == "period":
             ctrl, kw = controller, {"period": float(v)}
         else:
             ctrl, kw = dataclasses.replace(controller, **{parameter: v}), {}
         horizon = whole_periods(t_final, kw.get("period", simulate_kwargs.get("period", 0.05)))
-        r = simulate(ctrl, horizon, hold=hold, **kw, **simulate_kwargs)
-        e, d = accuracy(r, window)
-        points.append(SweepPoint(float(v), time_to_grasp(r, criterion), e, d, r.status,
-                                 float(r.err[-1]), late_direction_error(r), float(r.t[-1])))
-    return points
+        cases.append((float(v), ctrl, horizon, dict(simulate_kwargs, hold=hold, **kw)))
+    return pmap(_sweep_point, cases, executor, criterion=criterion, window=window)
+
+
+def _sweep_point(case, criterion, window) -> "SweepPoint":
+    v, ctrl, horizon, kw = case
+    r = simulate(ctrl, horizon, **kw)
+    e, d = accuracy(r, window)
+    return SweepPoint(v, time_to_grasp(r, criterion), e, d, r.status, float(r.err[-1]),
+                      late_direction_error(r), float(r.t[-1]))

@@ -1,0 +1,182 @@
+"""Independent runs in parallel, and an on-disk cache of their results that cannot go stale.
+
+* :func:`run_jobs` runs named :class:`Job` s on any ``concurrent.futures.Executor``: the
+  local process pool of :func:`default_executor` (one worker per core), a
+  :class:`SerialExecutor` (in this process, in order), or a distributed engine's executor
+  (dask.distributed's ``Client(...).get_executor()``). Results travel back as
+  cloudpickle bytes, so results holding closures (a counter-example's dense target) can
+  cross process boundaries too.
+* :class:`RunCache` keeps each result on disk under a key made of the job's function,
+  its arguments (pickled: a parameter, a backend or a model that differs gives another
+  key), and a fingerprint of the code: every source file of ``theory``, ``robot`` and
+  ``paper_figures``, the shipped URDFs, and the versions of Python and of the numerical
+  dependencies. Any change to any of them changes every key.
+"""
+from __future__ import annotations
+
+import atexit
+import concurrent.futures as cf
+import hashlib
+import os
+import pickle
+import platform
+import sys
+from dataclasses import dataclass, field
+from importlib import metadata
+from pathlib import Path
+from typing import Callable
+
+import cloudpickle
+
+__all__ = ["Job", "SerialExecutor", "default_executor", "run_jobs", "pmap", "RunCache",
+           "code_fingerprint", "in_worker"]
+
+ROOT = Path(__file__).resolve().parent.parent
+PACKAGES = ("theory", "robot", "paper_figures")
+DEPENDENCIES = ("numpy", "scipy", "sympy", "control", "symengine", "pin", "cloudpickle")
+
+_IN_WORKER = False
+_POOL: cf.Executor | None = None
+
+
+@dataclass(frozen=True)
+class Job:
+    """``func(*args, **kwargs)`` under a name; ``func`` must be importable by name.
+    ``cacheable=False``: always run (a job whose effect is a file, such as a figure)."""
+
+    name: str
+    func: Callable
+    args: tuple = ()
+    kwargs: dict = field(default_factory=dict)
+    cacheable: bool = True
+
+
+class SerialExecutor(cf.Executor):
+    """Runs each submitted call at once, in this process (``--jobs 1``)."""
+
+    def submit(self, fn, /, *args, **kwargs):
+        future = cf.Future()
+        try:
+            future.set_result(fn(*args, **kwargs))
+        except BaseException as exc:       # the caller sees it from future.result()
+            future.set_exception(exc)
+        return future
+
+
+def _mark_worker():
+    global _IN_WORKER
+    _IN_WORKER = True
+
+
+def in_worker() -> bool:
+    """True inside a worker of :func:`default_executor` (which then runs serially, so pools
+    never nest)."""
+    return _IN_WORKER
+
+
+def default_executor(jobs: int | None = None) -> cf.Executor:
+    """The local process pool (``jobs`` workers, default one per core), shared by the calls
+    of this process; a :class:`SerialExecutor` for ``jobs=1`` or inside a worker."""
+    global _POOL
+    jobs = jobs or os.cpu_count() or 1
+    if jobs == 1 or _IN_WORKER:
+        return SerialExecutor()
+    if _POOL is None or getattr(_POOL, "_max_workers", None) != jobs:
+        if _POOL is not None:
+            _POOL.shutdown()
+        _POOL = cf.ProcessPoolExecutor(max_workers=jobs, initializer=_mark_worker)
+        atexit.register(_POOL.shutdown)        # before the interpreter tears modules down
+    return _POOL
+
+
+def _call(func, args, kwargs) -> bytes:
+    return cloudpickle.dumps(func(*args, **kwargs))
+
+
+def code_fingerprint(root: Path = ROOT, packages=PACKAGES) -> str:
+    """sha256 of every source file of ``packages``, the URDFs they ship, and the versions
+    of Python and of :data:`DEPENDENCIES` (absent ones count as absent)."""
+    h = hashlib.sha256()
+    for pkg in packages:
+        for path in sorted((root / pkg).rglob("*")):
+            if path.suffix in (".py", ".urdf") and "__pycache__" not in path.parts:
+                h.update(str(path.relative_to(root)).encode())
+                h.update(path.read_bytes())
+    h.update(f"{sys.version}|{platform.machine()}".encode())
+    for dep in DEPENDENCIES:
+        try:
+            version = metadata.version(dep)
+        except metadata.PackageNotFoundError:
+            version = "absent"
+        h.update(f"{dep}={version}".encode())
+    return h.hexdigest()
+
+
+class RunCache:
+    """Results on disk, ``directory/<key>.pkl``; see the module docstring for the key."""
+
+    def __init__(self, directory, fingerprint: str | None = None):
+        self.directory = Path(directory)
+        self.directory.mkdir(parents=True, exist_ok=True)
+        self.fingerprint = fingerprint or code_fingerprint()
+
+    def key(self, job: Job) -> str:
+        func = f"{job.func.__module__}.{job.func.__qualname__}"
+        payload = pickle.dumps((self.fingerprint, func, job.args, sorted(job.kwargs.items())),
+                               protocol=4)
+        return hashlib.sha256(payload).hexdigest()
+
+    def get(self, key) -> bytes | None:
+        path = self.directory / f"{key}.pkl"
+        return path.read_bytes() if path.exists() else None
+
+    def put(self, key, blob: bytes):
+        tmp = self.directory / f"{key}.tmp{os.getpid()}"
+        tmp.write_bytes(blob)
+        tmp.replace(self.directory / f"{key}.pkl")     # atomic: no half-written entry
+
+
+def run_jobs(jobs, executor: cf.Executor | None = None, cache: RunCache | None = None,
+             progress: bool | None = None, desc: str = "runs") -> dict:
+    """``{job.name: result}`` for ``jobs``, computed on ``executor`` (default
+    :func:`default_executor`), taken from ``cache`` where present and stored there after.
+
+    ``progress``: a tqdm bar (None: only when stderr is a terminal)."""
+    jobs = list(jobs)
+    names = [j.name for j in jobs]
+    if len(set(names)) != len(names):
+        raise ValueError(f"job names must be unique, got {names}")
+    executor = executor or default_executor()
+    results, pending = {}, {}
+    keys = {j.name: cache.key(j) for j in jobs if j.cacheable} if cache is not None else {}
+    for job in jobs:
+        blob = cache.get(keys[job.name]) if job.name in keys else None
+        if blob is not None:
+            results[job.name] = pickle.loads(blob)
+        else:
+            pending[executor.submit(_call, job.func, job.args, job.kwargs)] = job.name
+    bar = None
+    if pending and (progress or (progress is None and sys.stderr.isatty())):
+        from tqdm import tqdm
+        bar = tqdm(total=len(pending), desc=desc, unit="run", leave=False)
+    try:
+        for future in cf.as_completed(pending):
+            name = pending[future]
+            blob = future.result()
+            results[name] = pickle.loads(blob)
+            if name in keys:
+                cache.put(keys[name], blob)
+            if bar is not None:
+                bar.update(1)
+    finally:
+        if bar is not None:
+            bar.close()
+    return {name: results[name] for name in names}
+
+
+def pmap(func, items, executor: cf.Executor | None = None, **kwargs) -> list:
+    """``[func(item, **kwargs) for item in items]`` on ``executor`` (default
+    :func:`default_executor`), in order."""
+    jobs = [Job(str(i), func, (item,), kwargs) for i, item in enumerate(items)]
+    out = run_jobs(jobs, executor, progress=False)
+    return [out[str(i)] for i in range(len(jobs))]

@@ -1,0 +1,134 @@
+"""robot.parallel: jobs on any executor, a cache that cannot go stale; the main command's
+--jobs and --no-cache."""
+
+import concurrent.futures as cf
+import os
+import shutil
+from pathlib import Path
+
+import pytest
+
+from paper_figures.__main__ import main
+from robot.controller import VelocityAccelerationController
+from robot.metrics import sweep
+from robot.model import paper_robot
+from robot.parallel import Job, RunCache, SerialExecutor, code_fingerprint, pmap, run_jobs
+
+CTRL = VelocityAccelerationController(paper_robot())
+COUNTER = Path(os.environ.get("PYTEST_TMP_COUNTER", "/tmp")) / "zh_parallel_calls"
+
+
+def counted(x, scale=1.0):
+    """A job that leaves a trace of each call (to see when the cache answered instead)."""
+    with open(COUNTER, "a") as fh:
+        fh.write(f"{x}\n")
+    return {"x": x, "y": x * scale}
+
+
+def calls():
+    return COUNTER.read_text().split() if COUNTER.exists() else []
+
+
+@pytest.fixture(autouse=True)
+def fresh_counter():
+    COUNTER.unlink(missing_ok=True)
+    yield
+    COUNTER.unlink(missing_ok=True)
+
+
+def test_results_come_back_in_job_order_on_every_executor():
+    jobs = [Job(f"j{i}", counted, (i,), {"scale": 2.0}) for i in range(5)]
+    serial = run_jobs(jobs, SerialExecutor())
+    with cf.ProcessPoolExecutor(2) as pool:
+        parallel = run_jobs(jobs, pool)
+    assert list(serial) == [f"j{i}" for i in range(5)]
+    assert serial == parallel == {f"j{i}": {"x": i, "y": 2.0 * i} for i in range(5)}
+    assert pmap(counted, [3, 1, 2], SerialExecutor()) == [{"x": v, "y": v} for v in (3, 1, 2)]
+    with pytest.raises(ValueError, match="job names must be unique"):
+        run_jobs([jobs[0], jobs[0]], SerialExecutor())
+
+
+def test_cache_answers_unchanged_jobs_and_only_those(tmp_path):
+    cache = RunCache(tmp_path / "c", fingerprint="code-A")
+    jobs = [Job("a", counted, (1,)), Job("b", counted, (2,))]
+    first = run_jobs(jobs, SerialExecutor(), cache)
+    assert sorted(calls()) == ["1", "2"]
+    again = run_jobs(jobs, SerialExecutor(), cache)
+    assert again == first and sorted(calls()) == ["1", "2"]          # nothing recomputed
+    # a changed parameter is another key
+    run_jobs([Job("a", counted, (1,), {"scale": 3.0})], SerialExecutor(), cache)
+    assert sorted(calls()) == ["1", "1", "2"]
+    # changed code (another fingerprint) recomputes everything
+    run_jobs(jobs, SerialExecutor(), RunCache(tmp_path / "c", fingerprint="code-B"))
+    assert sorted(calls()) == ["1", "1", "1", "2", "2"]
+    # a job marked not cacheable always runs
+    run_jobs([Job("a", counted, (1,), cacheable=False)], SerialExecutor(), cache)
+    assert calls().count("1") == 4
+
+
+def test_keys_see_the_backend_and_the_model(tmp_path):
+    cache = RunCache(tmp_path, fingerprint="x")
+    base = cache.key(Job("r", counted, (CTRL,)))
+    other_backend = VelocityAccelerationController(paper_robot(), dynamics="numpy")
+    other_model = VelocityAccelerationController(paper_robot(density=301.0))
+    keys = {base, cache.key(Job("r", counted, (other_backend,))),
+            cache.key(Job("r", counted, (other_model,)))}
+    assert len(keys) == 3
+    assert cache.key(Job("r", counted, (VelocityAccelerationController(paper_robot()),))) == base
+
+
+def test_fingerprint_changes_with_any_source_file(tmp_path):
+    root = Path(__file__).resolve().parents[1]
+    for pkg in ("theory", "robot", "paper_figures"):
+        shutil.copytree(root / pkg, tmp_path / pkg,
+                        ignore=shutil.ignore_patterns("__pycache__", "gallery"))
+    before = code_fingerprint(tmp_path)
+    assert before == code_fingerprint(tmp_path)
+    target = tmp_path / "robot" / "controller.py"
+    target.write_text(target.read_text() + "\n# a comment changes the key too\n")
+    assert code_fingerprint(tmp_path) != before
+    (tmp_path / "robot" / "arms" / "ur5_robot.urdf").write_text("<robot/>")
+    assert len({before, code_fingerprint(tmp_path)}) == 2
+
+
+def test_sweep_on_a_dask_cluster_equals_the_serial_sweep():
+    distributed = pytest.importorskip("distributed")
+    serial = sweep(CTRL, "period", [0.05, 0.025], t_final=4.0, executor=SerialExecutor())
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=False,
+                                  dashboard_address=None) as cluster, \
+            distributed.Client(cluster) as client:
+        remote = sweep(CTRL, "period", [0.05, 0.025], t_final=4.0,
+                       executor=client.get_executor())
+    assert remote == serial
+
+
+def test_progress_is_quiet_when_not_a_terminal(capsys):
+    run_jobs([Job("a", counted, (1,))], SerialExecutor())
+    assert capsys.readouterr().err == ""
+
+
+def test_serial_and_parallel_main_give_identical_csvs(tmp_path):
+    common = ["--fast", "--only", "robot", "--no-cache"]
+    assert main(["--out", str(tmp_path / "s"), "--jobs", "1"] + common) == 0
+    assert main(["--out", str(tmp_path / "p"), "--jobs", "2"] + common) == 0
+    for name in ("simulation.csv", "simulation_hold_acceleration.csv",
+                 "simulation_continuous.csv", "claims.json"):
+        assert (tmp_path / "s" / name).read_bytes() == (tmp_path / "p" / name).read_bytes()
+
+
+def test_main_reuses_the_cache_and_no_cache_bypasses_it(tmp_path, capsys):
+    cache = tmp_path / "cache"
+    args = ["--fast", "--only", "robot", "--jobs", "1", "--cache-dir", str(cache)]
+    main(["--out", str(tmp_path / "a")] + args)
+    entries = sorted(p.name for p in cache.iterdir())
+    assert entries
+    main(["--out", str(tmp_path / "b")] + args)
+    assert sorted(p.name for p in cache.iterdir()) == entries        # all answered
+    assert (tmp_path / "a" / "simulation.csv").read_bytes() == \
+        (tmp_path / "b" / "simulation.csv").read_bytes()
+    shutil.rmtree(cache)
+    main(["--out", str(tmp_path / "c"), "--no-cache", "--fast", "--only", "robot",
+          "--jobs", "1", "--cache-dir", str(cache)])
+    assert not cache.exists()
+    with pytest.raises(SystemExit):
+        main(["--out", str(tmp_path / "d"), "--jobs", "0"])
