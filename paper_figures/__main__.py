@@ -131,7 +131,7 @@ def main(argv=None):
         from .studies import compute_studies
         t1 = time.perf_counter()
         print("studies (--all):")
-        studies = compute_studies()
+        studies = compute_studies(executor=executor)
         print(f"studies done ({time.perf_counter() - t1:.1f} s)")
     groups = {g for g, d in (("theory", theory_data), ("robot", robot_data), ("all", studies))
               if d is not None}

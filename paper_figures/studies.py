@@ -14,6 +14,7 @@ from robot.controller import VelocityAccelerationController
 from robot.metrics import CLAIM_LEVEL, late_direction_error
 from robot.model import paper_robot
 from robot.simulate import simulate
+from robot.parallel import pmap
 from robot.preflight import preflight
 from robot.studies import path_reach, period_convergence, remedy_list, remedy_runs
 from robot.tracking_system import theorem32_demo
@@ -72,31 +73,39 @@ def real_arm_study(name, t_final=10.0) -> dict:
     return rec
 
 
+def reconstruction_study(name, t_final=10.0) -> dict:
+    """One reconstruction of :data:`RECONSTRUCTIONS`: the reach rule and both holds."""
+    model = paper_robot(**RECONSTRUCTIONS[name])
+    c = VelocityAccelerationController(model)
+    rc = path_reach(model, c, t_final)
+    rec = {"reach_margin": rc.margin, "needed": rc.needed, "reach": rc.reach}
+    for hold in HOLDS:
+        r = simulate(c, t_final, hold=hold)
+        late = late_direction_error(r)
+        rec[hold] = {"max_d_a": late.max if late else None, "end_error": float(r.err[-1]),
+                     "status": r.status, "t_end": float(r.t[-1])}
+    return rec
+
+
 def compute_studies(t_final=10.0, convergence_periods=CONVERGENCE_PERIODS, pairs=True,
-                    progress=print) -> dict:
-    """Run the four studies on the paper's scenario; returns plain data for the claims."""
+                    progress=print, executor=None) -> dict:
+    """Run the four studies on the paper's scenario; returns plain data for the claims.
+    Every run goes to ``executor`` (default the local process pool)."""
     ctrl = VelocityAccelerationController(paper_robot())
     out = {"convergence": {}, "remedies": {}, "reconstructions": {}, "real_arms": {}}
     for hold in HOLDS:
-        out["convergence"][hold] = period_convergence(ctrl, convergence_periods, t_final, hold)
+        out["convergence"][hold] = period_convergence(ctrl, convergence_periods, t_final, hold,
+                                                      executor=executor)
         progress(f"  convergence in T, {HOLDS[hold]}: done")
-    for row in remedy_runs(ctrl, pairs=pairs, t_final=t_final):
+    for row in remedy_runs(ctrl, pairs=pairs, t_final=t_final, executor=executor):
         out["remedies"][f"{slug(row['name'])}_{row['hold']}"] = row
     progress(f"  remedies: {len(out['remedies'])} runs")
-    for name, kw in RECONSTRUCTIONS.items():
-        model = paper_robot(**kw)
-        c = VelocityAccelerationController(model)
-        rc = path_reach(model, c, t_final)
-        rec = {"reach_margin": rc.margin, "needed": rc.needed, "reach": rc.reach}
-        for hold in HOLDS:
-            r = simulate(c, t_final, hold=hold)
-            late = late_direction_error(r)
-            rec[hold] = {"max_d_a": late.max if late else None, "end_error": float(r.err[-1]),
-                         "status": r.status, "t_end": float(r.t[-1])}
-        out["reconstructions"][name] = rec
+    names = list(RECONSTRUCTIONS)
+    out["reconstructions"] = dict(zip(names, pmap(reconstruction_study, names, executor,
+                                                  t_final=t_final)))
     progress("  reconstructions: done")
-    for name in ARMS:
-        out["real_arms"][name] = real_arm_study(name, t_final)
+    arms = list(ARMS)
+    out["real_arms"] = dict(zip(arms, pmap(real_arm_study, arms, executor, t_final=t_final)))
     progress("  real arms: done")
     return out
 

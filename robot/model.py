@@ -31,8 +31,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-__all__ = ["Joint", "Link", "ArmModel", "paper_robot", "rotation_rpy", "rpy_from_rotation",
-           "box_inertia", "GRIPPERS"]
+__all__ = ["Joint", "Link", "ArmModel", "paper_robot", "random_arm", "rotation_rpy",
+           "rpy_from_rotation", "box_inertia", "GRIPPERS"]
 
 
 def rotation_rpy(rpy) -> np.ndarray:
@@ -217,6 +217,30 @@ def paper_robot(density: float = 300.0, gravity: float = 9.81,
                     for i, axis in enumerate(GRIPPERS[gripper]))
     return ArmModel(joints, links, (l6, 0.0, 0.0), gripper, (1.0, 0.0, 0.0),
                     (0.0, 0.0, -gravity), name="zhang-huang-1985 reconstruction")
+
+
+def random_arm(n: int, seed: int = 0, gripper: str = "zyx") -> ArmModel:
+    """A random serial chain of ``n`` revolute joints (for scaling studies and tests): unit
+    axes, offsets of 0.1–0.4 m, tilted joint frames, masses 0.5–5 kg with their centres off
+    the axes and random positive definite inertias."""
+    if not isinstance(n, (int, np.integer)) or n < 1:
+        raise ValueError(f"n must be a positive number of joints, got {n!r}")
+    rng = np.random.default_rng(seed)
+    joints, links = [], []
+    for i in range(n):
+        axis = rng.normal(size=3)
+        xyz = rng.normal(size=3)
+        xyz *= rng.uniform(0.1, 0.4) / np.linalg.norm(xyz)
+        joints.append(Joint(f"q{i + 1}", tuple(xyz) if i else (0.0, 0.0, 0.0),
+                            tuple(rng.uniform(-0.5, 0.5, 3)), tuple(axis / np.linalg.norm(axis))))
+        mass = rng.uniform(0.5, 5.0)
+        M = rng.normal(size=(3, 3))
+        links.append(Link(f"link{i + 1}", float(mass), tuple(rng.uniform(-0.1, 0.2, 3)),
+                          0.01 * mass * (M @ M.T + np.eye(3))))
+    grip = tuple(Joint(f"phi{i + 1}", (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), axis)
+                 for i, axis in enumerate(GRIPPERS[gripper]))
+    return ArmModel(tuple(joints), tuple(links), (0.1, 0.0, 0.0), grip,
+                    name=f"random {n}-joint chain (seed {seed})")
 
 
 THETA0 = np.array([0.0, 0.0, np.pi / 4, np.pi / 4, np.pi / 4, np.pi / 2])

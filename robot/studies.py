@@ -18,6 +18,7 @@ from .controller import VelocityAccelerationController
 from .mechanism import dense_d_a
 from .metrics import CLAIM_TIME, late_direction_error
 from .model import THETA0, ArmModel
+from .parallel import pmap
 from .simulate import simulate
 
 __all__ = ["observed_orders", "period_convergence", "Remedy", "REMEDIES", "remedy_runs",
@@ -38,22 +39,27 @@ def observed_orders(periods, errors):
     return successive, float(slope)
 
 
-def period_convergence(controller, periods, t_final=10.0, hold="torque", theta0=THETA0):
+def _convergence_run(T, controller, t_final, hold, theta0, e_c):
+    r = simulate(controller, t_final, period=T, hold=hold, theta0=theta0)
+    e_T = r.p_star[-1] - r.p[-1]
+    return (float(np.linalg.norm(e_T - e_c)) if r.ok else np.nan), r.status
+
+
+def period_convergence(controller, periods, t_final=10.0, hold="torque", theta0=THETA0,
+                       executor=None):
     """How the sampled run approaches continuous time as T → 0: for each period the
     distance at ``t_final`` between the sampled error e_T = p* − p and the continuous-time
     error e_c of (4.5) (exact, from :class:`theory.ErrorDynamics`; a run that stops gives
-    NaN), and the observed orders of that distance."""
+    NaN), and the observed orders of that distance. The runs go to ``executor`` (default
+    the local process pool)."""
     ed = ErrorDynamics((controller.lam1, controller.mu1), dim=3)
     jet0 = controller.target.jet(0.0)
     e0 = np.vstack([jet0[0] - kinematics.gripper_root(controller.model, theta0), jet0[1]])
     e_c = ed.free_error(e0, np.array([t_final]))[0]
-    gaps, status = [], []
-    for T in periods:
-        r = simulate(controller, t_final, period=T, hold=hold, theta0=theta0)
-        e_T = r.p_star[-1] - r.p[-1]
-        gaps.append(float(np.linalg.norm(e_T - e_c)) if r.ok else np.nan)
-        status.append(r.status)
-    gaps = np.array(gaps)
+    runs = pmap(_convergence_run, list(periods), executor, controller=controller,
+                t_final=t_final, hold=hold, theta0=theta0, e_c=e_c)
+    gaps = np.array([g for g, _ in runs])
+    status = [st for _, st in runs]
     good = np.isfinite(gaps)
     successive, slope = (observed_orders(np.asarray(periods)[good], gaps[good])
                          if good.sum() >= 2 else (np.array([]), np.nan))
@@ -121,12 +127,19 @@ def remedy_run(controller: VelocityAccelerationController, remedy: Remedy, hold,
             "final_error": float(r.err[-1])}
 
 
-def remedy_runs(controller, holds=("acceleration", "torque"), pairs=True, **kw):
-    """:func:`remedy_run` for the paper's law and every remedy of :func:`remedy_list`."""
-    out = [remedy_run(controller, Remedy("the paper's law"), h, **kw) for h in holds]
+def remedy_runs(controller, holds=("acceleration", "torque"), pairs=True, executor=None,
+                **kw):
+    """:func:`remedy_run` for the paper's law and every remedy of :func:`remedy_list`, on
+    ``executor`` (default the local process pool, :func:`robot.parallel.default_executor`)."""
+    cases = [(Remedy("the paper's law"), h) for h in holds]
     for remedy in remedy_list(pairs):
-        out += [remedy_run(controller, remedy, h, **kw) for h in holds]
-    return out
+        cases += [(remedy, h) for h in holds]
+    return pmap(_remedy_case, cases, executor, controller=controller, **kw)
+
+
+def _remedy_case(case, controller, **kw):
+    remedy, hold = case
+    return remedy_run(controller, remedy, hold, **kw)
 
 
 # --- the reconstruction rule ----------------------------------------------------------------
