@@ -16,8 +16,9 @@ name                    what computes A(θ) and B(θ, θ̇)                     
 
 All four agree to rounding (the tests hold them to 1e-9 relative against
 ``"numpy"``, the package's reference). The kinematics (p, J, h1 = J̇θ̇, n and its
-derivatives) are the package's own (:mod:`robot.kinematics`) for every backend, so a
-backend changes only where the dynamics come from.
+derivatives) are the package's own: :mod:`robot.kinematics` in numpy, and for the
+generated backends the frames, p, J and h1 come from one call of generated code
+(:func:`robot.codegen.compiled_kinematics`, equal to the numpy pass to rounding).
 """
 
 from __future__ import annotations
@@ -28,7 +29,7 @@ import numpy as np
 
 from . import dynamics as _numpy_dynamics
 from . import kinematics
-from .codegen import compiled_dynamics
+from .codegen import compiled_dynamics, compiled_kinematics
 from .model import ArmModel
 
 __all__ = ["Dynamics", "BACKENDS", "make_dynamics", "GeneratedDynamics", "NumpyDynamics",
@@ -49,7 +50,7 @@ class Dynamics(Protocol):
     def bias_forces(self, theta, dtheta) -> np.ndarray: ...
     def forward_dynamics(self, theta, dtheta, Q) -> np.ndarray: ...
     def forward_dynamics_unchecked(self, theta, dtheta, Q) -> np.ndarray: ...
-    def frames(self, theta) -> kinematics.Frames: ...
+    def frames(self, theta, dtheta=None) -> kinematics.Frames: ...
     def jacobian(self, theta, frames=None) -> np.ndarray: ...
     def h1(self, theta, dtheta, frames=None) -> np.ndarray: ...
     def pointing(self, theta, phi, frames=None): ...
@@ -92,7 +93,9 @@ class _Base:
         return np.linalg.solve(A, Q - B)
 
     # the kinematics the controller needs (the package's own for every backend)
-    def frames(self, theta):
+    def frames(self, theta, dtheta=None):
+        """The forward pass at θ (``dtheta``: the speeds h1 will be asked for; a generated
+        backend computes J and h1 in the same call)."""
         return kinematics.forward(self.model, theta)
 
     def jacobian(self, theta, frames=None):
@@ -115,8 +118,17 @@ class GeneratedDynamics(_Base):
     def __init__(self, model: ArmModel, compiler: str = "python"):
         super().__init__(model)
         self.code = compiled_dynamics(model, compiler)
+        self.kinematics_code = compiled_kinematics(model, compiler)
         self.name = "generated" if compiler == "python" else "llvm"
         self.quiet = compiler == "llvm"
+        self._zeros = np.zeros(model.dof)
+
+    def frames(self, theta, dtheta=None):
+        """Frames, J and h1 (at ``dtheta``, default 0) from one call of the generated
+        kinematics (:func:`robot.codegen.compiled_kinematics`)."""
+        theta = self._vector("theta", theta)
+        dtheta = self._zeros if dtheta is None else np.asarray(dtheta, dtype=float)
+        return self.kinematics_code.frames(theta, dtheta)
 
     def __reduce__(self):          # the generated code is rebuilt (and cached) on arrival
         return (GeneratedDynamics, (self.model, "python" if self.name == "generated" else "llvm"))

@@ -134,7 +134,7 @@ class VelocityAccelerationController:
     def commanded_acceleration(self, t, theta, dtheta, frames=None, period=None):
         """θ̈ of (4.4): J⁺(p̈* + λ1(ṗ* − Jθ̇) + μ1(p* − p) − h1), J⁺ = Jᵀ(JJᵀ)⁻¹
         (p̈* taken at t + T/2 with ``feedforward_at="mid"``)."""
-        f = frames or self._backend.frames(theta)
+        f = frames or self._backend.frames(theta, dtheta)
         J = self._backend.jacobian(theta, f)
         cond = np.linalg.cond(J)
         if not cond < self.max_cond:

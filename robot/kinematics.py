@@ -42,6 +42,9 @@ class Frames:
     o: np.ndarray      # (N, 3)
     z: np.ndarray      # (N, 3)
     p: np.ndarray      # (3,)
+    J: np.ndarray | None = None        # ∂p/∂θ, when the pass computed it (generated code)
+    h1: np.ndarray | None = None       # J̇θ̇ at ``dtheta``, likewise
+    dtheta: np.ndarray | None = None
 
 
 def _check(model, theta):
@@ -78,6 +81,8 @@ def gripper_root(model: ArmModel, theta) -> np.ndarray:
 def jacobian(model: ArmModel, theta, frames: Frames | None = None) -> np.ndarray:
     """J = ∂p/∂θ (3×N): column i is z_i × (p − o_i)."""
     f = frames or forward(model, theta)
+    if f.J is not None:
+        return f.J
     return cross(f.z, f.p - f.o).T
 
 
@@ -92,6 +97,8 @@ def h1(model: ArmModel, theta, dtheta, frames: Frames | None = None) -> np.ndarr
     """
     f = frames or forward(model, theta)
     dtheta = np.asarray(dtheta, dtype=float)
+    if f.h1 is not None and np.array_equal(f.dtheta, dtheta):
+        return f.h1
     w = np.cumsum(f.z * dtheta[:, None], axis=0)          # ω after joint i
     w_before = np.vstack([np.zeros(3), w[:-1]])           # frame holding z_i (before joint i)
     dz = cross(w_before, f.z)

@@ -108,3 +108,28 @@ def test_controller_refuses_dynamics_of_another_size():
     small = dataclasses.replace(other, joints=other.joints[:5], links=other.links[:5])
     with pytest.raises(ValueError, match="5 arm and 3 gripper joints"):
         VelocityAccelerationController(MODEL, dynamics=make_dynamics(small, "numpy"))
+
+
+@pytest.mark.parametrize("compiler", ["python", "llvm"])
+@pytest.mark.parametrize("n", [1, 6, 9])
+def test_generated_kinematics_equal_the_numpy_pass(compiler, n):
+    """One generated call gives the frames, p, J and h1 of robot.kinematics to rounding."""
+    from robot import kinematics
+    from robot.codegen import compiled_kinematics
+    from robot.model import random_arm
+    if compiler == "llvm":
+        pytest.importorskip("symengine")
+    arm = random_arm(n, seed=n)
+    code = compiled_kinematics(arm, compiler)
+    rng = np.random.default_rng(n)
+    for _ in range(3):
+        th, dth = rng.uniform(-3, 3, n), rng.normal(0, 2, n)
+        f, ref = code.frames(th, dth), kinematics.forward(arm, th)
+        for name in ("R", "o", "z", "p"):
+            np.testing.assert_allclose(getattr(f, name), getattr(ref, name), atol=1e-13)
+        np.testing.assert_allclose(f.J, kinematics.jacobian(arm, th, ref), atol=1e-13)
+        np.testing.assert_allclose(f.h1, kinematics.h1(arm, th, dth, ref), atol=1e-12)
+        # h1 from the frames is reused only for the speeds it was computed at
+        other = dth + 0.5
+        np.testing.assert_allclose(kinematics.h1(arm, th, other, f),
+                                   kinematics.h1(arm, th, other, ref), atol=1e-12)
