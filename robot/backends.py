@@ -152,9 +152,10 @@ class NumpyDynamics(_Base):
 
 
 class PinocchioDynamics(_Base):
-    """Pinocchio's CRBA (A) and RNEA (B) on the arm's URDF (:func:`robot.urdf.to_urdf`,
-    without the massless gripper). Optional (``pip install pin``): a speed reference and
-    a check of the package's own dynamics, never a dependency of the core."""
+    """Pinocchio's CRBA (A), RNEA (B), ABA and kinematics (frames, J, h1) on the arm's URDF
+    (:func:`robot.urdf.to_urdf`, without the massless gripper). Optional
+    (``pip install pin``): a speed reference and a check of the package's own dynamics
+    and kinematics, never a dependency of the core. The gripper's n stays the package's."""
 
     name = "pinocchio"
 
@@ -172,6 +173,26 @@ class PinocchioDynamics(_Base):
                              f"nv = {self._model.nv}; expected {model.dof} revolute joints")
         self._model.gravity.linear = np.asarray(model.gravity, dtype=float)
         self._data = self._model.createData()
+        self._tip = self._model.getFrameId("gripper_root")
+        self._axes = [np.asarray(j.axis, dtype=float) for j in model.joints]
+        self._zeros = np.zeros(model.dof)
+
+    def frames(self, theta, dtheta=None):
+        """Frames, p, J and h1 from Pinocchio (forward kinematics, the frame Jacobian at p
+        and p's classical acceleration at θ̈ = 0): the whole loop on Pinocchio."""
+        pin, pm, pd = self._pin, self._model, self._data
+        q = np.asarray(theta, dtype=float)
+        v = self._zeros if dtheta is None else np.asarray(dtheta, dtype=float)
+        pin.forwardKinematics(pm, pd, q, v, self._zeros)
+        pin.updateFramePlacement(pm, pd, self._tip)
+        world = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+        J = pin.computeFrameJacobian(pm, pd, q, self._tip, world)[:3]
+        h1 = pin.getFrameClassicalAcceleration(pm, pd, self._tip, world).linear
+        R = np.array([pd.oMi[i].rotation for i in range(1, pm.njoints)])
+        o = np.array([pd.oMi[i].translation for i in range(1, pm.njoints)])
+        z = np.einsum("nij,nj->ni", R, np.array(self._axes))
+        return kinematics.Frames(R, o, z, np.array(pd.oMf[self._tip].translation), J=J,
+                                 h1=np.array(h1), dtheta=np.array(v))
 
     def __reduce__(self):
         return (PinocchioDynamics, (self.model,))

@@ -34,7 +34,6 @@ from scipy.optimize import brentq
 
 from theory.integrate import SolverSettings, StopIntegration, integrate
 
-from . import kinematics
 from .controller import ControllerSingularity, VelocityAccelerationController
 from .model import PHI0, THETA0
 from .preflight import check_run
@@ -106,8 +105,8 @@ def simulate_continuous(controller: VelocityAccelerationController, t_final=10.0
 
     def guard(t, y, mode):
         th, dth, ph = y[:N], y[N:2 * N], y[2 * N:]
-        f = kinematics.forward(model, th)
-        J = kinematics.jacobian(model, th, f)
+        f = controller.backend.frames(th, dth)
+        J = controller.backend.jacobian(th, f)
         D, drift, _ = controller.drift_and_gain(t, th, dth, ph, J, f)
         return _guard(mode, D, drift, controller.D_s)
 

@@ -17,7 +17,6 @@ from theory.closed_loop import Confirmation, confirm_untrackable
 from theory.counterexamples import WorkspaceUntrackableTarget
 from theory.numeric import NumericSystem
 
-from . import kinematics
 from .backends import make_dynamics
 from .model import THETA0, ArmModel
 
@@ -36,9 +35,9 @@ def arm_system(model: ArmModel, dynamics="generated") -> NumericSystem:
     return NumericSystem(
         n=model.dof, m=3, order=2, drift=drift,
         input_matrix=lambda th: np.linalg.inv(gen.mass_matrix(th)),
-        output=lambda th: kinematics.gripper_root(model, th),
-        jacobian=lambda th: kinematics.jacobian(model, th),
-        output_drift=lambda x_jet: kinematics.h1(model, x_jet[0], x_jet[1]),
+        output=lambda th: gen.frames(th).p,
+        jacobian=lambda th: gen.jacobian(th, gen.frames(th)),
+        output_drift=lambda x_jet: gen.h1(x_jet[0], x_jet[1], gen.frames(x_jet[0], x_jet[1])),
         name=model.name,
     )
 

@@ -110,6 +110,20 @@ def test_controller_refuses_dynamics_of_another_size():
         VelocityAccelerationController(MODEL, dynamics=make_dynamics(small, "numpy"))
 
 
+@pytest.mark.parametrize("name", ["generated", "llvm", "pinocchio"])
+def test_every_backends_frames_equal_the_numpy_pass(name):
+    from robot import kinematics
+    dyn = available(name)
+    for th, dth, _ in STATES:
+        f, ref = dyn.frames(th, dth), kinematics.forward(MODEL, th)
+        for attr in ("R", "o", "z", "p"):
+            np.testing.assert_allclose(getattr(f, attr), getattr(ref, attr), atol=1e-12)
+        np.testing.assert_allclose(dyn.jacobian(th, f), kinematics.jacobian(MODEL, th, ref),
+                                   atol=1e-12)
+        np.testing.assert_allclose(dyn.h1(th, dth, f), kinematics.h1(MODEL, th, dth, ref),
+                                   atol=1e-11)
+
+
 @pytest.mark.parametrize("compiler", ["python", "llvm"])
 @pytest.mark.parametrize("n", [1, 6, 9])
 def test_generated_kinematics_equal_the_numpy_pass(compiler, n):
