@@ -156,7 +156,7 @@ def run_jobs(jobs, executor: cf.Executor | None = None, cache: RunCache | None =
         else:
             pending[executor.submit(_call, job.func, job.args, job.kwargs)] = job.name
     bar = None
-    if pending and (progress or (progress is None and sys.stderr.isatty())):
+    if pending and not _IN_WORKER and (progress or (progress is None and sys.stderr.isatty())):
         from tqdm import tqdm
         bar = tqdm(total=len(pending), desc=desc, unit="run", leave=False)
     try:
@@ -174,9 +174,13 @@ def run_jobs(jobs, executor: cf.Executor | None = None, cache: RunCache | None =
     return {name: results[name] for name in names}
 
 
-def pmap(func, items, executor: cf.Executor | None = None, **kwargs) -> list:
+def pmap(func, items, executor: cf.Executor | None = None, progress: bool | None = None,
+         **kwargs) -> list:
     """``[func(item, **kwargs) for item in items]`` on ``executor`` (default
-    :func:`default_executor`), in order."""
+    :func:`default_executor`), in order; a progress bar on a terminal for more than one item
+    (``progress``: as :func:`run_jobs`)."""
     jobs = [Job(str(i), func, (item,), kwargs) for i, item in enumerate(items)]
-    out = run_jobs(jobs, executor, progress=False)
+    if len(jobs) < 2:
+        progress = False
+    out = run_jobs(jobs, executor, progress=progress, desc=func.__name__.strip("_"))
     return [out[str(i)] for i in range(len(jobs))]
