@@ -94,20 +94,45 @@ def main():
               f"forward dynamics {us:.1f} µs a call; reached t = {r.t[-1]:g} s ({r.status})")
     except ImportError as exc:
         print(f"  llvm backend: not installed ({exc})")
-    rows = [("torque", "numpy"), ("acceleration", "generated")]
-    if pin_times:
-        rows.insert(0, ("torque", "pinocchio"))
-    for hold, dyn in rows:
-        c = VelocityAccelerationController(m, dynamics=dyn)
-        simulate(c, 0.1, hold=hold)                  # warm-up
-        t0 = time.perf_counter()
-        r = simulate(c, 10.0, hold=hold)
-        wall = time.perf_counter() - t0
-        print(f"  hold {hold:12s}, {dyn:9s} dynamics (law and plant): {wall:6.2f} s wall "
-              f"({wall / warm:.2f}× the generated path), {r.nfev} dynamics evaluations, "
-              f"reached t = {r.t[-1]:g} s ({r.status}), ‖p* − p‖(10 s) = {r.err[-1]:.6f} m")
+    loop_table(m, bool(pin_times))
+    c = VelocityAccelerationController(m, dynamics="numpy")
+    t0 = time.perf_counter()
+    r = simulate(c, 10.0)
+    print(f"  numpy reference dynamics and kinematics: {time.perf_counter() - t0:.2f} s; "
+          f"θ̈ held (no integrator), generated: ", end="")
+    t0 = time.perf_counter()
+    r = simulate(ctrl, 10.0, hold="acceleration")
+    print(f"{time.perf_counter() - t0:.3f} s")
     if "--main-command" in sys.argv:
         main_command()
+
+
+def loop_table(m, with_pinocchio):
+    """The paper's 10-s scenario (Q held, T = 0.05 s) on each backend, law and plant: warm
+    best of 5, and the ratio to the same loop on Pinocchio (its kinematics and dynamics)."""
+    rows = {}
+    for name in ("generated", "llvm") + (("pinocchio",) if with_pinocchio else ()):
+        try:
+            c = VelocityAccelerationController(m, dynamics=name)
+        except ImportError:
+            continue
+        simulate(c, 0.5)
+        best = np.inf
+        for _ in range(5):
+            t0 = time.perf_counter()
+            r = simulate(c, 10.0)
+            best = min(best, time.perf_counter() - t0)
+        rows[name] = (best, r)
+    ref = rows.get("pinocchio", (np.nan,))[0]
+    print(f"\npaper scenario, 10 s, Q held, T = 0.05 s (warm, best of 5):\n"
+          f"  {'implementation':46s} {'wall [s]':>9s} {'ratio to Pinocchio':>19s} "
+          f"{'evaluations':>12s} {'‖p* − p‖(10 s)':>15s}")
+    labels = {"generated": "the package, generated pure-Python code",
+              "llvm": "the package, optional LLVM extra",
+              "pinocchio": "the same law and loop on Pinocchio (backend)"}
+    for name, (wall, r) in rows.items():
+        print(f"  {labels[name]:46s} {wall:9.3f} {wall / ref:18.2f}× {r.nfev:12d} "
+              f"{r.err[-1]:15.6f}")
 
 
 def _timed(args, env=None):

@@ -124,6 +124,7 @@ INPUTS = {
     "1e-9", "1e-6", "1e10", "1e3", "0.3", "2l", "2π", "π", "1.0", "0.7", "1.3", "0.001",
     "0.01", "0.02", "0.005", "0.0025", "0.015", "0.025", "0.03", "0.04", "0.6", "1.2",
     "3.2", "3.6", "0.9", "0.0036", "0.0072", "5", "12", "150", "90", "15", "180",
+    "24", "32",      # the chain lengths of benchmarks/bench_scaling.py
 }
 #: section, equation, theorem, figure, erratum and issue numbers, versions, times of a run
 STRUCTURAL = re.compile(
