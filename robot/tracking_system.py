@@ -23,21 +23,50 @@ from .model import THETA0, ArmModel
 __all__ = ["arm_system", "theorem32_demo", "Theorem32Demo"]
 
 
+class _LastState:
+    """The last state's frames and A, B: the NumericSystem interface asks for p, J, h1, f̃ and
+    P of one state in separate calls, and each would redo the same forward pass."""
+
+    def __init__(self, dyn):
+        self.dyn, self.key_f, self.key_ab = dyn, None, None
+
+    def frames(self, th, dth=None):
+        key = (np.asarray(th, float).tobytes(),
+               None if dth is None else np.asarray(dth, float).tobytes())
+        if self.key_f is None or key[0] != self.key_f[0] or (
+                key[1] is not None and key[1] != self.key_f[1]):
+            self.f, self.key_f = self.dyn.frames(th, dth), key
+        return self.f
+
+    def mass_and_bias(self, th, dth):
+        key = (np.asarray(th, float).tobytes(), np.asarray(dth, float).tobytes())
+        if key != self.key_ab:
+            self.ab, self.key_ab = self.dyn.mass_and_bias(th, dth), key
+        return self.ab
+
+    def mass_matrix(self, th):
+        if self.key_ab is not None and np.asarray(th, float).tobytes() == self.key_ab[0]:
+            return self.ab[0]
+        return self.dyn.mass_matrix(th)
+
+
 def arm_system(model: ArmModel, dynamics="generated") -> NumericSystem:
-    """The arm as a :class:`theory.NumericSystem` (n = N joints, m = 3, l = 2), with A and B
-    from ``dynamics`` (a backend name or a :class:`~robot.backends.Dynamics`)."""
+    """The arm as a :class:`theory.NumericSystem` (n = N joints, m = 3, l = 2), with A, B and
+    the kinematics from ``dynamics`` (a backend name or a :class:`~robot.backends.Dynamics`);
+    one forward pass and one A, B per state however many of its terms are asked for."""
     gen = make_dynamics(model, dynamics)
+    last = _LastState(gen)
 
     def drift(x_jet):
-        A, B = gen.mass_and_bias(x_jet[0], x_jet[1])
+        A, B = last.mass_and_bias(x_jet[0], x_jet[1])
         return -np.linalg.solve(A, B)
 
     return NumericSystem(
         n=model.dof, m=3, order=2, drift=drift,
-        input_matrix=lambda th: np.linalg.inv(gen.mass_matrix(th)),
-        output=lambda th: gen.frames(th).p,
-        jacobian=lambda th: gen.jacobian(th, gen.frames(th)),
-        output_drift=lambda x_jet: gen.h1(x_jet[0], x_jet[1], gen.frames(x_jet[0], x_jet[1])),
+        input_matrix=lambda th: np.linalg.inv(last.mass_matrix(th)),
+        output=lambda th: last.frames(th).p,
+        jacobian=lambda th: gen.jacobian(th, last.frames(th)),
+        output_drift=lambda x_jet: gen.h1(x_jet[0], x_jet[1], last.frames(x_jet[0], x_jet[1])),
         name=model.name,
     )
 
