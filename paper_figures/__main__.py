@@ -94,39 +94,51 @@ def main(argv=None):
     t0 = time.perf_counter()
     theory_data = robot_data = studies = None
     t_final = 2.0 if args.fast else 10.0
+    import cloudpickle
     todo = (robot_runs.jobs(t_final) if "robot" in wanted else []) + \
         (theory_figures.jobs(args.fast) if "theory" in wanted else [])
     # longest first (the pool starts jobs in order): a shorter makespan on few cores
     todo.sort(key=lambda j: -COST.get(j.name.split(":")[1], 1.0))
-    results = run_jobs(todo, executor, cache, desc="runs")
-    print(f"runs ({len(todo)}, {'cached where unchanged' if cache else 'no cache'}): "
-          f"{time.perf_counter() - t0:.1f} s")
-    import cloudpickle
-    stage2 = []
     if "fig1" in wanted:
-        stage2.append(Job("draw:fig1", fig1_robot.make, (out,), cacheable=False))
-    if "theory" in wanted:
-        theory_data = theory_figures.assemble(results)
-        stage2.append(Job("draw:theory", _draw_theory, (cloudpickle.dumps(theory_data), out),
-                          cacheable=False))
+        todo.append(Job("draw:fig1", fig1_robot.make, (out,), cacheable=False))
+    theory_names = {j.name for j in todo if j.name.startswith("theory:")}
+    robot_names = {j.name for j in todo if j.name.startswith("robot:")}
+    ctrl = next((j.args[0] for j in todo if j.name == "robot:torque"), None)
+    held = {"robot:torque", "robot:acceleration"}
+    made = {}
+
+    def then(name, res):
+        """Start what a finished job unblocks: ΔD per period once both held runs are in,
+        each group's figures once its runs are in."""
+        new = []
+        if name in held and held <= res.keys() and "budgets" not in made:
+            made["budgets"] = True
+            new += robot_runs.budget_jobs(ctrl, {h: res[f"robot:{h}"] for h in
+                                                 ("torque", "acceleration")})
+        if name in theory_names and theory_names <= res.keys() and "theory" not in made:
+            made["theory"] = theory_figures.assemble(res)
+            new.append(Job("draw:theory", _draw_theory,
+                           (cloudpickle.dumps(made["theory"]), out), cacheable=False))
+        if name in robot_names and robot_names <= res.keys() and "robot" not in made:
+            data = made["robot"] = robot_runs.assemble(ctrl, t_final, res, {})
+            blob = cloudpickle.dumps(data)
+            new += [Job(f"draw:{fig.__name__}", _draw, (fig.__name__, blob, out),
+                        cacheable=False)
+                    for fig in (fig2_position_error, fig3_direction_error, fig_controls,
+                                fig_hold_modes, fig_theorem32_robot, fig_long_horizon)]
+            for key, file in (("torque", "simulation.csv"),
+                              ("acceleration", "simulation_hold_acceleration.csv"),
+                              ("continuous", "simulation_continuous.csv")):
+                data.runs[key].write_csv(out / file)
+        return new
+
+    results = run_jobs(todo, executor, cache, desc="runs and figures", then=then)
+    theory_data = made.get("theory")
     if "robot" in wanted:
-        ctrl = next(j.args[0] for j in todo if j.name == "robot:torque")
-        robot_data = robot_runs.assemble(ctrl, t_final, results, {})
-        blob = cloudpickle.dumps(robot_data)
-        stage2 += [Job(f"draw:{fig.__name__}", _draw, (fig.__name__, blob, out),
-                       cacheable=False)
-                   for fig in (fig2_position_error, fig3_direction_error, fig_controls,
-                               fig_hold_modes, fig_theorem32_robot, fig_long_horizon)]
-        for key, name in (("torque", "simulation.csv"),
-                          ("acceleration", "simulation_hold_acceleration.csv"),
-                          ("continuous", "simulation_continuous.csv")):
-            robot_data.runs[key].write_csv(out / name)
-    budget_jobs = robot_runs.budget_jobs(ctrl, robot_data.runs) if "robot" in wanted else []
-    drawn = run_jobs(stage2 + budget_jobs, executor, cache, desc="figures, ΔD per period")
-    if "robot" in wanted:
-        robot_data = dataclasses.replace(robot_data, budgets={
-            j.name.rsplit(":", 1)[1]: drawn[j.name] for j in budget_jobs})
-    print(f"figures, the CSVs and ΔD per period: {time.perf_counter() - t0:.1f} s")
+        robot_data = dataclasses.replace(made["robot"], budgets={
+            h: results[f"robot:budget:{h}"] for h in ("torque", "acceleration")})
+    print(f"runs ({len(results)} jobs, {'cached where unchanged' if cache else 'no cache'}), "
+          f"figures and the CSVs: {time.perf_counter() - t0:.1f} s")
     if args.all and not args.fast:
         from .studies import compute_studies
         t1 = time.perf_counter()

@@ -137,37 +137,62 @@ class RunCache:
 
 
 def run_jobs(jobs, executor: cf.Executor | None = None, cache: RunCache | None = None,
-             progress: bool | None = None, desc: str = "runs") -> dict:
+             progress: bool | None = None, desc: str = "runs", then=None) -> dict:
     """``{job.name: result}`` for ``jobs``, computed on ``executor`` (default
     :func:`default_executor`), taken from ``cache`` where present and stored there after.
 
+    ``then(name, results)``, if given, is called as each job finishes (``results``: every
+    result so far) and returns further jobs to schedule at once: a job that needs the
+    results of others starts as soon as they are in, while the rest still run.
     ``progress``: a tqdm bar (None: only when stderr is a terminal)."""
-    jobs = list(jobs)
-    names = [j.name for j in jobs]
-    if len(set(names)) != len(names):
-        raise ValueError(f"job names must be unique, got {names}")
     executor = executor or default_executor()
-    results, pending = {}, {}
-    keys = {j.name: cache.key(j) for j in jobs if j.cacheable} if cache is not None else {}
-    for job in jobs:
-        blob = cache.get(keys[job.name]) if job.name in keys else None
-        if blob is not None:
-            results[job.name] = pickle.loads(blob)
-        else:
-            pending[executor.submit(_call, job.func, job.args, job.kwargs)] = job.name
+    results, pending, names, keys = {}, {}, [], {}
     bar = None
-    if pending and not _IN_WORKER and (progress or (progress is None and sys.stderr.isatty())):
+    if not _IN_WORKER and (progress or (progress is None and sys.stderr.isatty())):
         from tqdm import tqdm
-        bar = tqdm(total=len(pending), desc=desc, unit="run", leave=False)
+        bar = tqdm(total=0, desc=desc, unit="job", leave=False)
+    ready = []                       # finished (from the cache) but not yet reported
+
+    def schedule(batch):
+        batch = list(batch)
+        new = [j.name for j in batch]
+        if len(set(new)) != len(new) or set(new) & set(names):
+            raise ValueError(f"job names must be unique, got {names + new}")
+        names.extend(new)
+        if bar is not None:
+            bar.total += len(batch)
+            bar.refresh()
+        for job in batch:
+            if cache is not None and job.cacheable:
+                keys[job.name] = cache.key(job)
+            blob = cache.get(keys[job.name]) if job.name in keys else None
+            if blob is not None:
+                results[job.name] = pickle.loads(blob)
+                ready.append(job.name)
+            else:
+                pending[executor.submit(_call, job.func, job.args, job.kwargs)] = job.name
+
+    def finished(name):
+        if bar is not None:
+            bar.update(1)
+        if then is not None:
+            schedule(then(name, results))
+
     try:
-        for future in cf.as_completed(pending):
-            name = pending[future]
-            blob = future.result()
-            results[name] = pickle.loads(blob)
-            if name in keys:
-                cache.put(keys[name], blob)
-            if bar is not None:
-                bar.update(1)
+        schedule(jobs)
+        while ready or pending:
+            while ready:
+                finished(ready.pop(0))
+            if not pending:
+                break
+            done, _ = cf.wait(list(pending), return_when=cf.FIRST_COMPLETED)
+            for future in done:
+                name = pending.pop(future)
+                blob = future.result()
+                results[name] = pickle.loads(blob)
+                if name in keys:
+                    cache.put(keys[name], blob)
+                finished(name)
     finally:
         if bar is not None:
             bar.close()

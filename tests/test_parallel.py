@@ -132,3 +132,18 @@ def test_main_reuses_the_cache_and_no_cache_bypasses_it(tmp_path, capsys):
     assert not cache.exists()
     with pytest.raises(SystemExit):
         main(["--out", str(tmp_path / "d"), "--jobs", "0"])
+
+
+def test_then_starts_dependent_jobs_once_also_from_the_cache(tmp_path):
+    cache = RunCache(tmp_path, fingerprint="f")
+
+    def then(name, results):
+        if {"a", "b"} <= results.keys() and "c" not in results and name in ("a", "b"):
+            return [Job("c", counted, (results["a"]["x"] + results["b"]["x"],))]
+        return []
+
+    for _ in range(2):           # the second time every result comes from the cache
+        out = run_jobs([Job("a", counted, (1,)), Job("b", counted, (2,))], SerialExecutor(),
+                       cache, then=then)
+        assert out["c"] == {"x": 3, "y": 3}
+    assert sorted(calls()) == ["1", "2", "3"]
