@@ -26,7 +26,7 @@ from theory.integrate import SolverSettings, StopIntegration
 from theory.responses import system_name
 
 from .controller import ControllerSingularity, VelocityAccelerationController
-from .preflight import check_horizon
+from .preflight import check_seconds
 from .simulate import _plant, csv_columns, hold_period
 
 __all__ = ["continuous_iosys", "sampled_iosys", "OUTPUTS"]
@@ -96,7 +96,7 @@ def sampled_iosys(controller: VelocityAccelerationController, period=0.05, hold=
     (``hold="acceleration"``, exact) over the period, and moves φ by φ̇ T. A singular law or
     a failed period raises :class:`~theory.integrate.StopIntegration` with the time.
     """
-    check_horizon(period, period)
+    check_seconds("period", period)
     if hold not in ("torque", "acceleration"):
         raise ValueError(f"hold must be 'torque' or 'acceleration', got {hold!r}")
     _refuse_memory(controller, "sampled_iosys")

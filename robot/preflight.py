@@ -23,9 +23,9 @@ from theory.error_dynamics import ErrorDynamics
 
 from .model import ArmModel
 
-__all__ = ["reach_ball", "check_state", "check_horizon", "whole_periods", "target_distance",
-           "check_run",
-           "unreachable_message", "preflight", "Preflight", "Check", "REACH_MODES"]
+__all__ = ["reach_ball", "check_state", "check_seconds", "check_horizon", "whole_periods",
+           "target_distance", "check_run", "unreachable_message", "preflight", "Preflight",
+           "Check", "REACH_MODES"]
 
 #: what to do when the target leaves the reach: refuse before the run, stop the run there,
 #: or do not check
@@ -56,13 +56,19 @@ def check_state(model: ArmModel, theta0, dtheta0=None, phi0=None):
             _vector("phi0", phi0, model.gripper_dof, "gripper angles (rad)"))
 
 
+def check_seconds(name, value) -> float:
+    """``value`` as a positive finite number of seconds, or a ValueError naming ``name``."""
+    if not (isinstance(value, (int, float, np.floating)) and not isinstance(value, bool)
+            and np.isfinite(value) and value > 0):
+        raise ValueError(f"{name} must be a positive number of seconds, got {value!r}")
+    return float(value)
+
+
 def check_horizon(t_final, period) -> int:
     """The number of periods in the horizon; refuses a horizon that is not a whole number
     of periods (the run would end elsewhere than asked)."""
-    for name, value in (("t_final", t_final), ("period", period)):
-        if not (isinstance(value, (int, float, np.floating)) and np.isfinite(value)
-                and value > 0):
-            raise ValueError(f"{name} must be a positive number of seconds, got {value!r}")
+    check_seconds("t_final", t_final)
+    check_seconds("period", period)
     steps = int(round(t_final / period))
     if steps < 1 or abs(steps * period - t_final) > 1e-9 * max(1.0, t_final):
         below = max(1, int(np.floor(t_final / period + 1e-9)))
@@ -76,7 +82,7 @@ def check_horizon(t_final, period) -> int:
 def whole_periods(t_final, period) -> float:
     """The last sample time kT ≤ ``t_final``: the horizon a sweep over T can honour
     (simulate refuses a horizon that is not a whole number of periods)."""
-    check_horizon(period, period)
+    check_seconds("period", period)
     k = int(np.floor(t_final / period + 1e-9))
     if k < 1:
         raise ValueError(f"t_final = {t_final} s is shorter than one period T = {period} s")

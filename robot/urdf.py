@@ -308,7 +308,13 @@ def from_urdf(source, base: str | None = None, tip: str | None = None, gripper: 
         lower, upper = -np.inf, np.inf
         limit = je.find("limit")
         if je.get("type") == "revolute" and limit is not None:
-            lower, upper = float(limit.get("lower", -np.inf)), float(limit.get("upper", np.inf))
+            try:
+                lower = float(limit.get("lower", -np.inf))
+                upper = float(limit.get("upper", np.inf))
+            except ValueError as exc:
+                raise URDFError(f"{what}: <limit lower/upper> must be numbers") from exc
+            if not lower < upper:
+                raise URDFError(f"{what}: <limit> lower {lower} must be below upper {upper}")
         joints.append(Joint(je.get("name"), tuple(map(float, p_acc)), rpy_from_rotation(R_acc),
                             tuple(map(float, axis / np.linalg.norm(axis))), lower, upper))
         child = je.find("child").get("link")
