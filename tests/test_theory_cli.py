@@ -134,3 +134,19 @@ def test_command_line_entry_point():
     r = subprocess.run([sys.executable, "-m", "theory", "--help"], capture_output=True,
                        text=True, cwd=ROOT)
     assert r.returncode == 0 and "check" in r.stdout and "demo" in r.stdout
+
+
+def test_why_the_default_law_is_the_damped_one():
+    """(3.8) with y*^(l) dropped escapes in finite time on the two-link arm (the README's
+    reason for the damped default); the damped law runs the same 5 s."""
+    from theory import drop_feedforward, untrackable_target
+    from theory.examples import two_link_arm
+    from theory.laws import damped_law
+    ex = two_link_arm()
+    s = ex.system
+    weak = drop_feedforward(s, s.tracking_law(ex.gains))
+    cx = untrackable_target(s, weak, ex.x0, ex.y0, 5.0, ex.parameter_values)
+    assert cx.status == "step_size" and cx.integration.t_stop < 5.0
+    ok = untrackable_target(s, damped_law(s, ex.gains, ex.gains), ex.x0, ex.y0, 5.0,
+                            ex.parameter_values)
+    assert ok.ok
