@@ -80,3 +80,55 @@ def test_feedforward_dropped_breaks_the_identity():
     law = drop_feedforward(sys, sys.tracking_law((3, 5)))
     result = sys.verify_tracking_law((3, 5), law)
     assert sp.simplify(result.residual[0] + sys.y_star[2][0]) == 0
+
+
+# --- the fraction-free path ----------------------------------------------------------------
+
+@pytest.mark.parametrize("case", [(1, 1, 1), (2, 2, 2), (2, 1, 3), (3, 2, 2)])
+def test_fraction_free_agrees_with_substitution_on_generic_systems(case):
+    from theory.examples import generic_system
+    sys_ = generic_system(*case)
+    gains = GAINS[case[2]]
+    ff = sys_.verify_tracking_law(gains, method="fraction_free")
+    sub = sys_.verify_tracking_law(gains, method="substitution")
+    assert ff.holds and sub.holds and ff.method == "fraction-free (ring)"
+    assert sub.method == "substitution" and ff.law is None
+
+
+def test_fraction_free_on_the_worked_examples_uses_the_field_where_needed():
+    from theory.examples import ALL_EXAMPLES
+    for name, make in ALL_EXAMPLES.items():
+        ex = make()
+        ff = ex.system.verify_tracking_law(ex.gains)
+        assert ff.holds, name
+        assert ff.method.startswith("fraction-free"), name
+    assert ALL_EXAMPLES["two_link_arm"]().system.verify_tracking_law(
+        (4, 3)).method == "fraction-free (field)"        # 1/(m l²) terms
+
+
+def test_fraction_free_algebra_matches_sympy():
+    import random
+    from sympy.polys.domains import QQ
+    from sympy.polys.rings import ring
+    from theory.fraction_free import _adj, _det, _mul
+    R, a, b = ring("a, b", QQ)
+    rnd = random.Random(4)
+    for n in (1, 2, 3, 4):
+        A = [[R(rnd.randint(-3, 3)) + rnd.randint(-2, 2) * a + rnd.randint(-1, 1) * a * b
+              for _ in range(n)] for _ in range(n)]
+        S = sp.Matrix([[e.as_expr() for e in row] for row in A])
+        assert sp.expand(_det(A).as_expr() - S.det()) == 0
+        assert sp.expand(sp.Matrix([[e.as_expr() for e in row] for row in _adj(A)])
+                         - S.adjugate()) == sp.zeros(n, n)
+        prod = _mul(A, _adj(A))          # A adj(A) = det(A) I
+        assert all(prod[i][j] == (_det(A) if i == j else 0) for i in range(n) for j in range(n))
+
+
+def test_method_argument_is_checked():
+    ex = generic_system(1, 1, 2)
+    with pytest.raises(ValueError, match="method must be"):
+        ex.verify_tracking_law((3, 2), method="fast")
+    with pytest.raises(ValueError, match="checks the corrected law"):
+        ex.verify_tracking_law((3, 2), ex.printed_tracking_law((3, 2)), method="fraction_free")
+    # a given law still goes through substitution and shows its residual
+    assert not ex.verify_tracking_law((3, 2), ex.printed_tracking_law((3, 2))).holds

@@ -8,6 +8,7 @@ import sympy as sp
 
 from .errors import SymbolicSystemError
 from .hurwitz import check_hurwitz
+from .fraction_free import tracking_law_numerator
 from .laws import check_gain_count, tracking_law
 from .symbolic import opaque_atoms
 
@@ -24,15 +25,19 @@ class VerificationResult:
         True when the residual is identically zero.
     residual : sympy.Matrix (m×1)
         The simplified e^(l) + λ1 e^(l-1) + … + λl e along the closed loop, e = y − y*.
-    law : sympy.Matrix
-        The law that was substituted.
+    law : sympy.Matrix or None
+        The law that was substituted (None for the fraction-free check of (3.8), which
+        never forms it).
     gains : tuple
+    method : str
+        "fraction-free (ring)", "fraction-free (field)" or "substitution".
     """
 
     holds: bool
     residual: sp.Matrix
-    law: sp.Matrix
+    law: sp.Matrix | None
     gains: tuple
+    method: str = "substitution"
 
     def __bool__(self):
         return self.holds
@@ -57,8 +62,14 @@ def simplify_exact(expr):
     return expr
 
 
-def verify_tracking_law(system, gains, law=None) -> VerificationResult:
+def verify_tracking_law(system, gains, law=None, method="auto") -> VerificationResult:
     """Check Theorem 3.3 symbolically for a law (default: the corrected (3.8)).
+
+    ``method``: "fraction_free" (the corrected (3.8) only; polynomial identities, see
+    :mod:`theory.fraction_free`: seconds where substitution takes minutes),
+    "substitution" (any law: substitute it and cancel), or "auto" (fraction-free for the
+    corrected law, substitution for a given ``law``; a non-zero fraction-free result is
+    re-checked by substitution, which also gives the residual).
 
     Substitutes u into (3.1), differentiates g along the closed loop and returns
     the residual of the error equation
@@ -70,6 +81,17 @@ def verify_tracking_law(system, gains, law=None) -> VerificationResult:
     """
     gains = check_hurwitz(gains)
     check_gain_count(system, gains)
+    if method not in ("auto", "fraction_free", "substitution"):
+        raise ValueError(f"method must be 'auto', 'fraction_free' or 'substitution', got "
+                         f"{method!r}")
+    if method == "fraction_free" and law is not None:
+        raise ValueError("method='fraction_free' checks the corrected law (3.8) itself; "
+                         "pass law=None, or method='substitution' for another law")
+    if law is None and method != "substitution":
+        N, domain = tracking_law_numerator(system, gains)
+        if all(entry == 0 for entry in N):
+            return VerificationResult(True, sp.zeros(system.m, 1), None, gains,
+                                      f"fraction-free ({domain})")
     l = system.order
     if law is None:
         law = tracking_law(system, gains)

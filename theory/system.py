@@ -246,10 +246,10 @@ class TrackingSystem:
         from .laws import printed_tracking_law
         return printed_tracking_law(self, gains, reading)
 
-    def verify_tracking_law(self, gains, law=None):
+    def verify_tracking_law(self, gains, law=None, method="auto"):
         """Symbolic check of Theorem 3.3; see :func:`theory.proofs.verify_tracking_law`."""
         from .proofs import verify_tracking_law
-        return verify_tracking_law(self, gains, law)
+        return verify_tracking_law(self, gains, law, method)
 
     def numeric(self, parameter_values=None):
         """This system as a ``NumericSystem`` (see :func:`theory.numeric.to_numeric`)."""
