@@ -67,3 +67,21 @@ def test_singular_condition_of_two_link_arm():
     q2 = sp.Symbol("q2")
     l1, l2 = sp.symbols("l1 l2", positive=True)
     assert sp.simplify(cond - (l1 * l2 * sp.sin(q2)) ** 2) == 0
+
+
+def test_singular_p_is_refused_also_when_its_determinant_is_not_plainly_zero():
+    """The constructor's random-point certificate falls back to the symbolic determinant."""
+    import sympy as sp
+    from theory import TrackingSystem
+    from theory.errors import SymbolicSystemError
+    from theory.system import _generically_nonzero
+    x, y = sp.symbols("x y")
+    P = [[sp.sin(x) * y, sp.cos(x)], [2 * sp.sin(x) * y, 2 * sp.cos(x)]]
+    assert not _generically_nonzero(sp.Matrix(P), "det")
+    with pytest.raises(SymbolicSystemError, match="singular for every x"):
+        TrackingSystem(["x", "y"], [0, 0], P, ["x", "y"], 1)
+    assert _generically_nonzero(sp.Matrix([[sp.sin(x), 1], [1, sp.cos(y)]]), "det")
+    assert _generically_nonzero(sp.Matrix([[x, 2 * x]]), "gram")          # J of full rank
+    assert not _generically_nonzero(sp.Matrix([[x, y], [2 * x, 2 * y]]), "gram")
+    s = TrackingSystem(["x", "y"], [0, 0], [[2 + sp.cos(x), 0], [0, 1]], ["x"], 1)
+    assert sp.simplify(s.det_P - (2 + sp.cos(x))) == 0

@@ -18,6 +18,32 @@ from .symbolic import solve_opaque
 __all__ = ["jet_symbols", "TrackingSystem"]
 
 
+def _generically_nonzero(M, what, tries=3, digits=50) -> bool:
+    """True when det M (``what="det"``) or det(M Mᵀ) (``"gram"``) is clearly non-zero at a
+    random point: every symbol and every undefined function value set to a random number
+    in [0.3, 1.7], evaluated with ``digits`` digits. A non-zero value there proves the
+    determinant is not identically zero; False means "decide symbolically"."""
+    import random
+    from .symbolic import opaque_atoms
+    forward, _ = opaque_atoms([M])
+    Mo = M.xreplace(forward)
+    symbols = sorted(Mo.free_symbols, key=sp.default_sort_key)
+    rng = random.Random(20261213)
+    for _ in range(tries):
+        point = {s: sp.Rational(rng.randint(300, 1700), 1000) for s in symbols}
+        N = Mo.xreplace(point).evalf(digits)
+        if what == "gram":
+            N = N * N.T
+        try:
+            value = abs(complex(N.det(method="berkowitz").evalf(digits)))
+        except (TypeError, ValueError):
+            return False
+        scale = max(1.0, max(abs(complex(e)) for e in N) ** N.rows)
+        if value > 1e-30 * scale:
+            return True
+    return False
+
+
 def _state_symbol(state) -> sp.Symbol:
     """A sympy Symbol for one state given as a name, a Symbol or a Function of t."""
     if isinstance(state, str):
@@ -133,6 +159,9 @@ class TrackingSystem:
         (``g[l]`` contains x^(l) linearly).
     J : Matrix
         ∂g/∂x (m×n).
+    det_P : expression
+        det P(x), expanded (computed on first use; the constructor proves det P ≢ 0 by
+        evaluation at a random point where it can).
     phi : Matrix
         The drift term of y^(l) = J x^(l) + φ (the print names it f, which clashes
         with f of (3.3); NOTES.md, Theorem 3.3).
@@ -177,17 +206,18 @@ class TrackingSystem:
         self._check_symbols(self.P, allowed_state, "input_matrix", "x")
         self._check_symbols(self.output, allowed_state, "output", "x")
 
-        det = sp.expand(self.P.det(method="berkowitz"))
-        if det == 0:
+        # one exact-enough evaluation away from zero proves det P ≢ 0; only when every
+        # random point gives ~0 is the determinant expanded symbolically (slow for P = A⁻¹)
+        if not _generically_nonzero(self.P, "det") and \
+                sp.expand(self.P.det(method="berkowitz")) == 0:
             raise SymbolicSystemError("input_matrix P(x) is singular for every x (det P ≡ 0)")
-        self.det_P = det
 
         self.y_star = [
             tuple(sp.Symbol(f"y*_{i + 1}" + (f"^({k})" if k else "")) for i in range(m))
             for k in range(l + 1)
         ]
         self.J = self.output.jacobian(self.x[0])
-        if self.J.rank(simplify=True) < m:
+        if not _generically_nonzero(self.J, "gram") and self.J.rank(simplify=True) < m:
             raise SymbolicSystemError(
                 "output: J = ∂g/∂x is rank-deficient for every x; Theorem 3.3 needs full row "
                 f"rank m = {m} (rank {self.J.rank(simplify=True)} found)")
@@ -219,6 +249,12 @@ class TrackingSystem:
                     if s in present:
                         total += sp.diff(expr, s) * ds
         return total
+
+    @property
+    def det_P(self):
+        if not hasattr(self, "_det_P"):
+            self._det_P = sp.expand(self.P.det(method="berkowitz"))
+        return self._det_P
 
     def singular_condition(self):
         """det(J Jᵀ), factored: J loses rank exactly where it vanishes (e.g. q2 = 0, π
