@@ -16,7 +16,7 @@ import numpy as np
 
 from robot import dynamics as d
 from robot import kinematics as k
-from robot.codegen import compiled_dynamics
+from robot.codegen import compiled_dynamics, compiled_kinematics
 from robot.controller import VelocityAccelerationController
 from robot.model import paper_robot
 from robot.simulate import simulate
@@ -39,6 +39,7 @@ def main():
     r = simulate(ctrl, 10.0, hold="torque")
     cold = time.perf_counter() - t0
     gen = compiled_dynamics(m)
+    kin = compiled_kinematics(m)
     warm = np.inf
     for _ in range(3):                 # best of three: the machine's noise is ±0.1 s
         t0 = time.perf_counter()
@@ -49,6 +50,9 @@ def main():
             ("J", lambda: k.jacobian(m, th)),
             ("h1", lambda: k.h1(m, th, dth)),
             ("forward dynamics", lambda: d.forward_dynamics(m, th, dth, Q)),
+            ("frames, J, h1 (numpy)", lambda: k.h1(m, th, dth, f := k.forward(m, th))
+             + k.jacobian(m, th, f)[:, 0]),
+            ("frames, J, h1, generated", lambda: kin.frames(th, dth)),
             ("A and B, generated code", lambda: gen.mass_and_bias(th, dth)),
             ("forward dynamics, generated", lambda: gen.forward_dynamics(th, dth, Q))]
     pin_times = {}

@@ -33,7 +33,7 @@ from theory.responses import time_response
 from theory.status import check_status
 
 from . import kinematics
-from .backends import Dynamics, make_dynamics
+from .backends import BACKENDS, Dynamics, make_dynamics
 from .controller import ControllerSingularity, VelocityAccelerationController
 from .model import PHI0, THETA0, ArmModel
 from .preflight import check_run, unreachable_message
@@ -185,9 +185,8 @@ def _plant(controller, plant, hold) -> Dynamics:
     if isinstance(plant, str):
         plant = make_dynamics(controller.model, plant)
     elif isinstance(plant, ArmModel):
-        kind = controller.backend.name
-        plant = make_dynamics(plant, kind if kind in ("generated", "llvm", "numpy",
-                                                      "pinocchio") else "generated")
+        kind = controller.backend.name          # a custom Dynamics may have another name
+        plant = make_dynamics(plant, kind if kind in BACKENDS else "generated")
     elif not isinstance(plant, Dynamics):
         raise TypeError(f"plant must be None, a backend name, an ArmModel or a robot.Dynamics "
                         f"object, got {type(plant).__name__}")

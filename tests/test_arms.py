@@ -41,7 +41,8 @@ def test_the_circle_rule_gives_the_papers_circle_on_the_papers_arm():
     start, v = c.jet(0.0)[0], c.jet(0.0)[1]
     assert np.dot(start[:2], p0[:2]) == pytest.approx(0.0, abs=1e-9)
     assert np.dot(v[:2], p0[:2]) > 0
-    assert CIRCLE_RATIO == pytest.approx(0.7288, abs=1e-4)
+    # the ratio is the paper's: radius 4 over p(θ0)'s horizontal distance from the axis
+    assert CIRCLE_RATIO == pytest.approx(4.0 / np.hypot(*p0[:2]), rel=1e-12)
 
 
 @pytest.mark.parametrize("name", sorted(ARMS))

@@ -23,8 +23,8 @@ import sympy as sp
 
 from .errors import SymbolicSystemError
 
-__all__ = ["parse_expression", "jet_names", "FUNCTIONS", "MAX_LENGTH", "MAX_EXPONENT",
-           "UnsafeExpressionError"]
+__all__ = ["parse_expression", "jet_names", "state_jet_names", "FUNCTIONS", "MAX_LENGTH",
+           "MAX_EXPONENT", "UnsafeExpressionError"]
 
 MAX_LENGTH = 2000
 MAX_EXPONENT = 100
@@ -40,14 +40,17 @@ class UnsafeExpressionError(SymbolicSystemError):
     """An expression of a system file that is not plain arithmetic of declared names."""
 
 
+def state_jet_names(jet) -> dict:
+    """The file spelling of the state jet (:func:`theory.system.jet_symbols`): ``q``,
+    ``q__1``, … for q, q^(1), …"""
+    return {(sym.name.split("^")[0] if k == 0 else f"{sym.name.split('^')[0]}__{k}"): sym
+            for k, row in enumerate(jet) for sym in row}
+
+
 def jet_names(system) -> dict:
     """The file spelling of every jet symbol of a :class:`TrackingSystem`: ``q``, ``q__1``, …
     and ``ystar1``, ``ystar1__1``, …"""
-    out = {}
-    for k, row in enumerate(system.x):
-        for sym in row:
-            base = sym.name.split("^")[0]
-            out[base if k == 0 else f"{base}__{k}"] = sym
+    out = state_jet_names(system.x)
     for k, row in enumerate(system.y_star):
         for i, sym in enumerate(row):
             out[f"ystar{i + 1}" if k == 0 else f"ystar{i + 1}__{k}"] = sym

@@ -36,7 +36,7 @@ import numpy as np
 import sympy as sp
 
 from .errors import SymbolicSystemError
-from .parse import jet_names, parse_expression
+from .parse import jet_names, parse_expression, state_jet_names
 from .system import TrackingSystem, jet_symbols
 
 if sys.version_info >= (3, 11):
@@ -124,12 +124,7 @@ def load_system_file(path) -> SystemFile:
         if not k.isidentifier() or k in states:
             raise SystemFileError(f"parameters: {k!r} is not a valid, new name")
         values[sp.Symbol(k)] = v
-    jet = jet_symbols(states, order)
-    names = {}
-    for k, row in enumerate(jet):
-        for s, sym in zip(states, row):
-            names[s if k == 0 else f"{s}__{k}"] = sym
-    names.update({str(p): p for p in values})
+    names = state_jet_names(jet_symbols(states, order)) | {str(p): p for p in values}
 
     def column(key, rows=None):
         items = _list(raw[key], key)
