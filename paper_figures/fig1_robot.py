@@ -21,7 +21,13 @@ def compute(theta=THETA0, phi=PHI0, model=None):
     circle = np.column_stack([4 * np.sin(np.pi * t / 2), 4 * np.cos(np.pi * t / 2),
                               np.full_like(t, 4.0)])
     chain = np.vstack([np.zeros(3), f.o, f.p])
-    return {"chain": chain, "p": f.p, "n": n, "circle": circle, "axes": f.z, "origins": f.o}
+    drawn = np.vstack([chain, f.p + n, circle])
+    # the axes' box: everything drawn, with a margin (the arm at θ0 reaches x = 5.5 m,
+    # beyond the circle, so fixed limits of the circle's size would cut it off)
+    lo, hi = drawn.min(axis=0) - 0.4, drawn.max(axis=0) + 0.4
+    lo[2] = min(lo[2], 0.0)
+    return {"chain": chain, "p": f.p, "n": n, "circle": circle, "axes": f.z, "origins": f.o,
+            "limits": np.column_stack([lo, hi])}
 
 
 def plot(data, ax=None):
@@ -42,9 +48,10 @@ def plot(data, ax=None):
     ax.plot(circ[:, 0], circ[:, 1], circ[:, 2], "C0--", label="target circle (radius 4, z = 4)")
     ax.scatter(*circ[0], color="C0", s=30)
     ax.text(*(circ[0] + [0.1, 0.1, 0.2]), "p*(0)")
-    ax.set(xlabel="x [m]", ylabel="y [m]", zlabel="z [m]", xlim=(-4.5, 4.5), ylim=(-4.5, 4.5),
-           zlim=(0, 5.5), title="Fig. 1 (reconstruction): the robot at θ0")
-    ax.set_box_aspect((9, 9, 5.5))
+    lim = data["limits"]
+    ax.set(xlabel="x [m]", ylabel="y [m]", zlabel="z [m]", xlim=lim[0], ylim=lim[1],
+           zlim=lim[2], title="Fig. 1 (reconstruction): the robot at θ0")
+    ax.set_box_aspect(lim[:, 1] - lim[:, 0])        # metres look the same on every axis
     ax.view_init(elev=12, azim=-65)
     ax.legend(fontsize=7, loc="upper left")
     return ax.figure

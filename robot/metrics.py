@@ -22,7 +22,8 @@ from .parallel import pmap
 from .preflight import whole_periods
 from .simulate import SimulationResult, simulate
 
-__all__ = ["GraspCriterion", "time_to_grasp", "accuracy", "sweep", "SweepPoint",
+__all__ = ["GraspCriterion", "time_to_grasp", "kept_fraction", "accuracy", "sweep",
+           "SweepPoint", "sweep_table",
            "LateDirection", "late_direction_error", "CLAIM_TIME", "CLAIM_LEVEL"]
 
 #: the paper's Fig. 3 claim (Section 5): d_a < 0.1 for t > 2.5 s
@@ -75,6 +76,18 @@ def time_to_grasp(result: SimulationResult, criterion: GraspCriterion = GraspCri
     return float(t[np.argmax(ok)]) if ok.any() else None
 
 
+def kept_fraction(result: SimulationResult, criterion: GraspCriterion = GraspCriterion()):
+    """The fraction of the samples from the time-to-grasp on that still meet the criterion
+    (1.0: the grasp, once made, is never lost), or None when there is no grasp. A
+    time-to-grasp is a first dwell, not a promise: this says how well it is kept."""
+    ttg = time_to_grasp(result, criterion)
+    if ttg is None:
+        return None
+    after = result.t >= ttg - 1e-12
+    inside = (result.err < criterion.radius) & (result.d_a < criterion.direction)
+    return float(inside[after].mean())
+
+
 def accuracy(result: SimulationResult, window: float = 2.0):
     """(max ‖p* − p‖, max d_a) over the last ``window`` seconds of the run."""
     if not window > 0:
@@ -96,6 +109,19 @@ class SweepPoint:
     late_direction: LateDirection | None = None   # d_a over t > 2.5 s (the Fig. 3 claim)
     t_end: float = float("nan")         # the last logged sample (< t_final if it stopped)
 
+    @property
+    def finished(self) -> bool:
+        """True when the run reached its horizon (status ok): only then are its accuracy
+        numbers results; a stopped run's 'last 2 s' are the 2 s before it stopped."""
+        return self.status == "ok"
+
+    @property
+    def outcome(self) -> str:
+        """``'grasped'``, ``'never grasped'`` or the stop, e.g. ``'diverged at 6.20 s'``."""
+        if not self.finished:
+            return f"{self.status} at {self.t_end:.2f} s"
+        return "grasped" if self.time_to_grasp is not None else "never grasped"
+
 
 _SIMULATE_PARAMETERS = ("period",)
 
@@ -105,31 +131,61 @@ def sweep(controller, parameter: str, values, t_final=10.0, hold="acceleration",
           **simulate_kwargs):
     """Run :func:`robot.simulate.simulate` for each value of one parameter.
 
-    ``parameter`` is ``"period"`` (the sampling period T) or a field of the controller
-    (``"lam1"``, ``"mu1"``, ``"lam2"``, ``"D_s"``, ``"null_damping"`` …), replaced in a
-    copy of ``controller``. ``hold`` defaults to θ̈ held (about 0.1 s a run, no
-    integrator); pass ``hold="torque"`` for the Q-held reading. Returns a list of
-    :class:`SweepPoint`; a run that stopped keeps its ``status`` (display it, do not plot
-    its numbers as if it had finished). Each run ends at the last whole period
-    k·T ≤ ``t_final`` (:func:`robot.preflight.whole_periods`), recorded as ``t_end``.
+    ``parameter`` is ``"period"`` (the sampling period T), a field of the controller
+    (``"lam1"``, ``"mu1"``, ``"lam2"``, ``"D_s"``, ``"null_damping"``, ``"max_cond"`` …),
+    replaced in a copy of ``controller``, or ``"target.FIELD"``, a field of the
+    controller's (dataclass) target such as ``"target.radius"``. ``hold`` defaults to θ̈
+    held (about 0.1 s a run, no integrator); pass ``hold="torque"`` for the Q-held
+    reading. Returns a list of :class:`SweepPoint`; a run that stopped keeps its
+    ``status`` (display it with :func:`sweep_table` or
+    :func:`paper_figures.fig_sweeps.plot_sweep`, never plot its numbers as if it had
+    finished). Each run ends at the last whole period k·T ≤ ``t_final``
+    (:func:`robot.preflight.whole_periods`), recorded as ``t_end``.
 
     ``executor``: any ``concurrent.futures.Executor`` for the runs (default
     :func:`robot.parallel.default_executor`, the local process pool;
     :class:`robot.parallel.SerialExecutor` runs them here, in order).
     """
     fields = {f.name for f in dataclasses.fields(controller)}
-    if parameter not in fields and parameter not in _SIMULATE_PARAMETERS:
-        raise ValueError(f"parameter must be 'period' or a controller field "
+    target_field = parameter[len("target."):] if parameter.startswith("target.") else None
+    if target_field is not None:
+        target = controller.target
+        names = ({f.name for f in dataclasses.fields(target)}
+                 if dataclasses.is_dataclass(target) else set())
+        if target_field not in names:
+            raise ValueError(f"parameter {parameter!r}: the target "
+                             f"{type(target).__name__} has no field {target_field!r} "
+                             f"(fields: {sorted(names)})")
+    elif parameter not in fields and parameter not in _SIMULATE_PARAMETERS:
+        raise ValueError(f"parameter must be 'period', 'target.FIELD' or a controller field "
                          f"({sorted(fields - {'model', 'target'})}), got {parameter!r}")
     cases = []
     for v in values:
         if parameter == "period":
             ctrl, kw = controller, {"period": float(v)}
+        elif target_field is not None:
+            ctrl = dataclasses.replace(controller, target=dataclasses.replace(
+                controller.target, **{target_field: v}))
+            kw = {}
         else:
             ctrl, kw = dataclasses.replace(controller, **{parameter: v}), {}
         horizon = whole_periods(t_final, kw.get("period", simulate_kwargs.get("period", 0.05)))
         cases.append((float(v), ctrl, horizon, dict(simulate_kwargs, hold=hold, **kw)))
     return pmap(_sweep_point, cases, executor, criterion=criterion, window=window)
+
+
+def sweep_table(points, name="value", unit="") -> str:
+    """A plain-text table of a sweep: one row per point with its outcome; the accuracy
+    columns are filled only for runs that finished (a stopped run shows '—')."""
+    head = f"{name + (f' [{unit}]' if unit else ''):>14}  {'outcome':<22}  " \
+           f"{'time-to-grasp':>13}  {'max ‖p*−p‖ [m]':>15}  {'max d_a':>8}"
+    rows = [head, "-" * len(head)]
+    for p in points:
+        ttg = "—" if p.time_to_grasp is None else f"{p.time_to_grasp:.2f} s"
+        err, dirn = (f"{p.final_error:.4f}", f"{p.final_direction:.3f}") if p.finished \
+            else ("—", "—")
+        rows.append(f"{p.value:>14.6g}  {p.outcome:<22}  {ttg:>13}  {err:>15}  {dirn:>8}")
+    return "\n".join(rows)
 
 
 def _sweep_point(case, criterion, window) -> "SweepPoint":

@@ -255,6 +255,9 @@ def simulate(controller: VelocityAccelerationController, t_final=10.0, period=0.
         t = k * period
         if reach == "stop":
             far = unreachable_message(model, t, controller.target.jet(t)[0])
+            if far and k == 0:
+                raise ValueError(f"target: {far}; a run with reach='stop' needs p*(0) "
+                                 f"within reach (nothing was simulated)")
             if far:
                 status, message = "unreachable", far
                 break
@@ -269,6 +272,9 @@ def simulate(controller: VelocityAccelerationController, t_final=10.0, period=0.
             if k == 0 and dphi0 is not None:
                 out = dataclasses.replace(out, dphi=dphi0)
         except ControllerSingularity as exc:
+            if k == 0:
+                raise ControllerSingularity(f"theta0: the law is singular at the start "
+                                            f"(t = 0, nothing was simulated): {exc}") from None
             status, message = "singular", str(exc)
             break
         _log_row(log, controller, t, theta, dtheta, phi, out)

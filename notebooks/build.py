@@ -1,0 +1,87 @@
+"""Build the student and the teacher versions of the course from the notebooks here.
+
+    python notebooks/build.py --out course            # course/student and course/teacher
+    python notebooks/build.py --out course --execute  # the same, run top to bottom
+
+The notebooks in this folder are the one source. An exercise is four cells: the prompt
+(markdown, ``### Exercise N``), the student's cell (tag ``student``: ``answer = None``),
+the worked solution (tag ``solution``: a ``#### Solution`` markdown cell and the code that
+sets ``answer``), and the check (untagged: ``check("NN.k", answer)``). The student version
+drops the ``solution`` cells; the teacher version drops the ``student`` cells and keeps
+the solutions visible. Both are written without outputs unless ``--execute``, and each
+folder gets a copy of ``checks.py``, which the notebooks import.
+"""
+from __future__ import annotations
+
+import argparse
+import copy
+import shutil
+import sys
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent
+VERSIONS = ("student", "teacher")
+#: the tag each version removes
+DROP = {"student": "solution", "teacher": "student"}
+
+
+def notebooks(folder: Path = HERE) -> list[Path]:
+    """The lessons, in order (``01_…ipynb`` … ``05_…ipynb``)."""
+    return sorted(folder.glob("[0-9][0-9]_*.ipynb"))
+
+
+def version_of(nb, version: str):
+    """A copy of the notebook ``nb`` (nbformat node) as ``version`` sees it, outputs cleared."""
+    if version not in VERSIONS:
+        raise ValueError(f"version must be one of {VERSIONS}, got {version!r}")
+    out = copy.deepcopy(nb)
+    out.cells = [c for c in out.cells if DROP[version] not in c.metadata.get("tags", [])]
+    for c in out.cells:
+        c.metadata.pop("jupyter", None)          # no collapsed or hidden cells
+        if c.cell_type == "code":
+            c.outputs, c.execution_count = [], None
+    out.metadata["course_version"] = version
+    return out
+
+
+def execute(nb, folder: Path, timeout: int = 600):
+    """Run ``nb`` top to bottom in a fresh kernel with ``folder`` as its working directory."""
+    import nbclient
+    nbclient.NotebookClient(nb, timeout=timeout, kernel_name="python3",
+                            resources={"metadata": {"path": str(folder)}}).execute()
+    return nb
+
+
+def build(out: Path, versions=VERSIONS, run: bool = False, source: Path = HERE) -> list[Path]:
+    """Write each version's notebooks and ``checks.py`` under ``out/<version>/``."""
+    import nbformat
+    written = []
+    for version in versions:
+        folder = Path(out) / version
+        folder.mkdir(parents=True, exist_ok=True)
+        shutil.copy2(source / "checks.py", folder / "checks.py")
+        for path in notebooks(source):
+            nb = version_of(nbformat.read(path, as_version=4), version)
+            if run:
+                execute(nb, folder)
+            nbformat.write(nb, folder / path.name)
+            written.append(folder / path.name)
+    return written
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(prog="python notebooks/build.py", description=__doc__,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--out", type=Path, required=True, help="output folder")
+    parser.add_argument("--version", choices=VERSIONS + ("both",), default="both")
+    parser.add_argument("--execute", action="store_true",
+                        help="run each notebook top to bottom and keep the outputs")
+    args = parser.parse_args(argv)
+    versions = VERSIONS if args.version == "both" else (args.version,)
+    for path in build(args.out, versions, args.execute):
+        print(path)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,548 @@
+"""Grading helpers of the course notebooks: exercise checks and asserted claims.
+
+Two functions are used in the notebooks:
+
+``check(exercise_id, answer, **context)``
+    compares a student's answer with a value computed here independently (a closed form
+    where one exists: a = 2 l2 sin(Δ/2), T_c = min(2/λ1, 2λ1/μ1), the constant error
+    −c/μ1, …) and returns a :class:`Result` that displays as one line: ``PASS``,
+    ``TRY AGAIN`` with a hint (a wrong sign, a factor of 2, degrees for radians, … are
+    recognised and named) or ``NO ANSWER`` while the answer is still the placeholder
+    ``None``. A check never raises on a wrong answer.
+
+``claim(statement, value, expected=None, rtol=..., atol=...)``
+    asserts a number or comparison that the notebook's prose states, so that an edit
+    that changes the outputs fails the notebook (the tests run every notebook). Every
+    number in a notebook's prose appears in the statement of one of its claims
+    (``tests/test_course.py`` checks this).
+
+Each exercise is an :class:`Exercise` in :data:`EXERCISES`: ``expected(**context)`` gives
+the right answer, ``grade(answer, **context)`` the :class:`Result`. The notebooks import
+this module from their own folder (``python notebooks/build.py`` copies it next to the
+student and teacher versions).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any, Callable
+
+import numpy as np
+
+__all__ = ["check", "claim", "Result", "Exercise", "EXERCISES", "compare_number"]
+
+
+@dataclass(frozen=True)
+class Result:
+    """The outcome of one check; displays as its one-line message."""
+
+    exercise: str
+    verdict: str            # "PASS", "TRY AGAIN" or "NO ANSWER"
+    message: str
+
+    @property
+    def passed(self) -> bool:
+        return self.verdict == "PASS"
+
+    def __repr__(self):
+        return f"{self.verdict} · Exercise {self.exercise}: {self.message}"
+
+    __str__ = __repr__
+
+
+# --- numbers --------------------------------------------------------------------------------
+
+#: common slips, tried in this order when an answer is wrong: (factor, what it means)
+SLIPS = (
+    (-1.0, "the sign is wrong (check the convention e = y − y*, or which way is positive)"),
+    (2.0, "off by a factor of 2 (is there a ½ or a 2 that went missing or got added?)"),
+    (0.5, "off by a factor of 2 (is there a ½ or a 2 that went missing or got added?)"),
+    (1e3, "a factor of 1000: the unit looks wrong (metres and seconds, not mm or ms)"),
+    (1e-3, "a factor of 1/1000: the unit looks wrong (metres and seconds, not km)"),
+    (180 / math.pi, "this looks like degrees where radians were asked for"),
+    (math.pi / 180, "this looks like radians where degrees were asked for"),
+)
+
+
+def _as_array(answer, shape):
+    """The answer as a float array of ``shape``, or an error message."""
+    if isinstance(answer, (str, bytes, dict, set)) or answer is ...:
+        return None, f"expected a number{'' if shape == () else 's'}, got {type(answer).__name__}"
+    try:
+        a = np.asarray(answer, dtype=float)
+    except (TypeError, ValueError):
+        return None, f"expected a number{'' if shape == () else 's'}, got {answer!r:.60}"
+    if a.shape != shape and a.size == int(np.prod(shape)):
+        a = a.reshape(shape)
+    if a.shape != shape:
+        return None, f"expected shape {shape or 'a single number'}, got shape {a.shape}"
+    if not np.all(np.isfinite(a)):
+        return None, "the answer has a NaN or an infinity in it: something upstream failed"
+    return a, None
+
+
+def compare_number(exercise, answer, expected, rtol=1e-3, atol=0.0, unit="", hints=(),
+                   explain=""):
+    """Grade a number (or an array) against ``expected``; returns a :class:`Result`.
+
+    ``hints``: exercise-specific wrong answers, pairs (value, hint), tried before the
+    generic :data:`SLIPS`. ``explain``: a sentence added to a PASS.
+    """
+    if answer is None:
+        return Result(exercise, "NO ANSWER", "replace `answer = None` by your result")
+    exp = np.asarray(expected, dtype=float)
+    a, problem = _as_array(answer, exp.shape)
+    if problem:
+        return Result(exercise, "TRY AGAIN", problem)
+
+    def close(x, y):
+        return bool(np.allclose(x, y, rtol=rtol, atol=atol))
+
+    shown = (f"{float(a):.6g}" if a.ndim == 0 else np.array2string(a, precision=6)) + \
+        (f" {unit}" if unit else "")
+    if close(a, exp):
+        return Result(exercise, "PASS", f"{shown}. {explain}".strip())
+    for value, hint in hints:
+        if close(a, np.asarray(value, dtype=float)):
+            return Result(exercise, "TRY AGAIN", f"{shown}: {hint}")
+    for factor, hint in SLIPS:
+        if close(a, factor * exp) and not close(factor * exp, exp):
+            return Result(exercise, "TRY AGAIN", f"{shown}: {hint}")
+    return Result(exercise, "TRY AGAIN", f"{shown} is not it; re-read the exercise's hint")
+
+
+# --- the registry ---------------------------------------------------------------------------
+
+@dataclass(frozen=True)
+class Exercise:
+    """An exercise's id ("NN.k": notebook and number), title, and its grading."""
+
+    id: str
+    title: str
+    expected: Callable[..., Any]
+    grade: Callable[..., Result]
+    context: tuple = field(default=())      # names of the keyword arguments it needs
+
+
+EXERCISES: dict[str, Exercise] = {}
+
+
+def _exercise(id, title, context=()):
+    """Register the pair (``expected(**context)``, ``grade(answer, **context)``) as
+    exercise ``id``."""
+    def wrap(pair):
+        expected, grade = pair
+        EXERCISES[id] = Exercise(id, title, expected, grade, tuple(context))
+        return pair
+    return wrap
+
+
+def check(exercise_id: str, answer, **context) -> Result:
+    """Grade ``answer`` to exercise ``exercise_id`` (see :data:`EXERCISES`)."""
+    if exercise_id not in EXERCISES:
+        raise KeyError(f"exercise_id must be one of {sorted(EXERCISES)}, got {exercise_id!r}")
+    ex = EXERCISES[exercise_id]
+    missing = [k for k in ex.context if k not in context]
+    if missing:
+        raise TypeError(f"check({exercise_id!r}, answer, ...) needs the keyword argument(s) "
+                        f"{missing}")
+    return ex.grade(answer, **context)
+
+
+def claim(statement: str, value, expected=None, rtol=None, atol=None):
+    """Assert what the prose says: ``value ≈ expected`` (within ``rtol``/``atol``), or,
+    with ``expected`` None, that ``value`` is true. Prints the statement with the
+    computed value; raises AssertionError naming the statement when it does not hold."""
+    if expected is None:
+        if not bool(value):
+            raise AssertionError(f"the notebook's prose says {statement!r}, and it does not "
+                                 f"hold any more")
+        print(f"✓ {statement}")
+        return
+    v = np.asarray(value, dtype=float)
+    rtol = 1e-2 if rtol is None else rtol
+    atol = 0.0 if atol is None else atol
+    if not np.allclose(v, expected, rtol=rtol, atol=atol):
+        raise AssertionError(f"the notebook's prose says {statement!r}; the code now gives "
+                             f"{np.array2string(v, precision=6)}, expected {expected} "
+                             f"(rtol {rtol}, atol {atol})")
+    print(f"✓ {statement}  (computed {np.array2string(v, precision=6)})")
+
+
+# --- notebook 01 ----------------------------------------------------------------------------
+
+def _ex_01_1():
+    def expected(c=0.6, mu1=2.0):
+        return -c / mu1                          # ë + λ1 ė + μ1 e = −c at rest: e = −c/μ1
+
+    def grade(answer, c=0.6, mu1=2.0):
+        e = expected(c, mu1)
+        return compare_number("01.1", answer, e, rtol=1e-3, unit="",
+                              hints=[(c, "that is c itself: divide by the stiffness μ1"),
+                                     (-c / (2 * mu1), "at rest ė = ë = 0, so μ1 e = −c")],
+                              explain="The PD law's acceleration error constant is μ1.")
+    return expected, grade
+
+
+_exercise("01.1", "the constant error of a PD law on a parabola")(_ex_01_1())
+
+
+def _ex_01_2():
+    def expected(system, x0, y0, parameter_values=None):
+        import sympy as sp
+        g0 = system.output.subs({system.x[0][i]: x0[0][i] for i in range(system.n)})
+        g0 = g0.subs(parameter_values or {})
+        return np.asarray(sp.Matrix(g0), dtype=float).ravel() - np.asarray(y0, dtype=float)
+
+    def grade(answer, system, x0, y0, parameter_values=None):
+        import sympy as sp
+
+        from theory import LawOrderError, untrackable_target
+        if answer is None:
+            return Result("01.2", "NO ANSWER", "replace `answer = None` by your law, a sympy "
+                          "Matrix of one expression in x, ẋ, y*, ẏ*")
+        if not isinstance(answer, (sp.MatrixBase, list, tuple)):
+            return Result("01.2", "TRY AGAIN", f"the law should be a sympy Matrix (or a list) "
+                          f"of {system.n} expression(s), got {type(answer).__name__}")
+        law = sp.Matrix(answer)
+        if law.shape != (system.n, 1):
+            return Result("01.2", "TRY AGAIN", f"the law should have {system.n} row(s), "
+                          f"got shape {law.shape}")
+        try:
+            cx = untrackable_target(system, law, x0, y0, 5.0, parameter_values)
+        except LawOrderError:
+            return Result("01.2", "TRY AGAIN", "your law uses ÿ*: Theorem 3.1 is about laws "
+                          "that use the target only up to ẏ* (that law tracks, notebook 02)")
+        except (ValueError, TypeError) as exc:
+            return Result("01.2", "TRY AGAIN", f"the library refused the law: {exc}")
+        if cx.status != "ok":
+            return Result("01.2", "TRY AGAIN", f"the augmented run stopped ({cx.status}): "
+                          f"{cx.message}; try a law that keeps x bounded")
+        e0 = expected(system, x0, y0, parameter_values)
+        if not np.allclose(cx.expected_error, e0, atol=1e-12) or cx.max_deviation > 1e-7:
+            return Result("01.2", "TRY AGAIN", "the error moved: is the law of the form "
+                          "(3.2)?")
+        return Result("01.2", "PASS", f"your law never catches its target: e ≡ "
+                      f"g(x0) − y0 = {e0[0]:.6g} to {cx.max_deviation:.1e} over 5 s")
+    return expected, grade
+
+
+_exercise("01.2", "your own law, and its untrackable target",
+          context=("system", "x0", "y0", "parameter_values"))(_ex_01_2())
+
+
+def _ex_01_3():
+    def expected(l2, angle=math.pi / 2):
+        return 2 * l2 * math.sin(angle / 2)      # a chord of the circle of radius l2
+
+    def grade(answer, l2, angle=math.pi / 2):
+        return compare_number("01.3", answer, expected(l2, angle), rtol=1e-6, unit="m",
+                              hints=[(2 * l2, "that is the bound for Δ = (0, π); here the "
+                                      "elbow turns by π/2"),
+                                     (l2, "the tip moves along a chord of the circle of "
+                                      "radius l2, not its radius")],
+                              explain="a = 2 l2 sin(π/4) = √2 l2, whatever q.")
+    return expected, grade
+
+
+_exercise("01.3", "the bound a for Δ = (0, π/2)", context=("l2",))(_ex_01_3())
+
+
+# --- notebook 02 ----------------------------------------------------------------------------
+
+def _ex_02_1():
+    def expected(gains=(1.0, 1.0, 2.0)):
+        import sympy as sp
+        z = sp.Symbol("z")
+        roots = sp.Poly(z**3 + sum(g * z**(2 - i) for i, g in enumerate(gains)), z).nroots(n=30)
+        return float(max(sp.re(r) for r in roots))
+
+    def grade(answer, gains=(1.0, 1.0, 2.0)):
+        r = expected(gains)
+        return compare_number("02.1", answer, r, rtol=1e-6,
+                              hints=[(-r, "that is minus the largest real part: which root "
+                                      "is the problem, the one furthest right?")],
+                              explain="a complex pair in the right half-plane: not Hurwitz "
+                              "(the Hurwitz determinant λ1λ2 − λ3 = −1 < 0 says so too).")
+    return expected, grade
+
+
+_exercise("02.1", "the unstable root of z³ + z² + z + 2")(_ex_02_1())
+
+
+def _tc(lam1, mu1):
+    return min(2 / lam1, 2 * lam1 / mu1)         # the Jury conditions of the sampled loop
+
+
+def _ex_02_2():
+    def expected():
+        return np.array([_tc(4, 3), _tc(2, 5)])
+
+    def grade(answer):
+        e = expected()
+        return compare_number("02.2", answer, e, rtol=1e-3, unit="s",
+                              hints=[(e[::-1], "the two values are swapped: (4, 3) first"),
+                                     ([1 / 4, 1 / 2], "that is 1/λ1; the condition is "
+                                      "T < 2/λ1 (and T < 2λ1/μ1)"),
+                                     ([2 / 3, 2 / 5], "that is 2/μ1; look at both Jury "
+                                      "conditions: T < 2/λ1 and T < 2λ1/μ1")],
+                              explain="T_c = min(2/λ1, 2λ1/μ1): 0.5 s and 0.8 s.")
+    return expected, grade
+
+
+_exercise("02.2", "two critical sampling periods")(_ex_02_2())
+
+
+def _ex_02_3():
+    def expected():
+        return 1.0          # the held p̈* is late by ≈ T/2: an error first order in T
+
+    def grade(answer):
+        return compare_number("02.3", answer, 1.0, rtol=0.0, atol=0.05,
+                              hints=[(2.0, "second order would mean the lag came from a "
+                                      "truncation error; the held feedforward is late by "
+                                      "about T/2, a first-order effect"),
+                                     (0.5, "fit log(lag) against log(T), not lag against T²")],
+                              explain="first order: the feedforward is late by about T/2.")
+    return expected, grade
+
+
+_exercise("02.3", "the exponent of the steady lag in T")(_ex_02_3())
+
+
+# --- notebook 03 ----------------------------------------------------------------------------
+
+def _ex_03_1():
+    def expected(last_link=0.8):
+        return 2 * last_link        # Δ = π about the last axis mirrors p across it
+
+    def grade(answer, last_link=0.8):
+        return compare_number("03.1", answer, expected(last_link), rtol=1e-9, unit="m",
+                              hints=[(1.0, "that is the paper arm's 2l; build the arm with "
+                                      "l6 = 0.8")],
+                              explain="2l, at every configuration.")
+    return expected, grade
+
+
+_exercise("03.1", "the 2l property of another arm")(_ex_03_1())
+
+
+def _ex_03_2():
+    def expected(model, theta):
+        from robot import dynamics
+        return dynamics.bias_forces(model, np.asarray(theta, float), np.zeros(model.dof))
+
+    def grade(answer, model, theta):
+        return compare_number("03.2", answer, expected(model, theta), rtol=1e-5, atol=1e-6,
+                              unit="N·m",
+                              explain="B(θ, 0) = ∂V/∂θ: at rest only gravity is left.")
+    return expected, grade
+
+
+_exercise("03.2", "B(θ, 0) as the gradient of V", context=("model", "theta"))(_ex_03_2())
+
+
+def _ex_03_3():
+    def expected(model, theta, dtheta):
+        from robot import dynamics
+        # dT/dt = −dV/dt = −(∂V/∂θ)·θ̇ = −B(θ, 0)·θ̇ when Q = 0
+        return -float(dynamics.bias_forces(model, np.asarray(theta, float),
+                                           np.zeros(model.dof)) @ np.asarray(dtheta, float))
+
+    def grade(answer, model, theta, dtheta):
+        return compare_number("03.3", answer, expected(model, theta, dtheta), rtol=1e-4,
+                              unit="W", explain="dT/dt = −B(θ, 0)·θ̇ = −dV/dt.")
+    return expected, grade
+
+
+_exercise("03.3", "the power balance dT/dt = −dV/dt",
+          context=("model", "theta", "dtheta"))(_ex_03_3())
+
+
+# --- notebook 04 ----------------------------------------------------------------------------
+
+def _ex_04_1():
+    def expected(controller, t_final):
+        import dataclasses
+
+        from robot.simulate import simulate
+        r = simulate(dataclasses.replace(controller, null_damping=2.0), t_final, hold="torque")
+        return float(r.err[-1])
+
+    def grade(answer, controller, t_final):
+        e = expected(controller, t_final)
+        return compare_number("04.1", answer, e, rtol=1e-6, unit="m",
+                              explain="the damping removes the self-motion that made the "
+                              "Coriolis torques turn inside each period.")
+    return expected, grade
+
+
+_exercise("04.1", "the Q-held error with null-space damping k = 2",
+          context=("controller", "t_final"))(_ex_04_1())
+
+
+def _ex_04_2():
+    def expected(d_a=0.1):
+        return math.degrees(2 * math.asin(d_a / 2))   # chord 2 sin(ψ/2) = d_a
+
+    def grade(answer, d_a=0.1):
+        e = expected(d_a)
+        return compare_number("04.2", answer, e, rtol=1e-5, unit="°",
+                              hints=[(math.degrees(math.asin(d_a)), "sin ψ = d_a is the "
+                                      "perpendicular distance; ‖n* − n‖ is the chord, "
+                                      "2 sin(ψ/2)"),
+                                     (math.degrees(d_a), "d_a is not the angle itself: "
+                                      "d_a = 2 sin(ψ/2)")],
+                              explain="ψ = 2 asin(d_a/2): below 6° as the paper says.")
+    return expected, grade
+
+
+_exercise("04.2", "the angle of d_a = 0.1")(_ex_04_2())
+
+
+def _ex_04_3():
+    def expected(model, controller, lam2=4.0):
+        from robot import kinematics
+        from robot.model import PHI0, THETA0
+        n, _, _ = kinematics.pointing(model, THETA0, PHI0)
+        d = controller.target.jet(0.0)[0] - kinematics.gripper_root(model, THETA0)
+        D0 = 0.5 * float(np.sum((d / np.linalg.norm(d) - n) ** 2))
+        return math.log(D0 / controller.D_s) / lam2   # D = D0 exp(−λ2 t) while active
+
+    def grade(answer, model, controller, lam2=4.0):
+        e = expected(model, controller, lam2)
+        return compare_number("04.3", answer, e, rtol=1e-3, unit="s",
+                              hints=[(2 * e, "that is the time for λ2 = 2, the paper's gain: "
+                                      "use λ2 = 4")],
+                              explain="D(t) = D(0) e^{−λ2 t} until D = D_s.")
+    return expected, grade
+
+
+_exercise("04.3", "the first switch for λ2 = 4",
+          context=("model", "controller"))(_ex_04_3())
+
+
+# --- notebook 05 ----------------------------------------------------------------------------
+
+STRICT = dict(radius=0.01, direction=0.08, dwell=1.0)
+
+
+def _ex_05_1():
+    def _times(controller, t_final, period):
+        from robot.metrics import GraspCriterion, time_to_grasp
+        from robot.preflight import whole_periods
+        from robot.simulate import simulate
+        run = simulate(controller, whole_periods(t_final, period), period=period,
+                       hold="acceleration")
+        return [math.inf if t is None else t for t in
+                (time_to_grasp(run, GraspCriterion(**STRICT)), time_to_grasp(run))]
+
+    def expected(controller, t_final, period=0.01):
+        return _times(controller, t_final, period)[0]
+
+    def grade(answer, controller, t_final, period=0.01):
+        strict, default = _times(controller, t_final, period)
+        if answer is None:
+            return Result("05.1", "NO ANSWER", "replace `answer = None` by the time-to-grasp "
+                          "in seconds (math.inf if there is none)")
+        if strict == math.inf:
+            ok = isinstance(answer, float) and answer == math.inf
+            return Result("05.1", "PASS" if ok else "TRY AGAIN",
+                          "no grasp under the strict criterion" if ok else
+                          "under the strict criterion there is no grasp: answer math.inf")
+        return compare_number("05.1", answer, strict, rtol=1e-9, unit="s",
+                              hints=[(default, "that is the time-to-grasp under the default "
+                                      "criterion; use r = 0.01 m, d = 0.08 and a dwell of "
+                                      "1 s")])
+    return expected, grade
+
+
+_exercise("05.1", "time-to-grasp under a stricter criterion",
+          context=("controller", "t_final"))(_ex_05_1())
+
+
+def _ex_05_2():
+    def expected(controller, t_final, values=(1.0, 2.0, 4.0, 8.0)):
+        import dataclasses
+
+        from robot.metrics import time_to_grasp
+        from robot.simulate import simulate
+        best = {}
+        for lam2 in values:
+            r = simulate(dataclasses.replace(controller, lam2=lam2), t_final,
+                         hold="acceleration")
+            ttg = time_to_grasp(r)
+            best[lam2] = math.inf if ttg is None else ttg
+        return min(best, key=best.get)
+
+    def grade(answer, controller, t_final, values=(1.0, 2.0, 4.0, 8.0)):
+        e = expected(controller, t_final, values)
+        wrong = [(max(values), "the largest λ2 makes d_a fall fastest, but time-to-grasp waits "
+                  "for the sampled saw-tooth of d_a to stay below d for a whole dwell"),
+                 (2.0, "2 is the paper's λ2; did you time the runs, or assume the paper's "
+                  "choice is the best?")]
+        return compare_number("05.2", answer, e, rtol=1e-9,
+                              hints=[w for w in wrong if w[0] != e],
+                              explain="the fastest decay is not the earliest grasp.")
+    return expected, grade
+
+
+_exercise("05.2", "the λ2 with the earliest grasp", context=("controller", "t_final"))(
+    _ex_05_2())
+
+
+#: the design task of notebook 05: grasp within this time on the paper's scenario
+DESIGN_DEADLINE = 4.0
+
+
+def _ex_05_3():
+    def expected(controller):
+        return DESIGN_DEADLINE
+
+    def grade(answer, controller):
+        import dataclasses
+
+        from robot.metrics import time_to_grasp
+        from robot.simulate import simulate
+        from theory import NotHurwitzError, check_hurwitz
+        if answer is None:
+            return Result("05.3", "NO ANSWER", "set `answer = dict(lam1=…, mu1=…, lam2=…, "
+                          "T=…)`")
+        keys = {"lam1", "mu1", "lam2", "T"}
+        if not isinstance(answer, dict) or set(answer) != keys:
+            return Result("05.3", "TRY AGAIN", f"the answer is a dict with the keys "
+                          f"{sorted(keys)}, got {answer!r:.80}")
+        try:
+            lam1, mu1, lam2, T = (float(answer[k]) for k in ("lam1", "mu1", "lam2", "T"))
+        except (TypeError, ValueError):
+            return Result("05.3", "TRY AGAIN", "every value must be a number")
+        try:
+            check_hurwitz((lam1, mu1))
+        except NotHurwitzError:
+            return Result("05.3", "TRY AGAIN", "s² + λ1 s + μ1 is not Hurwitz: take λ1, μ1 > 0")
+        if not lam2 > 0:
+            return Result("05.3", "TRY AGAIN", "λ2 must be > 0 for D to decay, (4.7)")
+        if not 0 < T < _tc(lam1, mu1):
+            return Result("05.3", "TRY AGAIN", f"T = {T:g} s is not below T_c = "
+                          f"min(2/λ1, 2λ1/μ1) = {_tc(lam1, mu1):.4g} s: the sampled loop "
+                          f"is unstable")
+        from robot.preflight import whole_periods
+        ctrl = dataclasses.replace(controller, lam1=lam1, mu1=mu1, lam2=lam2)
+        # the deadline plus the dwell and a margin, in whole periods
+        run = simulate(ctrl, whole_periods(DESIGN_DEADLINE + 1.0, T), period=T,
+                       hold="acceleration")
+        if run.status != "ok":
+            return Result("05.3", "TRY AGAIN", f"the run stopped: {run.status} at "
+                          f"{run.t[-1]:.2f} s ({run.message})")
+        ttg = time_to_grasp(run)
+        if ttg is None or ttg > DESIGN_DEADLINE:
+            got = "never grasps" if ttg is None else f"grasps at {ttg:.2f} s"
+            return Result("05.3", "TRY AGAIN", f"the arm {got}; the deadline is "
+                          f"{DESIGN_DEADLINE:g} s (faster poles? a smaller T? what limits "
+                          f"d_a?)")
+        return Result("05.3", "PASS", f"grasped at {ttg:.2f} s ≤ {DESIGN_DEADLINE:g} s with "
+                      f"T = {T:g} s < T_c = {_tc(lam1, mu1):.3g} s")
+    return expected, grade
+
+
+_exercise("05.3", "design: grasp within the deadline", context=("controller",))(_ex_05_3())
