@@ -11,7 +11,8 @@ Two functions are used in the notebooks:
     ``None``. A check never raises on a wrong answer.
 
 ``claim(statement, value, expected=None, rtol=..., atol=...)``
-    asserts a number or comparison that the notebook's prose states, so that an edit
+    asserts a number or comparison that the notebook's prose states (default tolerance
+    rtol = 1e-2; an ``atol`` alone is the whole tolerance), so that an edit
     that changes the outputs fails the notebook (the tests run every notebook). Every
     number in a notebook's prose appears in the statement of one of its claims
     (``tests/test_course.py`` checks this).
@@ -122,17 +123,18 @@ class Exercise:
     expected: Callable[..., Any]
     grade: Callable[..., Result]
     context: tuple = field(default=())      # names of the keyword arguments it needs
+    placeholder: str = "replace `answer = None` by your result"
 
 
 EXERCISES: dict[str, Exercise] = {}
 
 
-def _exercise(id, title, context=()):
+def _exercise(id, title, context=(), placeholder=Exercise.placeholder):
     """Register the pair (``expected(**context)``, ``grade(answer, **context)``) as
-    exercise ``id``."""
+    exercise ``id``; ``placeholder`` is what NO ANSWER says."""
     def wrap(pair):
         expected, grade = pair
-        EXERCISES[id] = Exercise(id, title, expected, grade, tuple(context))
+        EXERCISES[id] = Exercise(id, title, expected, grade, tuple(context), placeholder)
         return pair
     return wrap
 
@@ -146,6 +148,8 @@ def check(exercise_id: str, answer, **context) -> Result:
     if missing:
         raise TypeError(f"check({exercise_id!r}, answer, ...) needs the keyword argument(s) "
                         f"{missing}")
+    if answer is None:
+        return Result(exercise_id, "NO ANSWER", ex.placeholder)
     return ex.grade(answer, **context)
 
 
@@ -160,7 +164,8 @@ def claim(statement: str, value, expected=None, rtol=None, atol=None):
         print(f"✓ {statement}")
         return
     v = np.asarray(value, dtype=float)
-    rtol = 1e-2 if rtol is None else rtol
+    if rtol is None:
+        rtol = 1e-2 if atol is None else 0.0     # an atol alone is the whole tolerance
     atol = 0.0 if atol is None else atol
     if not np.allclose(v, expected, rtol=rtol, atol=atol):
         raise AssertionError(f"the notebook's prose says {statement!r}; the code now gives "
@@ -198,9 +203,6 @@ def _ex_01_2():
         import sympy as sp
 
         from theory import LawOrderError, untrackable_target
-        if answer is None:
-            return Result("01.2", "NO ANSWER", "replace `answer = None` by your law, a sympy "
-                          "Matrix of one expression in x, ẋ, y*, ẏ*")
         if not isinstance(answer, (sp.MatrixBase, list, tuple)):
             return Result("01.2", "TRY AGAIN", f"the law should be a sympy Matrix (or a list) "
                           f"of {system.n} expression(s), got {type(answer).__name__}")
@@ -208,8 +210,12 @@ def _ex_01_2():
         if law.shape != (system.n, 1):
             return Result("01.2", "TRY AGAIN", f"the law should have {system.n} row(s), "
                           f"got shape {law.shape}")
+        from theory.integrate import SolverSettings
+        # a step budget: a law that makes the closed loop stiff or run away stops in a few
+        # seconds with a message instead of grinding through the default 500 000 steps
+        budget = SolverSettings(method="DOP853", rtol=1e-12, atol=1e-12, max_steps=10_000)
         try:
-            cx = untrackable_target(system, law, x0, y0, 5.0, parameter_values)
+            cx = untrackable_target(system, law, x0, y0, 5.0, parameter_values, budget)
         except LawOrderError:
             return Result("01.2", "TRY AGAIN", "your law uses ÿ*: Theorem 3.1 is about laws "
                           "that use the target only up to ẏ* (that law tracks, notebook 02)")
@@ -217,7 +223,7 @@ def _ex_01_2():
             return Result("01.2", "TRY AGAIN", f"the library refused the law: {exc}")
         if cx.status != "ok":
             return Result("01.2", "TRY AGAIN", f"the augmented run stopped ({cx.status}): "
-                          f"{cx.message}; try a law that keeps x bounded")
+                          f"{cx.integration.message}; try a law that keeps x bounded")
         e0 = expected(system, x0, y0, parameter_values)
         if not np.allclose(cx.expected_error, e0, atol=1e-12) or cx.max_deviation > 1e-7:
             return Result("01.2", "TRY AGAIN", "the error moved: is the law of the form "
@@ -228,7 +234,9 @@ def _ex_01_2():
 
 
 _exercise("01.2", "your own law, and its untrackable target",
-          context=("system", "x0", "y0", "parameter_values"))(_ex_01_2())
+          context=("system", "x0", "y0", "parameter_values"),
+          placeholder="replace `answer = None` by your law, a sympy Matrix of one "
+                      "expression in x, ẋ, y*, ẏ*")(_ex_01_2())
 
 
 def _ex_01_3():
@@ -260,8 +268,9 @@ def _ex_02_1():
     def grade(answer, gains=(1.0, 1.0, 2.0)):
         r = expected(gains)
         return compare_number("02.1", answer, r, rtol=1e-6,
-                              hints=[(-r, "that is minus the largest real part: which root "
-                                      "is the problem, the one furthest right?")],
+                              hints=[(-r, "the sign is wrong: that is minus the largest real "
+                                      "part; which root is the problem, the one furthest "
+                                      "right?")],
                               explain="a complex pair in the right half-plane: not Hurwitz "
                               "(the Hurwitz determinant λ1λ2 − λ3 = −1 < 0 says so too).")
     return expected, grade
@@ -362,45 +371,27 @@ _exercise("03.3", "the power balance dT/dt = −dV/dt",
 # --- notebook 04 ----------------------------------------------------------------------------
 
 def _ex_04_1():
-    def expected(controller, t_final):
-        import dataclasses
-
-        from robot.simulate import simulate
-        r = simulate(dataclasses.replace(controller, null_damping=2.0), t_final, hold="torque")
-        return float(r.err[-1])
-
-    def grade(answer, controller, t_final):
-        e = expected(controller, t_final)
-        return compare_number("04.1", answer, e, rtol=1e-6, unit="m",
-                              explain="the damping removes the self-motion that made the "
-                              "Coriolis torques turn inside each period.")
-    return expected, grade
-
-
-_exercise("04.1", "the Q-held error with null-space damping k = 2",
-          context=("controller", "t_final"))(_ex_04_1())
-
-
-def _ex_04_2():
     def expected(d_a=0.1):
         return math.degrees(2 * math.asin(d_a / 2))   # chord 2 sin(ψ/2) = d_a
 
     def grade(answer, d_a=0.1):
         e = expected(d_a)
-        return compare_number("04.2", answer, e, rtol=1e-5, unit="°",
+        return compare_number("04.1", answer, e, rtol=1e-5, unit="°",
                               hints=[(math.degrees(math.asin(d_a)), "sin ψ = d_a is the "
                                       "perpendicular distance; ‖n* − n‖ is the chord, "
                                       "2 sin(ψ/2)"),
                                      (math.degrees(d_a), "d_a is not the angle itself: "
-                                      "d_a = 2 sin(ψ/2)")],
+                                      "d_a = 2 sin(ψ/2)"),
+                                     (d_a, "that is d_a; the angle is ψ = 2 asin(d_a/2), in "
+                                      "degrees")],
                               explain="ψ = 2 asin(d_a/2): below 6° as the paper says.")
     return expected, grade
 
 
-_exercise("04.2", "the angle of d_a = 0.1")(_ex_04_2())
+_exercise("04.1", "the angle of d_a = 0.1")(_ex_04_1())
 
 
-def _ex_04_3():
+def _ex_04_2():
     def expected(model, controller, lam2=4.0):
         from robot import kinematics
         from robot.model import PHI0, THETA0
@@ -411,15 +402,36 @@ def _ex_04_3():
 
     def grade(answer, model, controller, lam2=4.0):
         e = expected(model, controller, lam2)
-        return compare_number("04.3", answer, e, rtol=1e-3, unit="s",
-                              hints=[(2 * e, "that is the time for λ2 = 2, the paper's gain: "
-                                      "use λ2 = 4")],
+        return compare_number("04.2", answer, e, rtol=1e-3, unit="s",
+                              hints=[(2 * e, "a factor of 2 too late: that is the time for "
+                                      "λ2 = 2, the paper's gain; use λ2 = 4")],
                               explain="D(t) = D(0) e^{−λ2 t} until D = D_s.")
     return expected, grade
 
 
-_exercise("04.3", "the first switch for λ2 = 4",
-          context=("model", "controller"))(_ex_04_3())
+_exercise("04.2", "the first switch for λ2 = 4",
+          context=("model", "controller"))(_ex_04_2())
+
+
+
+def _ex_04_3():
+    def expected(controller, t_final):
+        import dataclasses
+
+        from robot.simulate import simulate
+        r = simulate(dataclasses.replace(controller, null_damping=2.0), t_final, hold="torque")
+        return float(r.err[-1])
+
+    def grade(answer, controller, t_final):
+        e = expected(controller, t_final)
+        return compare_number("04.3", answer, e, rtol=1e-6, unit="m",
+                              explain="the damping removes the self-motion that made the "
+                              "Coriolis torques turn inside each period.")
+    return expected, grade
+
+
+_exercise("04.3", "the Q-held error with null-space damping k = 2",
+          context=("controller", "t_final"))(_ex_04_3())
 
 
 # --- notebook 05 ----------------------------------------------------------------------------
@@ -442,9 +454,6 @@ def _ex_05_1():
 
     def grade(answer, controller, t_final, period=0.01):
         strict, default = _times(controller, t_final, period)
-        if answer is None:
-            return Result("05.1", "NO ANSWER", "replace `answer = None` by the time-to-grasp "
-                          "in seconds (math.inf if there is none)")
         if strict == math.inf:
             ok = isinstance(answer, float) and answer == math.inf
             return Result("05.1", "PASS" if ok else "TRY AGAIN",
@@ -458,7 +467,9 @@ def _ex_05_1():
 
 
 _exercise("05.1", "time-to-grasp under a stricter criterion",
-          context=("controller", "t_final"))(_ex_05_1())
+          context=("controller", "t_final"),
+          placeholder="replace `answer = None` by the time-to-grasp in seconds (math.inf if "
+                      "there is none)")(_ex_05_1())
 
 
 def _ex_05_2():
@@ -505,9 +516,6 @@ def _ex_05_3():
         from robot.metrics import time_to_grasp
         from robot.simulate import simulate
         from theory import NotHurwitzError, check_hurwitz
-        if answer is None:
-            return Result("05.3", "NO ANSWER", "set `answer = dict(lam1=…, mu1=…, lam2=…, "
-                          "T=…)`")
         keys = {"lam1", "mu1", "lam2", "T"}
         if not isinstance(answer, dict) or set(answer) != keys:
             return Result("05.3", "TRY AGAIN", f"the answer is a dict with the keys "
@@ -545,4 +553,5 @@ def _ex_05_3():
     return expected, grade
 
 
-_exercise("05.3", "design: grasp within the deadline", context=("controller",))(_ex_05_3())
+_exercise("05.3", "design: grasp within the deadline", context=("controller",),
+          placeholder="set `answer = dict(lam1=…, mu1=…, lam2=…, T=…)`")(_ex_05_3())

@@ -130,7 +130,7 @@ INPUTS = {
 STRUCTURAL = re.compile(
     r"(\((\d\.\d+[a-z]?)\)|(Theorems?|Figs?\.|Figures?|Sections?|erratum|errata|issue|"
     r"notebook|Python|≥)\s*[\d.,–and ]+|\d+(\.\d+)?\s*(s wall|minutes?|µs|KB|MB|GiB|cores?|"
-    r"-core|lines)|\d{4}|0\d_)")
+    r"-core|lines)|(?<![\d.])\d{4}(?![\d.])|0\d_)")
 NUMBER = re.compile(r"(?<![\w.])\d+(?:\.\d+)?(?:e-?\d+)?")
 
 

@@ -1,5 +1,14 @@
-"""The course notebooks: stored without outputs, and each runs top to bottom in a fresh
-kernel (with ZH_NOTEBOOK_FAST=1, which shortens the long horizons)."""
+"""The course notebooks: one source, a student and a teacher version, each run top to bottom.
+
+The teacher version must pass every exercise check; the student version must run with every
+answer still the placeholder (so no exercise leans on another's solution) and show no
+solution. Every number in the prose is asserted by a ``claim(...)`` in the same notebook,
+each notebook has objectives and a 90-minute route, and notebook 05's fast mode still shows
+each kind of outcome a sweep can have (diverged, singular, never grasped) as such.
+"""
+import ast
+import re
+import sys
 from pathlib import Path
 
 import nbformat
@@ -7,30 +16,268 @@ import pytest
 
 nbclient = pytest.importorskip("nbclient")
 
-NOTEBOOKS = sorted((Path(__file__).parent.parent / "notebooks").glob("*.ipynb"))
+FOLDER = Path(__file__).parent.parent / "notebooks"
+sys.path.insert(0, str(FOLDER))
+import build  # noqa: E402  (notebooks/build.py)
+import checks  # noqa: E402  (notebooks/checks.py)
+
+NOTEBOOKS = build.notebooks(FOLDER)
+IDS = [p.stem[:2] for p in NOTEBOOKS]
+
+
+def _read(path):
+    return nbformat.read(path, as_version=4)
+
+
+def _tags(cell):
+    return cell.metadata.get("tags", [])
 
 
 def test_there_are_five_lessons():
-    assert [p.name[:2] for p in NOTEBOOKS] == ["01", "02", "03", "04", "05"]
+    assert IDS == ["01", "02", "03", "04", "05"]
 
 
-@pytest.mark.parametrize("path", NOTEBOOKS, ids=[p.stem for p in NOTEBOOKS])
-def test_stored_without_outputs_and_with_exercises(path):
-    nb = nbformat.read(path, as_version=4)
+# --- structure of the source ----------------------------------------------------------------
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=IDS)
+def test_stored_without_outputs(path):
+    nb = _read(path)
     nbformat.validate(nb)
     code = [c for c in nb.cells if c.cell_type == "code"]
     assert all(c.outputs == [] and c.execution_count is None for c in code), \
         "strip the outputs before committing (see README, Notebooks)"
-    exercises = [c for c in nb.cells if c.cell_type == "markdown"
-                 and c.source.startswith("### Exercise")]
-    solutions = [c for c in code if "solution" in c.metadata.get("tags", [])]
-    assert 2 <= len(exercises) <= 4 and len(solutions) == len(exercises)
 
 
-@pytest.mark.parametrize("path", NOTEBOOKS, ids=[p.stem for p in NOTEBOOKS])
-def test_runs_top_to_bottom(path, monkeypatch):
-    monkeypatch.setenv("ZH_NOTEBOOK_FAST", "1")
-    nb = nbformat.read(path, as_version=4)
-    client = nbclient.NotebookClient(nb, timeout=300, kernel_name="python3",
-                                     resources={"metadata": {"path": str(path.parent)}})
-    client.execute()          # raises CellExecutionError on the first failing cell
+CHECK_CALL = re.compile(r'^check\("(\d\d\.\d)", answer\b', re.M)
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=IDS)
+def test_every_exercise_is_prompt_student_solution_check(path):
+    """### Exercise → `answer = None` (student) → #### Solution (md) + code (solution) → check."""
+    cells = _read(path).cells
+    starts = [i for i, c in enumerate(cells) if c.cell_type == "markdown"
+              and c.source.startswith("### Exercise")]
+    assert 2 <= len(starts) <= 4
+    used = []
+    for k, i in enumerate(starts, start=1):
+        prompt, student, sol_md, sol, chk = cells[i:i + 5]
+        assert prompt.source.startswith(f"### Exercise {k}")
+        assert student.cell_type == "code" and _tags(student) == ["student"]
+        assert re.fullmatch(r"answer = None  # .+", student.source.strip()), student.source
+        assert sol_md.cell_type == "markdown" and _tags(sol_md) == ["solution"]
+        assert sol_md.source.startswith(f"#### Solution to exercise {k}")
+        assert sol.cell_type == "code" and _tags(sol) == ["solution"]
+        assert re.search(r"^answer = ", sol.source, re.M), "the solution sets `answer`"
+        assert chk.cell_type == "code" and not _tags(chk)
+        ids = CHECK_CALL.findall(chk.source)
+        assert ids == [f"{path.stem[:2]}.{k}"], chk.source
+        used += ids
+    tagged = [c for c in cells if {"student", "solution"} & set(_tags(c))]
+    assert len(tagged) == 3 * len(starts), "student/solution tags only on exercise cells"
+    assert sorted(used) == sorted(e for e in checks.EXERCISES if e[:2] == path.stem[:2])
+
+
+def _defined(tree):
+    names = set()
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Name) and isinstance(node.ctx, ast.Store):
+            names.add(node.id)
+        elif isinstance(node, (ast.Import, ast.ImportFrom)):
+            names.update((a.asname or a.name).split(".")[0] for a in node.names)
+        elif isinstance(node, (ast.FunctionDef, ast.ClassDef)):
+            names.add(node.name)
+        elif isinstance(node, ast.arg):
+            names.add(node.arg)
+    return names
+
+
+def _used(tree):
+    return {n.id for n in ast.walk(tree) if isinstance(n, ast.Name) and isinstance(n.ctx, ast.Load)}
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=IDS)
+def test_no_cell_leans_on_another_exercises_solution(path):
+    """A name a cell reads must be defined outside the solutions (or in the cell itself):
+    otherwise removing one solution would break a later cell, as an import made only in an
+    earlier solution once did."""
+    cells = [c for c in _read(path).cells if c.cell_type == "code"]
+    common, only_in_solutions = set(dir(__builtins__)) | {"display"}, set()
+    for c in cells:
+        tree = ast.parse(c.source)
+        own = _defined(tree)
+        leaning = (_used(tree) - own - common) & only_in_solutions
+        assert not leaning, f"uses {sorted(leaning)} from another solution:\n{c.source}"
+        if "solution" in _tags(c):
+            only_in_solutions |= own - common
+        else:
+            common |= own
+            only_in_solutions -= own
+
+
+# --- the two versions -----------------------------------------------------------------------
+
+def test_versions_drop_the_right_cells():
+    nb = _read(NOTEBOOKS[0])
+    student, teacher = build.version_of(nb, "student"), build.version_of(nb, "teacher")
+    assert not any("solution" in _tags(c) for c in student.cells)
+    assert not any("student" in _tags(c) for c in teacher.cells)
+    assert len(student.cells) + len(teacher.cells) == 2 * len(nb.cells) - sum(
+        1 for c in nb.cells if {"student", "solution"} & set(_tags(c)))
+    with pytest.raises(ValueError, match="version must be one of"):
+        build.version_of(nb, "answers")
+
+
+def test_build_command_writes_both_versions_with_the_checks(tmp_path):
+    assert build.main(["--out", str(tmp_path)]) == 0
+    for version in build.VERSIONS:
+        folder = tmp_path / version
+        assert (folder / "checks.py").read_text() == (FOLDER / "checks.py").read_text()
+        assert sorted(p.name for p in folder.glob("*.ipynb")) == [p.name for p in NOTEBOOKS]
+        for p in folder.glob("*.ipynb"):
+            assert _read(p).metadata["course_version"] == version
+
+
+def _solution_lines():
+    """Every distinctive line of the solution cells, i.e. one that no other cell has (plot
+    boilerplate is shared): the student version must not hold any."""
+    solution, other = set(), set()
+    for path in NOTEBOOKS:
+        for c in _read(path).cells:
+            if c.cell_type == "code":
+                lines = {ln.strip() for ln in c.source.splitlines()
+                         if len(ln.strip()) > 25 and not ln.strip().startswith("#")}
+                (solution if "solution" in _tags(c) else other).update(lines)
+    return solution - other
+
+
+def _run(path, version):
+    nb = build.version_of(_read(path), version)
+    nbclient.NotebookClient(nb, timeout=600, kernel_name="python3",
+                            resources={"metadata": {"path": str(FOLDER)}}).execute()
+    return nb
+
+
+@pytest.fixture(scope="module")
+def executed():
+    """Each notebook in each version, run once in a fresh kernel with ZH_NOTEBOOK_FAST=1."""
+    mp = pytest.MonkeyPatch()
+    mp.setenv("ZH_NOTEBOOK_FAST", "1")
+    cache = {}
+
+    def get(path, version):
+        if (path, version) not in cache:
+            cache[path, version] = _run(path, version)
+        return cache[path, version]
+    yield get
+    mp.undo()
+
+
+def _text(nb):
+    out = []
+    for c in nb.cells:
+        for o in c.get("outputs", []):
+            out.append(o.get("text", "") or o.get("data", {}).get("text/plain", ""))
+    return "\n".join(out)
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=IDS)
+def test_teacher_version_runs_and_passes_every_check(path, executed):
+    text = _text(executed(path, "teacher"))
+    for ex in (e for e in checks.EXERCISES if e[:2] == path.stem[:2]):
+        assert f"PASS · Exercise {ex}:" in text, f"exercise {ex} did not pass:\n{text[-3000:]}"
+    assert "TRY AGAIN" not in text and "NO ANSWER" not in text
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=IDS)
+def test_student_version_runs_with_placeholders_and_leaks_no_solution(path, executed):
+    nb = executed(path, "student")
+    text = _text(nb)
+    for ex in (e for e in checks.EXERCISES if e[:2] == path.stem[:2]):
+        assert f"NO ANSWER · Exercise {ex}:" in text
+    assert "PASS · Exercise" not in text
+    source = "\n".join(c.source for c in nb.cells)
+    distinctive = _solution_lines()
+    assert len(distinctive) > 20
+    leaked = [ln for ln in distinctive if ln in source]
+    assert not leaked, f"solution code in the student version: {leaked[:3]}"
+    assert "Solution to exercise" not in source
+
+
+def test_fast_mode_still_shows_every_kind_of_outcome(executed):
+    """Notebook 05 in fast mode keeps a diverged, a singular and a never-grasped run, and
+    shows them as outcomes in its tables (not as accuracy numbers)."""
+    text = _text(executed(NOTEBOOKS[4], "teacher"))
+    row = re.compile(r"^\s*(\S+)\s+(diverged at [\d.]+ s|singular at [\d.]+ s|never grasped)"
+                     r"\s+(\S+)\s+(\S+)\s+(\S+)\s*$", re.M)
+    found = {m.group(2).split(" at")[0]: m.groups() for m in row.finditer(text)}
+    assert set(found) == {"diverged", "singular", "never grasped"}
+    for kind in ("diverged", "singular"):
+        assert found[kind][2:] == ("—", "—", "—"), found[kind]     # no accuracy numbers
+
+
+# --- prose held to the outputs --------------------------------------------------------------
+
+#: inputs the prose may state without a claim: the paper's parameters and the exercises' data
+INPUTS = {"0.05", "0.0018", "0.1", "2.5", "0.6", "1.5", "0.5", "0.8", "0.01", "0.08", "0.005",
+          "0.0002", "0.0005", "0.001", "0.02", "0.075", "1.0", "3.0", "3.5", "0.3", "1e-12",
+          "9.81"}
+STRUCTURAL = re.compile(
+    r"\((\d\.\d+[a-z]?)(, \d\.\d+)?\)|(Theorems?|Figs?\.|Figures?|Sections?|erratum|errata|"
+    r"notebooks?|Exercises?|exercise|[Ss]weeps?|question)(?:[\d.,– ]|\band\b)+"
+    r"|\d+-(minute|joint|DOF)|\(\d+, \d+(, \d+)*\)|(?<![\d.])\d{4}(?![\d.])|\|\s*\d+\s*\|")
+NUMBER = re.compile(r"(?<![\w.^_])\d+(?:\.\d+)?(?:e-?\d+)?(?![\w])")
+CLAIM = re.compile(r'claim\(\s*f?"([^"]*)"', re.S)
+
+
+def _prose(md):
+    md = re.sub(r"\$\$.*?\$\$", " ", md, flags=re.S)            # display maths: equations
+    md = re.sub(r"`[^`]*`", " ", md)
+    md = re.sub(r"[_^]\{[^}]*\}|[_^]\w", " ", md)               # sub- and superscripts
+    md = re.sub(r"\\[a-zA-Z]+(\{[^}]*\})*", " ", md)            # TeX commands (\tfrac12 …)
+    return STRUCTURAL.sub(" ", md)
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=IDS)
+def test_every_number_in_the_prose_is_claimed(path):
+    cells = _read(path).cells
+    claimed = set(INPUTS) | {str(i) for i in range(13)}      # small counts
+    for c in cells:
+        if c.cell_type == "code":
+            for statement in CLAIM.findall(c.source):
+                claimed |= set(NUMBER.findall(statement))
+    unclaimed = {}
+    for c in cells:
+        if c.cell_type == "markdown" and "solution" not in _tags(c):
+            for n in NUMBER.findall(_prose(c.source)):
+                if n not in claimed:
+                    unclaimed.setdefault(n, c.source[:60])
+    assert not unclaimed, f"numbers in the prose of {path.name} that no claim() asserts: " \
+                          f"{unclaimed}"
+
+
+def test_the_prose_test_sees_a_number_nobody_claimed(tmp_path):
+    """The rule bites: a changed number in the prose is caught."""
+    assert "0.0814" in NUMBER.findall(_prose("the lag is 0.0814 m at $T = 0.05$ s"))
+    assert NUMBER.findall(_prose("Theorem 3.1, (4.4), Fig. 2 and notebook 4")) == []
+
+
+# --- the lab path ---------------------------------------------------------------------------
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=IDS)
+def test_objectives_route_and_take_away(path):
+    cells = _read(path).cells
+    head = "\n".join(c.source for c in cells[:1])
+    assert "### Learning objectives" in head
+    assert len(re.findall(r"^- \[ \] ", head, re.M)) >= 3
+    route = re.search(r"### Route for a 90-minute lab\n\n\| part \| cells \| minutes \|\n"
+                      r"\|---\|---\|---\|\n((?:\|.*\|\n?)+)", head)
+    assert route, "a route table: part | cells | minutes"
+    rows = [r.split("|")[1:-1] for r in route.group(1).strip().splitlines()]
+    assert sum(int(r[2]) for r in rows) == 90
+    headings = {m.group(1).strip() for c in cells if c.cell_type == "markdown"
+                for m in re.finditer(r"^#+ (.+)$", c.source, re.M)}
+    for _, where, _ in rows:
+        for name in re.findall(r'"([^"]+)"', where):
+            assert any(h.startswith(name) for h in headings), f"no section {name!r}"
+    last = cells[-1]
+    assert last.cell_type == "markdown" and last.source.startswith("**Take-away.**")

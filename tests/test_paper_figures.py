@@ -1,5 +1,7 @@
 """The main command writes the figures and a report whose numbers come from the runs."""
 import re
+
+import numpy as np
 from types import SimpleNamespace
 
 from paper_figures.__main__ import main
@@ -55,3 +57,12 @@ def test_long_horizon_figure(tmp_path):
     paths = fig_long_horizon.make(data, tmp_path)
     assert [p.name for p in paths] == ["long_horizon.png", "long_horizon.pdf"]
     assert fig_long_horizon.make(SimpleNamespace(long={}), tmp_path / "none") == []
+
+
+def test_fig1_box_holds_everything_drawn():
+    from paper_figures.fig1_robot import compute
+    d = compute()
+    drawn = np.vstack([d["chain"], d["p"] + d["n"], d["circle"]])
+    lo, hi = d["limits"][:, 0], d["limits"][:, 1]
+    assert np.all(drawn >= lo) and np.all(drawn <= hi)
+    assert d["p"][0] > 4.5          # the arm at θ0 reaches beyond the circle's x range

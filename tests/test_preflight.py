@@ -99,3 +99,16 @@ def test_one_status_vocabulary():
         check_status("blowup")
     for run in (simulate(CTRL, 0.1), simulate_continuous(CTRL, 0.1)):
         assert run.status in STATUSES
+
+
+def test_a_stop_at_the_first_sample_is_an_error_not_an_empty_run():
+    """reach='stop' with p*(0) already out of reach, or a law singular at θ0, has nothing to
+    simulate: a clear error naming the argument (it used to be an IndexError)."""
+    far = VelocityAccelerationController(MODEL, target=CircleTarget(radius=9.0))
+    with pytest.raises(ValueError, match=r"target: the target left the reach at t = 0 s.*"
+                                         r"nothing was simulated"):
+        simulate(far, 1.0, reach="stop")
+    from robot.controller import ControllerSingularity
+    strict = VelocityAccelerationController(MODEL, max_cond=1.5)    # cond J(θ0) = 4.3
+    with pytest.raises(ControllerSingularity, match=r"theta0: the law is singular at the start"):
+        simulate(strict, 1.0)

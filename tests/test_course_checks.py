@@ -1,0 +1,215 @@
+"""The exercise checks of notebooks/checks.py: right answers pass, plausible wrong answers get a
+hint (never an exception), placeholders get NO ANSWER; the expected values agree with closed
+forms computed here and with the library by another route."""
+import math
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+import sympy as sp
+
+sys.path.insert(0, str(Path(__file__).parent.parent / "notebooks"))
+import checks  # noqa: E402
+from checks import check, claim, compare_number  # noqa: E402
+
+from robot import dynamics, paper_robot  # noqa: E402
+from robot.controller import VelocityAccelerationController  # noqa: E402
+from theory import ErrorDynamics  # noqa: E402
+from theory.examples import pendulum  # noqa: E402
+
+MODEL = paper_robot()
+CTRL = VelocityAccelerationController(MODEL)
+TH = np.random.default_rng(0).normal(size=6)
+EX = pendulum()
+SYS = EX.system
+
+#: the context each exercise's check needs (as the notebooks pass it)
+CONTEXT = {
+    "01.1": dict(c=1.5, mu1=4.0),
+    "01.2": dict(system=SYS, x0=EX.x0, y0=EX.y0, parameter_values=EX.parameter_values),
+    "01.3": dict(l2=0.6),
+    "02.1": {}, "02.2": {}, "02.3": {},
+    "03.1": dict(last_link=0.8),
+    "03.2": dict(model=MODEL, theta=TH),
+    "03.3": dict(model=MODEL, theta=TH, dtheta=np.linspace(-1, 1, 6)),
+    "04.1": {},
+    "04.2": dict(model=MODEL, controller=CTRL),
+    "04.3": dict(controller=CTRL, t_final=10.0),
+    "05.1": dict(controller=CTRL, t_final=10.0),
+    "05.2": dict(controller=CTRL, t_final=10.0),
+    "05.3": dict(controller=CTRL),
+}
+NUMERIC = [e for e in CONTEXT if e not in ("01.2", "05.1", "05.2", "05.3")]
+
+
+def test_every_exercise_has_a_context_here():
+    assert sorted(CONTEXT) == sorted(checks.EXERCISES)
+
+
+@pytest.mark.parametrize("ex", sorted(CONTEXT))
+def test_placeholder_says_no_answer(ex):
+    r = check(ex, None, **CONTEXT[ex])
+    assert r.verdict == "NO ANSWER" and "answer" in r.message
+    assert repr(r).startswith(f"NO ANSWER · Exercise {ex}:")
+
+
+# closed forms computed here, independently of checks.py
+CLOSED = {
+    "01.1": -1.5 / 4.0,                                   # e = −c/μ1
+    "01.3": 0.6 * math.sqrt(2),                           # chord subtending π/2
+    "02.2": [min(2 / 4, 2 * 4 / 3), min(2 / 2, 2 * 2 / 5)],
+    "02.3": 1.0,
+    "03.1": 1.6,
+    "04.1": 2 * math.degrees(math.asin(0.05)),
+}
+
+
+@pytest.mark.parametrize("ex", sorted(CLOSED))
+def test_expected_values_match_closed_forms(ex):
+    e = checks.EXERCISES[ex]
+    np.testing.assert_allclose(e.expected(**CONTEXT[ex]), CLOSED[ex], rtol=1e-12)
+
+
+def test_expected_values_match_the_library_by_another_route():
+    # T_c by bisection on the spectral radius (ErrorDynamics), not the Jury closed form
+    np.testing.assert_allclose(checks.EXERCISES["02.2"].expected(),
+                               [ErrorDynamics(g).critical_sampling_period() for g in
+                                ((4, 3), (2, 5))], rtol=1e-6)
+    # the unstable root: numpy's companion matrix, not sympy's nroots
+    assert checks.EXERCISES["02.1"].expected() == pytest.approx(np.roots([1, 1, 1, 2]).real.max())
+    # B(θ, 0) = ∂V/∂θ by central differences of the potential energy
+    h = 1e-6
+    grad = [(dynamics.potential_energy(MODEL, TH + h * e)
+             - dynamics.potential_energy(MODEL, TH - h * e)) / (2 * h) for e in np.eye(6)]
+    np.testing.assert_allclose(checks.EXERCISES["03.2"].expected(MODEL, TH), grad, rtol=1e-6,
+                               atol=1e-5)
+    # the first switch: the continuous-time run's logged event
+    import dataclasses
+
+    from robot.continuous import simulate_continuous
+    run = simulate_continuous(dataclasses.replace(CTRL, lam2=4.0), 2.0)
+    assert checks.EXERCISES["04.2"].expected(MODEL, CTRL) == pytest.approx(run.events[0][0],
+                                                                           rel=1e-4)
+
+
+@pytest.mark.parametrize("ex", NUMERIC)
+def test_right_answer_passes(ex):
+    value = checks.EXERCISES[ex].expected(**CONTEXT[ex])
+    assert check(ex, value, **CONTEXT[ex]).passed
+
+
+@pytest.mark.parametrize("ex", [e for e in NUMERIC if e not in ("02.3",)])
+@pytest.mark.parametrize("slip, words", [(-1.0, "sign"), (2.0, "factor of 2"),
+                                         (1e3, "unit")])
+def test_a_slip_gets_its_hint(ex, slip, words):
+    value = np.asarray(checks.EXERCISES[ex].expected(**CONTEXT[ex]), dtype=float)
+    if np.allclose(slip * value, value):
+        pytest.skip("the slip leaves this answer unchanged (it is 0)")
+    r = check(ex, slip * value, **CONTEXT[ex])
+    assert r.verdict == "TRY AGAIN" and words in r.message, r
+
+
+@pytest.mark.parametrize("ex, wrong, words", [
+    ("01.1", 1.5, "divide by the stiffness"),
+    ("01.3", 1.2, "Δ = (0, π)"),
+    ("02.2", [0.8, 0.5], "swapped"),
+    ("02.2", [0.25, 0.5], "1/λ1"),
+    ("02.3", 2.0, "first-order"),
+    ("04.1", math.degrees(math.asin(0.1)), "chord"),
+    ("04.1", 0.1, "that is d_a"),
+    ("04.1", math.radians(2 * math.degrees(math.asin(0.05))), "radians"),
+    ("03.1", 1.0, "l6 = 0.8"),
+])
+def test_exercise_specific_wrong_answers_get_their_hint(ex, wrong, words):
+    r = check(ex, wrong, **CONTEXT[ex])
+    assert r.verdict == "TRY AGAIN" and words in r.message, r
+
+
+@pytest.mark.parametrize("ex", ["01.1", "02.2", "03.2"])
+@pytest.mark.parametrize("bad, words", [("0.3", "expected a number"), ([1, 2, 3, 4], "shape"),
+                                        (float("nan"), "NaN")])
+def test_malformed_answers_get_a_message_not_an_exception(ex, bad, words):
+    if isinstance(bad, float):                      # a NaN of the right shape
+        bad = np.full(np.shape(checks.EXERCISES[ex].expected(**CONTEXT[ex])), bad)
+    r = check(ex, bad, **CONTEXT[ex])
+    assert r.verdict == "TRY AGAIN" and words in r.message, r
+
+
+def test_unknown_exercise_and_missing_context_are_clear():
+    with pytest.raises(KeyError, match="exercise_id must be one of"):
+        check("09.9", 1.0)
+    with pytest.raises(TypeError, match=r"needs the keyword argument\(s\) \['l2'\]"):
+        check("01.3", 1.0)
+
+
+def test_own_law_check():
+    x, dx = SYS.x[0][0], SYS.x[1][0]
+    ys, dys, dds = SYS.y_star[0][0], SYS.y_star[1][0], SYS.y_star[2][0]
+    y, dy = SYS.output[0], SYS.g[1][0]
+    good = sp.Matrix([(-8 * (y - ys) - 4 * (dy - dys)) / (2 + sp.cos(x))])
+    ctx = CONTEXT["01.2"]
+    r = check("01.2", good, **ctx)
+    assert r.passed and "never catches" in r.message
+    with_ff = sp.Matrix([(dds - 8 * (y - ys) - 4 * (dy - dys)) / (2 + sp.cos(x))])
+    assert "uses ÿ*" in check("01.2", with_ff, **ctx).message
+    assert "should be a sympy Matrix" in check("01.2", "u = -x", **ctx).message
+    assert "row(s)" in check("01.2", sp.Matrix([good[0], good[0]]), **ctx).message
+    # a law that lets x run away: the augmented run stops, and the check says so
+    runaway = sp.Matrix([40 * dx + 40 * x])
+    r = check("01.2", runaway, **ctx)
+    assert r.verdict == "TRY AGAIN" and "stopped" in r.message, r
+
+
+def test_strict_criterion_check():
+    ctx = CONTEXT["05.1"]
+    right = checks.EXERCISES["05.1"].expected(**ctx)
+    assert check("05.1", right, **ctx).passed
+    from robot.metrics import time_to_grasp
+    from robot.simulate import simulate
+    default = time_to_grasp(simulate(CTRL, 10.0, period=0.01, hold="acceleration"))
+    r = check("05.1", default, **ctx)
+    assert r.verdict == "TRY AGAIN" and "default criterion" in r.message
+
+
+def test_orientation_rate_check():
+    ctx = CONTEXT["05.2"]
+    right = checks.EXERCISES["05.2"].expected(**ctx)
+    assert right == 1.0 and check("05.2", right, **ctx).passed
+    r = check("05.2", 8.0, **ctx)
+    assert r.verdict == "TRY AGAIN" and "saw-tooth" in r.message
+    assert "paper's λ2" in check("05.2", 2.0, **ctx).message
+
+
+@pytest.mark.parametrize("design, words", [
+    (dict(lam1=3, mu1=2, lam2=2, T=0.05), "never grasps"),            # the paper's: too slow
+    (dict(lam1=3, mu1=2, lam2=2, T=0.9), "T_c"),                      # unstable sampled loop
+    (dict(lam1=-1, mu1=2, lam2=2, T=0.01), "not Hurwitz"),
+    (dict(lam1=4, mu1=4, lam2=0, T=0.01), "λ2 must be > 0"),
+    (dict(lam1=4, mu1=4, T=0.01), "keys"),
+    ((4, 4, 2, 0.01), "keys"),
+    (dict(lam1="fast", mu1=4, lam2=2, T=0.01), "number"),
+])
+def test_design_check_rejects_with_a_reason(design, words):
+    r = check("05.3", design, **CONTEXT["05.3"])
+    assert r.verdict == "TRY AGAIN" and words in r.message, r
+
+
+def test_design_check_passes_a_design_that_meets_the_deadline():
+    r = check("05.3", dict(lam1=2 * math.sqrt(8), mu1=8, lam2=2, T=0.02), **CONTEXT["05.3"])
+    assert r.passed and "≤ 4 s" in r.message
+
+
+def test_claim_asserts_and_names_the_statement(capsys):
+    claim("two is about two", 2.001, 2.0, rtol=1e-2)
+    claim("true things hold", 1 < 2)
+    assert "✓ two is about two" in capsys.readouterr().out
+    with pytest.raises(AssertionError, match="prose says 'the lag is 0.08 m'"):
+        claim("the lag is 0.08 m", 0.0814, 0.08, atol=1e-3)    # an atol alone: rtol 0
+    with pytest.raises(AssertionError, match="does not hold any more"):
+        claim("false things hold", 2 < 1)
+
+
+def test_compare_number_tries_exercise_hints_before_slips():
+    r = compare_number("xx", 4.0, 2.0, hints=[(4.0, "the specific reason")])
+    assert "the specific reason" in r.message
