@@ -10,6 +10,10 @@ Two functions are used in the notebooks:
     recognised and named) or ``NO ANSWER`` while the answer is still the placeholder
     ``None``. A check never raises on a wrong answer.
 
+``registry(claim_id)``
+    the value of a claim in the committed registry (``paper_figures/gallery/claims.json``),
+    so that a notebook's run is checked against the number the report prints.
+
 ``claim(statement, value, expected=None, rtol=..., atol=...)``
     asserts a number or comparison that the notebook's prose states (default tolerance
     rtol = 1e-2; an ``atol`` alone is the whole tolerance), so that an edit
@@ -26,11 +30,16 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any, Callable
 
 import numpy as np
 
-__all__ = ["check", "claim", "Result", "Exercise", "EXERCISES", "compare_number"]
+__all__ = ["check", "claim", "registry", "Result", "Exercise", "EXERCISES", "compare_number"]
+
+#: the claims registry the main command writes (python -m paper_figures --all --out
+#: paper_figures/gallery): the report's and the README's numbers
+REGISTRY = Path(__file__).resolve().parent.parent / "paper_figures" / "gallery" / "claims.json"
 
 
 @dataclass(frozen=True)
@@ -172,6 +181,20 @@ def claim(statement: str, value, expected=None, rtol=None, atol=None):
                              f"{np.array2string(v, precision=6)}, expected {expected} "
                              f"(rtol {rtol}, atol {atol})")
     print(f"✓ {statement}  (computed {np.array2string(v, precision=6)})")
+
+
+def registry(claim_id: str) -> float:
+    """The value of ``claim_id`` in the committed claims registry, so that a notebook can
+    assert that its own run gives the number the reproduction report prints."""
+    from theory.claims import from_json
+    if not REGISTRY.exists():
+        raise FileNotFoundError(f"the claims registry {REGISTRY} is missing: run "
+                                f"python -m paper_figures --all --out paper_figures/gallery")
+    measurements = from_json(REGISTRY)
+    if claim_id not in measurements:
+        raise KeyError(f"claim_id {claim_id!r} is not in the registry "
+                       f"({len(measurements)} claims)")
+    return float(measurements[claim_id].value)
 
 
 # --- notebook 01 ----------------------------------------------------------------------------
