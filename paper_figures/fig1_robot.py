@@ -32,6 +32,7 @@ def compute(theta=THETA0, phi=PHI0, model=None):
 
 def plot(data, ax=None):
     import matplotlib.pyplot as plt
+    from matplotlib.ticker import MultipleLocator
     if ax is None:
         fig = plt.figure(figsize=(6, 5.5))
         ax = fig.add_subplot(projection="3d")
@@ -52,6 +53,8 @@ def plot(data, ax=None):
     ax.set(xlabel="x [m]", ylabel="y [m]", zlabel="z [m]", xlim=lim[0], ylim=lim[1],
            zlim=lim[2], title="Fig. 1 (reconstruction): the robot at θ0")
     ax.set_box_aspect(lim[:, 1] - lim[:, 0])        # metres look the same on every axis
+    for axis in (ax.xaxis, ax.yaxis, ax.zaxis):
+        axis.set_major_locator(MultipleLocator(2.0))  # a tick every 2 m: no crowded labels
     ax.view_init(elev=12, azim=-65)
     ax.legend(fontsize=7, loc="upper left")
     return ax.figure

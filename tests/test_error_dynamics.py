@@ -99,3 +99,16 @@ def test_bad_inputs():
         ErrorDynamics((3, 2), dim=3).free_response([1, 2])
     with pytest.raises(ValueError, match="unstable"):
         ErrorDynamics((3, 2)).steady_state_circle(1.0)
+
+
+@given(st.integers(1, 3), st.floats(0.01, 0.6))
+def test_sampled_loop_equals_python_controls_zoh_route(l, T):
+    """notebook 02's lesson: ErrorDynamics' sampled loop is the integrator chain discretised
+    by control.sample_system (zero-order hold) and closed with the gain row."""
+    import control
+    gains = [(3.0,), (3.0, 2.0), (6.0, 11.0, 6.0)][l - 1]
+    chain = control.ss(np.eye(l, k=1), np.eye(l)[:, [-1]], np.eye(l), 0)
+    zoh = control.sample_system(chain, T, method="zoh")
+    K = np.array([gains[::-1]])                       # (λ_l, …, λ1) on (e, …, e^(l-1))
+    np.testing.assert_allclose(zoh.A - zoh.B @ K, ErrorDynamics(gains).sampled_closed_loop(T).A,
+                               rtol=1e-12, atol=1e-12)

@@ -281,3 +281,11 @@ def test_objectives_route_and_take_away(path):
             assert any(h.startswith(name) for h in headings), f"no section {name!r}"
     last = cells[-1]
     assert last.cell_type == "markdown" and last.source.startswith("**Take-away.**")
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=IDS)
+def test_the_fast_flag_is_used_where_it_is_defined(path):
+    """A notebook that reads ZH_NOTEBOOK_FAST must shorten something with it."""
+    source = "\n".join(c.source for c in _read(path).cells if c.cell_type == "code")
+    if "ZH_NOTEBOOK_FAST" in source:
+        assert len(re.findall(r"\bFAST\b", source)) >= 2, "FAST is defined but never used"
