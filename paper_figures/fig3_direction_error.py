@@ -16,14 +16,14 @@ def plot(data, ax=None):
         ax.plot(r.t, r.d_a, style, label=f"sampled, hold {'Q' if hold == 'torque' else 'θ̈'}")
     if "continuous" in runs:
         c = runs["continuous"]
-        ax.plot(c.t, c.d_a, "-.", label="continuous time (sliding at D = D_s)")
+        ax.plot(c.t, c.d_a, "-.", label=r"continuous time (sliding at $D = D_s$)")
     r = runs["torque"]
     ax.plot(r.t, r.d_a[0] * np.exp(-ctrl.lam2 * r.t / 2), ":", color="k",
-            label="d_a(0) exp(−λ2 t / 2) (law active, continuous)")
+            label=r"$d_a(0)\,e^{-\lambda_2 t/2}$ (law active, continuous)")
     ax.axhline(0.1, color="C3", lw=1, label="0.1 (paper: below for t > 2.5 s)")
     ax.axhline(np.sqrt(2 * ctrl.D_s), color="C2", lw=1, ls="--",
-               label=f"dead zone √(2 D_s) = {np.sqrt(2 * ctrl.D_s):.3f}")
-    ax.set(xlabel="t [s]", ylabel="d_a = ‖n* − n‖", title="Fig. 3: direction error",
+               label=rf"dead zone $\sqrt{{2 D_s}}$ = {np.sqrt(2 * ctrl.D_s):.3f}")
+    ax.set(xlabel="t [s]", ylabel=r"$d_a = \|n^* - n\|$", title="Fig. 3: direction error",
            ylim=(0, max(0.5, 1.05 * float(np.max(r.d_a)))))
     ax.legend(fontsize=8)
     return ax.figure

@@ -30,9 +30,9 @@ def plot(data, axes=None):
         r = runs[key]
         axes[1].plot(r.t, r.d_a, style, label=label)
     axes[1].axhline(CLAIM_LEVEL, color="C3", lw=1, label="0.1 (paper, t > 2.5 s)")
-    axes[1].axhline(np.sqrt(2 * ctrl.D_s), color="C2", lw=1, ls="--", label="√(2 D_s)")
+    axes[1].axhline(np.sqrt(2 * ctrl.D_s), color="C2", lw=1, ls="--", label=r"$\sqrt{2 D_s}$")
     axes[1].axvline(CLAIM_TIME, color="0.5", lw=0.8)
-    axes[1].set(xlabel="t [s]", ylabel="d_a = ‖n* − n‖", title="Hold modes: direction error",
+    axes[1].set(xlabel="t [s]", ylabel=r"$d_a = \|n^* - n\|$", title="Hold modes: direction error",
                 ylim=(0, 0.4))
     axes[1].legend(fontsize=7)
     if data.sweep:
@@ -48,9 +48,9 @@ def plot(data, axes=None):
                                      (p.value, p.late_direction.max),
                                      fontsize=7)
         axes[2].axhline(CLAIM_LEVEL, color="C3", lw=1, label="0.1 (paper)")
-        axes[2].axhline(np.sqrt(2 * ctrl.D_s), color="C2", lw=1, ls="--", label="√(2 D_s)")
+        axes[2].axhline(np.sqrt(2 * ctrl.D_s), color="C2", lw=1, ls="--", label=r"$\sqrt{2 D_s}$")
         axes[2].legend(fontsize=7)
-    axes[2].set(xlabel="sampling period T [s]", ylabel="max d_a for t > 2.5 s",
+    axes[2].set(xlabel="sampling period T [s]", ylabel=r"max $d_a$ for $t > 2.5$ s",
                 title="When does the Fig. 3 claim hold?")
     axes[0].figure.tight_layout()
     return axes[0].figure
