@@ -17,7 +17,10 @@ from pathlib import Path
 
 import matplotlib
 
-FIGURES = ("fig1", "robot", "theory")
+FIGURES = ("fig1", "robot", "theory", "animation")
+#: the animation's GIFs: (run it animates, number of frames, file name); the second with --all
+ANIMATIONS = (("robot:torque", 100, "arm_catching"),
+              ("robot:long:Q held", 300, "arm_catching_long"))
 #: rough relative cost of the job kinds (measured once), to start the longest first
 COST = {"theorem32": 5.0, "continuous": 5.0, "theorem31": 3.0, "long": 1.5, "sweep": 0.9,
         "choice": 0.5, "torque": 0.4, "grasp": 0.4, "symbolic": 0.6, "acceleration": 0.1}
@@ -40,6 +43,12 @@ def _draw(module: str, blob: bytes, out: Path, **kwargs):
     import pickle
     matplotlib.use("Agg")
     return importlib.import_module(module).make(pickle.loads(blob), out, **kwargs)
+
+
+def _animate(result, model, out: Path, n_frames: int, name: str):
+    matplotlib.use("Agg")
+    from .animation import make
+    return make(result, model, out, n_frames, name)
 
 
 def _draw_theory(blob: bytes, out: Path):
@@ -97,21 +106,29 @@ def main(argv=None):
     import cloudpickle
     todo = (robot_runs.jobs(t_final) if "robot" in wanted else []) + \
         (theory_figures.jobs(args.fast) if "theory" in wanted else [])
+    animations = [a for a in ANIMATIONS[:2 if args.all and not args.fast else 1]
+                  if "animation" in wanted]
+    if animations and "robot" not in wanted:       # --only animation: just the runs it needs
+        todo += [j for j in robot_runs.jobs(t_final)
+                 if j.name in {run for run, _, _ in animations}]
     # longest first (the pool starts jobs in order): a shorter makespan on few cores
     todo.sort(key=lambda j: -COST.get(j.name.split(":")[1], 1.0))
     if "fig1" in wanted:
         todo.append(Job("draw:fig1", fig1_robot.make, (out,), cacheable=False))
     theory_names = {j.name for j in todo if j.name.startswith("theory:")}
-    robot_names = {j.name for j in todo if j.name.startswith("robot:")}
+    # the robot group's figures wait for all its runs (not for the animation's alone)
+    robot_names = {j.name for j in todo if j.name.startswith("robot:")} \
+        if "robot" in wanted else set()
     ctrl = next((j.args[0] for j in todo if j.name == "robot:torque"), None)
     held = {"robot:torque", "robot:acceleration"}
     made = {}
 
     def then(name, res):
         """Start what a finished job unblocks: ΔD per period once both held runs are in,
-        each group's figures once its runs are in."""
-        new = []
-        if name in held and held <= res.keys() and "budgets" not in made:
+        each group's figures once its runs are in, an animation once its run is in."""
+        new = [Job(f"draw:animation:{file}", _animate, (res[name], ctrl.model, out, n, file),
+                   cacheable=False) for run, n, file in animations if run == name]
+        if robot_names and name in held and held <= res.keys() and "budgets" not in made:
             made["budgets"] = True
             new += robot_runs.budget_jobs(ctrl, {h: res[f"robot:{h}"] for h in
                                                  ("torque", "acceleration")})

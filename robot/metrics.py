@@ -23,7 +23,7 @@ from .preflight import whole_periods
 from .simulate import SimulationResult, simulate
 
 __all__ = ["GraspCriterion", "time_to_grasp", "kept_fraction", "accuracy", "sweep",
-           "SweepPoint", "sweep_table",
+           "SweepPoint", "sweep_table", "scenario",
            "LateDirection", "late_direction_error", "CLAIM_TIME", "CLAIM_LEVEL"]
 
 #: the paper's Fig. 3 claim (Section 5): d_a < 0.1 for t > 2.5 s
@@ -188,9 +188,42 @@ def sweep_table(points, name="value", unit="") -> str:
     return "\n".join(rows)
 
 
+def _measure(value, r, criterion, window) -> "SweepPoint":
+    e, d = accuracy(r, window)
+    return SweepPoint(value, time_to_grasp(r, criterion), e, d, r.status, float(r.err[-1]),
+                      late_direction_error(r), float(r.t[-1]))
+
+
 def _sweep_point(case, criterion, window) -> "SweepPoint":
     v, ctrl, horizon, kw = case
-    r = simulate(ctrl, horizon, **kw)
-    e, d = accuracy(r, window)
-    return SweepPoint(v, time_to_grasp(r, criterion), e, d, r.status, float(r.err[-1]),
-                      late_direction_error(r), float(r.t[-1]))
+    return _measure(v, simulate(ctrl, horizon, **kw), criterion, window)
+
+
+def scenario(controller, period=0.05, t_final=10.0, hold="acceleration",
+             criterion: GraspCriterion = GraspCriterion(), window=2.0, **fields):
+    """One run of the paper's scenario with some controller fields replaced, and its
+    measures (what notebooks 04 and 05's sliders show).
+
+    Parameters
+    ----------
+    controller : robot.controller.VelocityAccelerationController
+    period : float
+        Sampling period T in seconds.
+    t_final : float
+        Horizon in seconds (cut to the last whole period).
+    hold : {"acceleration", "torque"}
+        θ̈ held (default, about 0.1 s a 10-s run) or Q held.
+    criterion : GraspCriterion
+    window : float
+        The accuracy window at the end of the run, in seconds.
+    **fields
+        Controller fields to replace, e.g. ``lam2=4.0, D_s=0.001``.
+
+    Returns
+    -------
+    (SimulationResult, SweepPoint)
+        The run and its measures (``value`` is the period).
+    """
+    ctrl = dataclasses.replace(controller, **fields) if fields else controller
+    run = simulate(ctrl, whole_periods(t_final, period), period=period, hold=hold)
+    return run, _measure(float(period), run, criterion, window)

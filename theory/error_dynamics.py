@@ -24,7 +24,7 @@ from scipy import linalg, optimize
 
 from .hurwitz import check_hurwitz
 
-__all__ = ["ErrorDynamics", "SteadyStateCircle"]
+__all__ = ["ErrorDynamics", "SteadyStateCircle", "SampledDesign", "sampled_design"]
 
 
 @dataclass(frozen=True)
@@ -206,3 +206,46 @@ class ErrorDynamics:
 
     def __repr__(self):
         return f"ErrorDynamics(gains={self.gains}, dim={self.dim})"
+
+
+@dataclass(frozen=True)
+class SampledDesign:
+    """What one choice of gains and sampling period gives (:func:`sampled_design`)."""
+
+    gains: tuple
+    period: float
+    poles: np.ndarray            # continuous poles of the error equation
+    sampled_poles: np.ndarray    # eigenvalues of the idealised sampled loop
+    spectral_radius: float
+    critical_period: float       # T_c
+    steady_lag: float | None     # ‖e‖ at the samples on the paper's circle; None if unstable
+
+    @property
+    def stable(self) -> bool:
+        return self.spectral_radius < 1.0
+
+
+def sampled_design(gains, T) -> SampledDesign:
+    """Poles, sampled poles, spectral radius, T_c and the steady lag on the paper's circle
+    for ``gains`` = (λ1, …, λl) and the sampling period ``T`` (the quantities notebook 02's
+    sliders show).
+
+    Parameters
+    ----------
+    gains : sequence of float
+        Hurwitz gains (checked).
+    T : float
+        Sampling period in seconds, > 0.
+
+    Returns
+    -------
+    SampledDesign
+        ``steady_lag`` is None when the sampled loop is unstable (T ≥ T_c).
+    """
+    ed = ErrorDynamics(gains)
+    ed._check_period(T)
+    rho = ed.spectral_radius(T)
+    lag = ed.steady_state_circle(T).at_samples if rho < 1.0 else None
+    return SampledDesign(ed.gains, float(T), ed.poles(), ed.sampled_poles(T), rho,
+                         ed.critical_sampling_period(), lag)
+

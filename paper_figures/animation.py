@@ -1,0 +1,189 @@
+"""The arm catching the target, animated: the arm, the gripper direction n, the target
+and its trail, and a readout of ‖p* − p‖ and d_a (matplotlib's FuncAnimation).
+
+``python -m paper_figures`` writes ``arm_catching.gif`` (about 100 frames, from the Q-held
+run); ``--all`` adds ``arm_catching_long.gif`` (every other sample of the 10-s run). The
+notebooks show the same animation inline with ``animate(...).to_jshtml()``.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+__all__ = ["ArmFrames", "arm_frames", "animate", "write_gif", "make"]
+
+#: the arm's colour (the tests find its pixels by it)
+ARM_COLOUR = "#404040"
+
+
+@dataclass(frozen=True)
+class ArmFrames:
+    """What each frame draws: sample times, the chain's points (base, joint origins, p),
+    the gripper direction n, the target p* and the readout values."""
+
+    t: np.ndarray            # (F,)
+    chain: np.ndarray        # (F, dof + 2, 3)
+    n: np.ndarray            # (F, 3)
+    p_star: np.ndarray       # (F, 3)
+    p: np.ndarray            # (F, 3)
+    err: np.ndarray          # (F,)
+    d_a: np.ndarray          # (F,)
+    trail: np.ndarray        # (N, 3) p* at every logged sample (the trail is cut per frame)
+    trail_t: np.ndarray      # (N,)
+
+
+def arm_frames(result, model, n_frames=100) -> ArmFrames:
+    """Pick ``n_frames`` samples of a run evenly in time and compute the arm at each.
+
+    Parameters
+    ----------
+    result : robot.simulate.SimulationResult
+    model : robot.model.ArmModel
+        The arm the run was made with.
+    n_frames : int
+        Number of frames (at most the number of logged samples).
+
+    Returns
+    -------
+    ArmFrames
+    """
+    from robot import kinematics
+    if not (isinstance(n_frames, (int, np.integer)) and 2 <= n_frames):
+        raise ValueError(f"n_frames must be an integer ≥ 2, got {n_frames!r}")
+    n_frames = min(int(n_frames), len(result.t))
+    idx = np.unique(np.linspace(0, len(result.t) - 1, n_frames).round().astype(int))
+    chains, ns = [], []
+    for k in idx:
+        f = kinematics.forward(model, result.theta[k])
+        chains.append(np.vstack([np.zeros(3), f.o, f.p]))
+        ns.append(kinematics.pointing(model, result.theta[k], result.phi[k], f)[0])
+    return ArmFrames(result.t[idx], np.array(chains), np.array(ns), result.p_star[idx],
+                     result.p[idx], result.err[idx], result.d_a[idx], result.p_star,
+                     result.t)
+
+
+def _figure(frames: ArmFrames, trail_seconds=2.0, figsize=(5.6, 5.0), dpi=80):
+    """The figure and its ``draw(i)`` that sets frame i."""
+    import matplotlib.pyplot as plt
+
+    pts = np.vstack([frames.chain.reshape(-1, 3), frames.trail, frames.p + frames.n])
+    lo, hi = pts.min(axis=0) - 0.4, pts.max(axis=0) + 0.4
+    lo[2] = min(lo[2], 0.0)
+    fig = plt.figure(figsize=figsize, dpi=dpi)
+    ax = fig.add_subplot(projection="3d")
+    ax.set(xlim=(lo[0], hi[0]), ylim=(lo[1], hi[1]), zlim=(lo[2], hi[2]),
+           xlabel="x [m]", ylabel="y [m]", zlabel="z [m]")
+    ax.set_box_aspect(hi - lo)
+    ax.view_init(elev=18, azim=-60)
+    arm, = ax.plot([], [], [], "o-", color=ARM_COLOUR, lw=3, ms=3, label="arm")
+    pointer, = ax.plot([], [], [], "-", color="C3", lw=2, label="n (gripper)")
+    trail, = ax.plot([], [], [], "--", color="C0", lw=1, label="target's trail")
+    target, = ax.plot([], [], [], "o", color="C0", ms=6, label="target p*")
+    ax.legend(loc="upper right", fontsize=7)
+    readout = fig.text(0.02, 0.96, "", fontsize=9, family="monospace", va="top")
+
+    def draw(i):
+        c = frames.chain[i]
+        arm.set_data_3d(c[:, 0], c[:, 1], c[:, 2])
+        tip = frames.p[i] + frames.n[i]
+        pointer.set_data_3d(*np.column_stack([frames.p[i], tip]))
+        keep = (frames.trail_t <= frames.t[i]) & (frames.trail_t >= frames.t[i] - trail_seconds)
+        tr = frames.trail[keep]
+        trail.set_data_3d(tr[:, 0], tr[:, 1], tr[:, 2])
+        target.set_data_3d([frames.p_star[i, 0]], [frames.p_star[i, 1]], [frames.p_star[i, 2]])
+        readout.set_text(f"t = {frames.t[i]:5.2f} s   ‖p* − p‖ = {frames.err[i]:.3f} m   "
+                         f"d_a = {frames.d_a[i]:.3f}")
+        return arm, pointer, trail, target, readout
+
+    return fig, draw
+
+
+def animate(frames: ArmFrames, trail_seconds=2.0, interval_ms=100, figsize=(5.6, 5.0), dpi=80):
+    """A FuncAnimation of ``frames`` (see :func:`arm_frames`), e.g. for ``.to_jshtml()``.
+
+    Parameters
+    ----------
+    frames : ArmFrames
+    trail_seconds : float
+        How much of the target's past path is drawn behind it.
+    interval_ms : int
+        Delay between frames in milliseconds.
+    figsize : (float, float)
+        Figure size in inches.
+    dpi : int
+        Resolution (the image's size is figsize × dpi).
+
+    Returns
+    -------
+    matplotlib.animation.FuncAnimation
+        Close its figure (``plt.close(anim._fig)``) when done.
+    """
+    from matplotlib.animation import FuncAnimation
+    fig, draw = _figure(frames, trail_seconds, figsize, dpi)
+    return FuncAnimation(fig, draw, frames=len(frames.t), interval=interval_ms, blit=False)
+
+
+def write_gif(frames: ArmFrames, path, fps=10, colours=64, **figure):
+    """Write ``frames`` as a GIF; returns the path.
+
+    Each frame is drawn with Agg and mapped onto one palette of ``colours`` colours taken
+    from the first frame (whose legend holds every colour drawn), without dithering:
+    about three times faster than matplotlib's PillowWriter, which quantises every frame
+    on its own, and half the file size.
+
+    Parameters
+    ----------
+    frames : ArmFrames
+    path : str or pathlib.Path
+    fps : float
+        Frames per second.
+    colours : int
+        Palette size (≤ 256).
+    **figure
+        ``trail_seconds``, ``figsize``, ``dpi`` as in :func:`animate`.
+    """
+    import matplotlib.pyplot as plt
+    from PIL import Image
+    fig, draw = _figure(frames, **figure)
+    images, palette = [], None
+    try:
+        for i in range(len(frames.t)):
+            draw(i)
+            fig.canvas.draw()
+            im = Image.fromarray(np.asarray(fig.canvas.buffer_rgba())[..., :3])
+            if palette is None:
+                palette = im.quantize(colors=colours, method=Image.Quantize.MEDIANCUT)
+            images.append(im.quantize(palette=palette, dither=Image.Dither.NONE))
+    finally:
+        plt.close(fig)
+    images[0].save(path, save_all=True, append_images=images[1:],
+                   duration=int(round(1000 / fps)), loop=0)
+    return path
+
+
+def make(result, model, out_dir, n_frames=100, name="arm_catching"):
+    """Write ``out_dir/<name>.gif`` of ``result`` (a job of the main command).
+
+    Parameters
+    ----------
+    result : robot.simulate.SimulationResult
+    model : robot.model.ArmModel
+    out_dir : pathlib.Path
+    n_frames : int
+    name : str
+        File name without the extension.
+
+    Returns
+    -------
+    list of pathlib.Path
+        The GIF written.
+    """
+    import matplotlib
+
+    from .style import paper_style
+    matplotlib.use("Agg")
+    out_dir.mkdir(parents=True, exist_ok=True)
+    with paper_style():
+        path = write_gif(arm_frames(result, model, n_frames), out_dir / f"{name}.gif")
+    return [path]
