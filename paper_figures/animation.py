@@ -124,13 +124,14 @@ def animate(frames: ArmFrames, trail_seconds=2.0, interval_ms=100, figsize=(5.6,
     return FuncAnimation(fig, draw, frames=len(frames.t), interval=interval_ms, blit=False)
 
 
-def write_gif(frames: ArmFrames, path, fps=10, colours=64, **figure):
+def write_gif(frames: ArmFrames, path, fps=10, colours=128, **figure):
     """Write ``frames`` as a GIF; returns the path.
 
     Each frame is drawn with Agg and mapped onto one palette of ``colours`` colours taken
     from the first frame (whose legend holds every colour drawn), without dithering:
-    about three times faster than matplotlib's PillowWriter, which quantises every frame
-    on its own, and half the file size.
+    about 2.5 times faster than matplotlib's PillowWriter, which quantises every frame
+    on its own, and half the file size (128 colours keep the figure's colours exact; 64
+    merge them).
 
     Parameters
     ----------

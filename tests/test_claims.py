@@ -125,6 +125,7 @@ INPUTS = {
     "0.01", "0.02", "0.005", "0.0025", "0.015", "0.025", "0.03", "0.04", "0.6", "1.2",
     "3.2", "3.6", "0.9", "0.0036", "0.0072", "5", "12", "150", "90", "15", "180",
     "24", "32",      # the chain lengths of benchmarks/bench_scaling.py
+    "448", "400",    # the GIF's size in pixels (5.6 × 5 in at 80 dpi; asserted by its test)
 }
 #: section, equation, theorem, figure, erratum and issue numbers, versions, times of a run
 STRUCTURAL = re.compile(
