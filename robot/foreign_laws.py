@@ -11,8 +11,17 @@ Theorem 3.1 then builds a target it never catches: the error stays at its start 
 g(x0) − y0 for ever. Given the target's acceleration (``ddthetalistd`` = θ̈_d) the same
 function is the Theorem 3.3 law for this output, and tracks that very target.
 
-``Ki ≠ 0`` gives the law a state (the integral), which puts it outside the class (3.2);
-that case is not handled here.
+``Ki ≠ 0`` gives the law a state z = ∫e, which puts it outside the class (3.2): the
+theorem does not apply as stated. Its construction extends, though: append the law's state
+to the augmented ODE (3.5), ż = y − θ, and start on Γ with z(0) = 0
+(:func:`mr_pid_theorem31`). The error then still never moves, while the integral grows
+linearly and the target becomes a cubic in t whose acceleration grows without bound: with
+e = y* − θ ≡ offset the law commands θ̈ = (K_p + K_i)·offset + K_i·offset·t (Modern
+Robotics adds the current error to the integral it is given, K_i·(eint + e), a
+discrete-time convention that adds K_i to K_p here). So the PID law too has a target it
+never catches, but only an ever faster one: in linear-control terms the loop has a finite
+jerk error constant, as the PD law has a finite acceleration error constant; on the PD law's
+target (a parabola) the integral removes the error.
 """
 from __future__ import annotations
 
@@ -21,6 +30,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from theory import SolverSettings, untrackable_target
+from theory.integrate import integrate
 from theory.closed_loop import Confirmation, confirm_untrackable
 from theory.counterexamples import UntrackableTarget
 from theory.numeric import FeedbackLaw, NumericSystem
@@ -29,7 +39,8 @@ from .backends import make_dynamics
 from .model import ArmModel
 from .screw_form import screw_form
 
-__all__ = ["joint_space_system", "mr_computed_torque", "MRTheorem31", "mr_theorem31"]
+__all__ = ["joint_space_system", "mr_computed_torque", "MRTheorem31", "mr_theorem31",
+           "PIDTarget", "mr_pid_theorem31", "mr_pid_run"]
 
 
 def joint_space_system(model: ArmModel, dynamics="generated") -> NumericSystem:
@@ -128,3 +139,96 @@ def mr_theorem31(model: ArmModel, theta0, offset, t_final, Kp=2.0, Kd=3.0,
                             n_points=201)
     conf = confirm_untrackable(system, cx, without, mr_computed_torque(model, Kp, Kd, True))
     return MRTheorem31(cx, conf)
+
+
+def _pid_acceleration(model, sf, dyn, th, dth, z, yd, dyd, Kp, Ki, Kd):
+    """θ̈ of the arm under ComputedTorque with the integral state z (Ki ≠ 0)."""
+    import modern_robotics as mr
+    N = model.dof
+    tau = mr.ComputedTorque(th, dth, z, sf.g, sf.Mlist, sf.Glist, sf.Slist, yd, dyd,
+                            np.zeros(N), Kp, Ki, Kd)
+    A, B = dyn.mass_and_bias(th, dth)
+    return np.linalg.solve(A, np.asarray(tau, dtype=float) - B)
+
+
+@dataclass(frozen=True)
+class PIDTarget:
+    """The extended Theorem 3.1 construction for the PID law (:func:`mr_pid_theorem31`):
+    sample times, the arm's θ, the target y* and ÿ*, the integral z and the error θ − y*."""
+
+    t: np.ndarray
+    theta: np.ndarray
+    target: np.ndarray
+    target_acceleration: np.ndarray
+    integral: np.ndarray
+    error: np.ndarray
+    status: str
+
+
+def mr_pid_theorem31(model: ArmModel, theta0, offset, t_final, Kp=2.0, Ki=1.0, Kd=3.0,
+                     settings: SolverSettings | None = None, n_points=201) -> PIDTarget:
+    """The augmented ODE (3.5) with the PID law's state appended: (θ, θ̇, y, ẏ, z) with
+    θ̈ = the closed loop, ÿ = θ̈ (the output is θ), ż = y − θ, from θ(0) = θ0 at rest,
+    y(0) = θ0 + offset, ẏ(0) = 0 and z(0) = 0.
+
+    Parameters
+    ----------
+    model : robot.model.ArmModel
+    theta0, offset : array (N,)
+    t_final : float
+        Horizon in seconds.
+    Kp, Ki, Kd : float
+        The law's gains (Ki ≠ 0: the law has a state).
+    settings : theory.SolverSettings, optional
+        Default DOP853, rtol = atol = 1e-10.
+    n_points : int
+        Output samples.
+
+    Returns
+    -------
+    PIDTarget
+    """
+    sf, dyn, N = screw_form(model), make_dynamics(model), model.dof
+
+    def rhs(t, s):
+        th, dth, y, dy, z = s[:N], s[N:2 * N], s[2 * N:3 * N], s[3 * N:4 * N], s[4 * N:]
+        ddth = _pid_acceleration(model, sf, dyn, th, dth, z, y, dy, Kp, Ki, Kd)
+        return np.concatenate([dth, ddth, dy, ddth, y - th])
+
+    theta0 = np.asarray(theta0, dtype=float)
+    s0 = np.concatenate([theta0, np.zeros(N), theta0 + np.asarray(offset, float), np.zeros(N),
+                         np.zeros(N)])
+    run = integrate(rhs, (0.0, t_final), s0, settings or SolverSettings(
+        method="DOP853", rtol=1e-10, atol=1e-10))
+    t = np.linspace(0.0, run.t_stop, n_points)
+    S = run(t).T
+    acc = np.array([rhs(ti, si)[N:2 * N] for ti, si in zip(t, S)])
+    return PIDTarget(t, S[:, :N], S[:, 2 * N:3 * N], acc, S[:, 4 * N:],
+                     S[:, :N] - S[:, 2 * N:3 * N], run.status)
+
+
+def mr_pid_run(model: ArmModel, target, theta0, t_final, Kp=2.0, Ki=1.0, Kd=3.0,
+               settings: SolverSettings | None = None, n_points=201):
+    """The PID law driven by a given target ``target(t) -> (y*, ẏ*)`` from θ0 at rest, z = 0
+    (Radau by default, a solve separate from any construction).
+
+    Returns
+    -------
+    (t, error) : arrays (n_points,), (n_points, N)
+        error = θ − y*.
+    """
+    sf, dyn, N = screw_form(model), make_dynamics(model), model.dof
+
+    def rhs(t, s):
+        th, dth, z = s[:N], s[N:2 * N], s[2 * N:]
+        yd, dyd = target(t)
+        ddth = _pid_acceleration(model, sf, dyn, th, dth, z, yd, dyd, Kp, Ki, Kd)
+        return np.concatenate([dth, ddth, yd - th])
+
+    s0 = np.concatenate([np.asarray(theta0, float), np.zeros(2 * N)])
+    run = integrate(rhs, (0.0, t_final), s0, settings or SolverSettings(
+        method="Radau", rtol=1e-10, atol=1e-10))
+    t = np.linspace(0.0, run.t_stop, n_points)
+    th = run(t).T[:, :N]
+    return t, th - np.array([target(ti)[0] for ti in t])
+

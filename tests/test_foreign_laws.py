@@ -69,3 +69,36 @@ def test_computed_torque_without_feedforward_never_catches_its_target():
     e0 = np.linalg.norm(offset)
     np.testing.assert_allclose(conf.with_feedforward.error_norm,
                                e0 * (2 * np.exp(-t) - np.exp(-2 * t)), atol=1e-6)
+
+
+def test_pid_law_extended_construction_and_its_cubic_target():
+    """Ki ≠ 0: the law's integral appended to (3.5). The error still never moves, the integral
+    grows as offset·t, and the target is the cubic y0 + ½(K_p + K_i)·offset t² +
+    ⅙ K_i·offset t³ (Modern Robotics' K_i·(eint + e)); a separate Radau solve of the PID law
+    on that closed-form cubic keeps the same constant error, from a perturbed start too
+    (the loop's jerk error constant), and on the PD law's parabola the integral removes the
+    error."""
+    from robot.foreign_laws import mr_pid_run, mr_pid_theorem31
+    model, th0, off = random_arm(2, seed=4), np.array([0.3, -0.5]), np.array([0.2, -0.1])
+    Kp, Ki, Kd = 2.0, 1.0, 3.0
+    r = mr_pid_theorem31(model, th0, off, 2.0, Kp, Ki, Kd)
+    assert r.status == "ok"
+    np.testing.assert_allclose(r.error, np.tile(-off, (len(r.t), 1)), atol=1e-12)
+    np.testing.assert_allclose(r.integral, np.outer(r.t, off), atol=1e-12)
+    y0 = th0 + off
+
+    def cubic(t):
+        return (y0 + 0.5 * (Kp + Ki) * t * t * off + Ki * t ** 3 * off / 6,
+                (Kp + Ki) * t * off + 0.5 * Ki * t * t * off)
+
+    np.testing.assert_allclose(r.target, np.array([cubic(t)[0] for t in r.t]), atol=1e-9)
+    t, e = mr_pid_run(model, cubic, th0, 2.0, Kp, Ki, Kd)
+    np.testing.assert_allclose(e, np.tile(-off, (len(t), 1)), atol=1e-8)
+    t, e = mr_pid_run(model, cubic, th0 + 0.05, 12.0, Kp, Ki, Kd)
+    assert np.linalg.norm(e[-1] + off) < 1e-3 * np.linalg.norm(e[0] + off)   # back to it
+
+    def parabola(t):                  # the PD law's untrackable target
+        return y0 + 0.5 * Kp * t * t * off, Kp * t * off
+
+    t, e = mr_pid_run(model, parabola, th0, 10.0, Kp, Ki, Kd)
+    assert np.linalg.norm(e[-1]) < 1e-3 * np.linalg.norm(e[0])
