@@ -103,7 +103,8 @@ class MRTheorem31:
 
 
 def mr_theorem31(model: ArmModel, theta0, offset, t_final, Kp=2.0, Kd=3.0,
-                 settings: SolverSettings | None = None) -> MRTheorem31:
+                 settings: SolverSettings | None = None,
+                 confirm_settings: SolverSettings | None = None) -> MRTheorem31:
     """Build the Theorem 3.1 target for Modern Robotics' law and confirm it.
 
     Parameters
@@ -121,13 +122,17 @@ def mr_theorem31(model: ArmModel, theta0, offset, t_final, Kp=2.0, Kd=3.0,
         The law's gains.
     settings : theory.SolverSettings, optional
         For the construction (default DOP853, rtol = atol = 1e-10).
+    confirm_settings : theory.SolverSettings, optional
+        For the confirmation (default LSODA, rtol = atol = 1e-10: another family of
+        methods, and three times faster here than Radau with its finite-difference
+        Jacobians).
 
     Returns
     -------
     MRTheorem31
         The confirmation re-runs the law without θ̈_d against the built target in a
-        separate Radau solve, from the same and a perturbed start, and the law with
-        θ̈_d, which tracks it.
+        separate solve, from the same and a perturbed start, and the law with θ̈_d,
+        which tracks it.
     """
     system = joint_space_system(model)
     theta0 = np.asarray(theta0, dtype=float)
@@ -137,7 +142,9 @@ def mr_theorem31(model: ArmModel, theta0, offset, t_final, Kp=2.0, Kd=3.0,
     settings = settings or SolverSettings(method="DOP853", rtol=1e-10, atol=1e-10)
     cx = untrackable_target(system, without, x0, y0, t_final, settings=settings,
                             n_points=201)
-    conf = confirm_untrackable(system, cx, without, mr_computed_torque(model, Kp, Kd, True))
+    conf = confirm_untrackable(system, cx, without, mr_computed_torque(model, Kp, Kd, True),
+                               settings=confirm_settings or SolverSettings(
+                                   method="LSODA", rtol=1e-10, atol=1e-10))
     return MRTheorem31(cx, conf)
 
 

@@ -54,17 +54,17 @@ def test_computed_torque_without_feedforward_never_catches_its_target():
     law on a parabola of notebook 01). With θ̈_d the same function tracks it, as
     e(t) = e0 (2e^−t − e^−2t) for (K_p, K_d) = (2, 3)."""
     model, offset, Kp = random_arm(2, seed=4), np.array([0.2, -0.1]), 2.0
-    r = mr_theorem31(model, [0.3, -0.5], offset, 2.0, Kp=Kp, Kd=3.0)
+    r = mr_theorem31(model, [0.3, -0.5], offset, 20.0, Kp=Kp, Kd=3.0)
     cx = r.counterexample
     assert cx.status == "ok"
     np.testing.assert_allclose(cx.expected_error, -offset, atol=1e-15)
-    assert cx.max_deviation < 1e-9                                  # the error never moves
+    assert cx.relative_deviation < 1e-8                 # the error never moves over 20 s
     np.testing.assert_allclose(cx.target[:, 2], np.tile(Kp * offset, (len(cx.t), 1)), atol=1e-6)
     y0 = np.array([0.3, -0.5]) + offset
     np.testing.assert_allclose(cx.target[:, 0], y0 + 0.5 * Kp * np.outer(cx.t ** 2, offset),
-                               atol=1e-7)
+                               rtol=1e-8, atol=1e-7)
     conf = r.confirmation
-    assert conf.max_deviation < 1e-8                                # Radau agrees
+    assert conf.max_deviation / np.linalg.norm(offset) < 1e-8      # LSODA agrees
     t = conf.with_feedforward.t
     e0 = np.linalg.norm(offset)
     np.testing.assert_allclose(conf.with_feedforward.error_norm,

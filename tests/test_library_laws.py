@@ -19,8 +19,8 @@ def test_without_feedforward_the_target_is_never_caught():
     """The constructed target: e ≡ g(x0) − y0, and in closed form a parabola with
     ÿ* = K[0]·(y0 − x0) (the PD law on a parabola: lag −c/μ1)."""
     x0, y0 = np.array([[0.0], [0.0]]), np.array([0.3])
-    cx = untrackable_target(DOUBLE, statefbk_law(CTRL, 2, 1), x0, y0, 5.0)
-    assert cx.status == "ok" and cx.max_deviation < 1e-10
+    cx = untrackable_target(DOUBLE, statefbk_law(CTRL, 2, 1), x0, y0, 20.0, n_points=2001)
+    assert cx.status == "ok" and cx.relative_deviation < 1e-8       # over 20 time units
     np.testing.assert_allclose(cx.expected_error, [-0.3])
     c = K[0, 0] * 0.3
     np.testing.assert_allclose(cx.target[:, 2, 0], c, atol=1e-8)
