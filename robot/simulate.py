@@ -219,8 +219,13 @@ def hold_period(plant: Dynamics, hold, t, theta, dtheta, out, period, settings):
 def simulate(controller: VelocityAccelerationController, t_final=10.0, period=0.05,
              hold="torque", theta0=THETA0, dtheta0=None, phi0=PHI0,
              settings: SolverSettings | None = None, max_speed=1e3, plant=None,
-             grasp_radius=None, dphi0=None, reach="refuse"):
+             grasp_radius=None, dphi0=None, reach="refuse", delay=0):
     """Run the sampled closed loop from (θ0, θ̇0, φ0) for ``t_final`` seconds.
+
+    ``delay`` (0 or 1 periods, not in the paper): a computation delay. With 1 the controls
+    computed from the samples at t_k act on [t_{k+1}, t_{k+2}); on the first period the
+    controls of t = 0 act at once. The log then holds, per sample, the controls that act in
+    the period that follows (computed one period earlier).
 
     ``grasp_radius`` r (off by default, as in the paper): at the first sample with
     ‖p* − p‖ < r the orientation target is frozen at the n* of that sample, so the
@@ -243,8 +248,11 @@ def simulate(controller: VelocityAccelerationController, t_final=10.0, period=0.
         if dphi0.shape != (controller.model.gripper_dof,) or not np.all(np.isfinite(dphi0)):
             raise ValueError(f"dphi0 must be None or {controller.model.gripper_dof} finite "
                              f"gripper rates, got {dphi0!r}")
+    if delay not in (0, 1):
+        raise ValueError(f"delay must be 0 or 1 (periods), got {delay!r}")
     steps, theta, dtheta, phi = check_run(controller, t_final, period, theta0, dtheta0, phi0,
                                           reach)
+    pending = None
     model = controller.model
     N = model.dof
     settings = settings or SolverSettings(rtol=1e-10, atol=1e-10, first_step=period)
@@ -277,6 +285,8 @@ def simulate(controller: VelocityAccelerationController, t_final=10.0, period=0.
                                             f"(t = 0, nothing was simulated): {exc}") from None
             status, message = "singular", str(exc)
             break
+        if delay:                   # act with the previous period's controls
+            out, pending = (out if pending is None else pending), out
         _log_row(log, controller, t, theta, dtheta, phi, out)
         if k == steps:
             break

@@ -54,17 +54,20 @@ def test_sampled_model_is_discrete_and_matches_poles():
     assert ed.is_stable(0.05) and not ed.is_stable(0.7)
 
 
-def _brute_force_circle(gains, T, R, w, periods=900, sub=50):
-    """Integrator chain with the held law, stepped exactly; returns ‖e‖ in the last period."""
+def _brute_force_circle(gains, T, R, w, periods=900, sub=50, delay=0):
+    """Integrator chain with the held law, stepped exactly; returns ‖e‖ in the last period.
+    With ``delay`` = 1 the command computed at t_k is applied on [t_{k+1}, t_{k+2})."""
     l = len(gains)
     y = np.zeros((l, 2))      # start at rest at the origin
-    mags = []
+    mags, pending = [], None
     for k in range(periods):
         tk = k * T
         s = 1j * w
         star = [R * (s ** j) * np.exp(s * tk) for j in range(l + 1)]
         star = np.array([[z.real, z.imag] for z in star])
         v = star[l] + sum(gains[i - 1] * (star[l - i] - y[l - i]) for i in range(1, l + 1))
+        if delay:
+            v, pending = (v if pending is None else pending), v
         if k == periods - 1:
             for tau in np.linspace(0, T, sub):
                 pos = sum(y[j] * tau ** j / factorial(j) for j in range(l)) + \
@@ -112,3 +115,26 @@ def test_sampled_loop_equals_python_controls_zoh_route(l, T):
     K = np.array([gains[::-1]])                       # (λ_l, …, λ1) on (e, …, e^(l-1))
     np.testing.assert_allclose(zoh.A - zoh.B @ K, ErrorDynamics(gains).sampled_closed_loop(T).A,
                                rtol=1e-12, atol=1e-12)
+
+
+def test_one_period_delay_against_closed_form_and_brute_force():
+    """ErrorDynamics(..., delay=1): for l = 1 the loop z² − z + λT = 0 is stable for
+    T < 1/λ (half the undelayed 2/λ); for the paper's gains the steady lag on the circle
+    matches a brute-force loop that applies each command one period late."""
+    for lam in (0.5, 2.0, 7.0):
+        assert ErrorDynamics((lam,), delay=1).critical_sampling_period() == pytest.approx(
+            1 / lam, rel=1e-8)
+        np.testing.assert_allclose(np.sort(np.abs(ErrorDynamics((lam,), delay=1)
+                                                  .sampled_poles(0.1))),
+                                   np.sort(np.abs(np.roots([1, -1, lam * 0.1]))), rtol=1e-12)
+    ed = ErrorDynamics((3, 2), delay=1)
+    assert ed.critical_sampling_period() < ErrorDynamics((3, 2)).critical_sampling_period()
+    ss = ed.steady_state_circle(0.05, n_points=50)
+    np.testing.assert_allclose(ss.magnitude, _brute_force_circle((3, 2), 0.05, 4.0, np.pi / 2,
+                                                                 delay=1), rtol=1e-8)
+    assert ss.at_samples > ErrorDynamics((3, 2)).steady_state_circle(0.05).at_samples
+    sys = ed.sampled_closed_loop(0.05)
+    assert sys.nstates == 3 and "delay=1" in repr(ed)
+    with pytest.raises(ValueError, match="delay must be 0 or 1"):
+        ErrorDynamics((3, 2), delay=2)
+

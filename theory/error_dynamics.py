@@ -65,12 +65,20 @@ class ErrorDynamics:
         Dimension of the error vector; the model is block-diagonal, one companion
         block per axis (the robot's error is 3-D). States are ordered axis by axis:
         (e_1, ė_1, …, e_1^(l-1), e_2, …).
+    delay : {0, 1}
+        Computation delay of the sampled loop in periods: with 1, the command computed
+        from the samples at t_k is applied on [t_{k+1}, t_{k+2}) (the sampled models then
+        carry the held command as one more state per axis). The continuous model is the
+        same for both.
     """
 
-    def __init__(self, gains, dim: int = 1):
+    def __init__(self, gains, dim: int = 1, delay: int = 0):
         self.gains = tuple(float(g) for g in check_hurwitz(gains))
         if not isinstance(dim, (int, np.integer)) or dim < 1:
             raise ValueError(f"dim must be a positive integer, got {dim!r}")
+        if delay not in (0, 1):
+            raise ValueError(f"delay must be 0 or 1 (periods), got {delay!r}")
+        self.delay = int(delay)
         self.order = l = len(self.gains)
         self.dim = dim
         A1 = np.zeros((l, l))
@@ -145,16 +153,27 @@ class ErrorDynamics:
         degree < l + 1 over a period; in general the target adds a forcing term.
         """
         self._check_period(T)
-        Ad, Bd = self._integrator_chain(T)
-        K = np.array([self.gains[::-1]])
+        Acl, Bcl, Ccl = self._loop(T)
         I = np.eye(self.dim)
-        Acl = np.kron(I, Ad - Bd @ K)
-        return control.ss(Acl, np.kron(I, Bd), np.kron(I, self._block[2]),
+        return control.ss(np.kron(I, Acl), np.kron(I, Bcl), np.kron(I, Ccl),
                           np.zeros((self.dim, self.dim)), dt=T)
 
-    def sampled_poles(self, T) -> np.ndarray:
+    def _loop(self, T):
+        """One axis of the sampled loop: (A, B, C) with input r_k. With a delay the state is
+        (x_k, u_k), u_k the command held on [t_k, t_{k+1}), computed at t_{k-1}."""
         Ad, Bd = self._integrator_chain(T)
-        return np.linalg.eigvals(Ad - Bd @ np.array([self.gains[::-1]]))
+        K = np.array([self.gains[::-1]])
+        C = self._block[2]
+        if self.delay == 0:
+            return Ad - Bd @ K, Bd, C
+        l = self.order
+        A = np.block([[Ad, Bd], [-K, np.zeros((1, 1))]])
+        B = np.zeros((l + 1, 1))
+        B[-1, 0] = 1.0
+        return A, B, np.hstack([C, np.zeros((1, 1))])
+
+    def sampled_poles(self, T) -> np.ndarray:
+        return np.linalg.eigvals(self._loop(T)[0])
 
     def spectral_radius(self, T) -> float:
         return float(np.max(np.abs(self.sampled_poles(T))))
@@ -192,20 +211,22 @@ class ErrorDynamics:
             raise ValueError(f"the sampled loop is unstable at T = {T} "
                              f"(T_c = {self.critical_sampling_period():.6g}); no steady state")
         l = self.order
-        Ad, Bd = self._integrator_chain(T)
-        K = np.array([self.gains[::-1]])
         s = 1j * omega
         rho = radius * (s ** l + sum(self.gains[i - 1] * s ** (l - i) for i in range(1, l + 1)))
         z = np.exp(s * T)
-        X = np.linalg.solve(z * np.eye(l) - (Ad - Bd @ K), Bd[:, 0] * rho)
-        V = rho - (K @ X)[0]
+        Acl, Bcl, _ = self._loop(T)
+        W = np.linalg.solve(z * np.eye(len(Acl)) - Acl, Bcl[:, 0] * rho)
+        X = W[:l]
+        # the command held over [t_k, t_k + T): computed now, or one period earlier
+        V = rho - (np.array([self.gains[::-1]]) @ X)[0] if self.delay == 0 else W[l]
         tau = np.linspace(0.0, T, n_points)
         y = sum(X[j] * tau ** j / factorial(j) for j in range(l)) + V * tau ** l / factorial(l)
         E = y - radius * np.exp(s * tau)
         return SteadyStateCircle(float(T), float(radius), float(omega), tau, np.abs(E))
 
     def __repr__(self):
-        return f"ErrorDynamics(gains={self.gains}, dim={self.dim})"
+        delay = f", delay={self.delay}" if self.delay else ""
+        return f"ErrorDynamics(gains={self.gains}, dim={self.dim}{delay})"
 
 
 @dataclass(frozen=True)
