@@ -1,6 +1,6 @@
 """Grading helpers of the course notebooks: exercise checks and asserted claims.
 
-Two functions are used in the notebooks:
+Three functions are used in the notebooks:
 
 ``check(exercise_id, answer, **context)``
     compares a student's answer with a value computed here independently (a closed form
@@ -16,10 +16,10 @@ Two functions are used in the notebooks:
 
 ``claim(statement, value, expected=None, rtol=..., atol=...)``
     asserts a number or comparison that the notebook's prose states (default tolerance
-    rtol = 1e-2; an ``atol`` alone is the whole tolerance), so that an edit
-    that changes the outputs fails the notebook (the tests run every notebook). Every
+    rtol = 1e-2; an ``atol`` alone is the whole tolerance), so that an edit that changes
+    the outputs fails the notebook (the tests run every notebook). Every
     number in a notebook's prose appears in the statement of one of its claims
-    (``tests/test_course.py`` checks this).
+    (``tests/test_notebooks.py`` checks this).
 
 Each exercise is an :class:`Exercise` in :data:`EXERCISES`: ``expected(**context)`` gives
 the right answer, ``grade(answer, **context)`` the :class:`Result`. The notebooks import
@@ -30,16 +30,12 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from pathlib import Path
 from typing import Any, Callable
 
 import numpy as np
 
 __all__ = ["check", "claim", "registry", "Result", "Exercise", "EXERCISES", "compare_number"]
 
-#: the claims registry the main command writes (python -m paper_figures --all --out
-#: paper_figures/gallery): the report's and the README's numbers
-REGISTRY = Path(__file__).resolve().parent.parent / "paper_figures" / "gallery" / "claims.json"
 
 
 @dataclass(frozen=True)
@@ -186,11 +182,14 @@ def claim(statement: str, value, expected=None, rtol=None, atol=None):
 def registry(claim_id: str) -> float:
     """The value of ``claim_id`` in the committed claims registry, so that a notebook can
     assert that its own run gives the number the reproduction report prints."""
+    # the registry the main command writes (python -m paper_figures --all --out
+    # paper_figures/gallery), found through the package, wherever this file was copied to
+    from paper_figures.readme import GALLERY_JSON
     from theory.claims import from_json
-    if not REGISTRY.exists():
-        raise FileNotFoundError(f"the claims registry {REGISTRY} is missing: run "
+    if not GALLERY_JSON.exists():
+        raise FileNotFoundError(f"the claims registry {GALLERY_JSON} is missing: run "
                                 f"python -m paper_figures --all --out paper_figures/gallery")
-    measurements = from_json(REGISTRY)
+    measurements = from_json(GALLERY_JSON)
     if claim_id not in measurements:
         raise KeyError(f"claim_id {claim_id!r} is not in the registry "
                        f"({len(measurements)} claims)")

@@ -16,16 +16,10 @@ if "ZH_CACHE_DIR" not in os.environ:
 
 def pytest_collection_modifyitems(config, items):
     """Groups for pytest-xdist's ``--dist loadgroup`` (see pyproject.toml): the tests of one
-    file stay on one worker, so that its module-scoped fixtures are built once, except in
-    tests/test_notebooks.py, where each notebook is a group of its own (its teacher and
-    student runs, cached by a module fixture, are the suite's longest tests)."""
+    file stay on one worker, so that its module-scoped fixtures are built once. The
+    notebook runs of tests/test_notebooks.py are one group too, so that only one Jupyter
+    kernel runs at a time (with one kernel per worker, notebook 05 once took ten minutes
+    instead of twenty seconds in the full suite)."""
     import pytest
     for item in items:
-        group = item.module.__name__
-        if group.endswith("test_notebooks"):
-            path = getattr(item, "callspec", None) and item.callspec.params.get("path")
-            if path is not None:
-                group += f":{path.stem[:2]}"
-            elif item.name.startswith("test_fast_mode"):
-                group += ":05"                  # it reads notebook 05's teacher run
-        item.add_marker(pytest.mark.xdist_group(group))
+        item.add_marker(pytest.mark.xdist_group(item.module.__name__))

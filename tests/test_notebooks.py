@@ -137,6 +137,19 @@ def test_build_command_writes_both_versions_with_the_checks(tmp_path):
             assert _read(p).metadata["course_version"] == version
 
 
+def test_a_built_version_runs_from_its_own_folder(tmp_path, monkeypatch):
+    """The build's folder is self-contained: its copy of checks.py imports, and the claims
+    against the registry find it through the package (not next to the notebooks)."""
+    monkeypatch.setenv("ZH_NOTEBOOK_FAST", "1")
+    build.build(tmp_path, versions=("teacher",))
+    folder = tmp_path / "teacher"
+    nb = _read(folder / NOTEBOOKS[1].name)            # notebook 02 claims registry values
+    nbclient.NotebookClient(nb, timeout=600, kernel_name="python3",
+                            resources={"metadata": {"path": str(folder)}}).execute()
+    text = _text(nb)
+    assert "registry: critical_period" in text and "PASS · Exercise 02.1" in text
+
+
 def _solution_lines():
     """Every distinctive line of the solution cells, i.e. one that no other cell has (plot
     boilerplate is shared): the student version must not hold any."""
