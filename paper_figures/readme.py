@@ -55,6 +55,8 @@ BLOCKS = {
                                                            "verdict")),
     "real_arms": (lambda ms: _prefix(ms, "arm_"), ("claim", "reading", "measured", "value",
                                                     "verdict")),
+    "degradation": (lambda ms: _prefix(ms, "degr_"), ("reading", "measured", "value",
+                                                      "verdict")),
     "robot_extras": (lambda ms: _prefix(ms, "speed_") + _prefix(ms, "long_")
                      + ["density_invariance", "no_gravity_end"], ("measured", "reading", "value")),
 }

@@ -10,6 +10,7 @@ from functools import partial
 import numpy as np
 
 from robot.arms import ARMS, START_POSTURES, joint_limit_violations, scaled_circle
+from robot.degradation import LOSS_FACTOR, mismatch_sweep
 from robot.controller import VelocityAccelerationController
 from robot.metrics import CLAIM_LEVEL, late_direction_error
 from robot.model import paper_robot
@@ -19,6 +20,7 @@ from robot.preflight import preflight
 from robot.studies import path_reach, period_convergence, remedy_list, remedy_runs
 from robot.tracking_system import theorem32_demo
 from theory.claims import Claim
+from theory.error_dynamics import ErrorDynamics
 
 __all__ = ["compute_studies", "claims", "CONVERGENCE_PERIODS", "RECONSTRUCTIONS",
            "real_arm_study", "ARM_TEXT"]
@@ -43,6 +45,10 @@ def slug(text: str) -> str:
 
 
 ARM_TEXT = {"ur5": "UR5 (robot.arms.ur5())", "panda": "Franka Panda (robot.arms.panda())"}
+#: the degradation study: plant mass factors (the law keeps the nominal model), and the
+#: horizon of the delay runs with the window of their late error (s)
+MASS_FACTORS = (0.7, 0.8, 0.9, 0.95, 1.05, 1.1, 1.2, 1.3)
+DELAY_T, DELAY_WINDOW = 20.0, 2.0
 #: the Theorem 3.2 demo's horizon on the real arms (s)
 ARM_THEOREM32_T = 5.0
 
@@ -92,7 +98,8 @@ def compute_studies(t_final=10.0, convergence_periods=CONVERGENCE_PERIODS, pairs
     """Run the four studies on the paper's scenario; returns plain data for the claims.
     Every run goes to ``executor`` (default the local process pool)."""
     ctrl = VelocityAccelerationController(paper_robot())
-    out = {"convergence": {}, "remedies": {}, "reconstructions": {}, "real_arms": {}}
+    out = {"convergence": {}, "remedies": {}, "reconstructions": {}, "real_arms": {},
+           "degradation": {}}
     for hold in HOLDS:
         out["convergence"][hold] = period_convergence(ctrl, convergence_periods, t_final, hold,
                                                       executor=executor)
@@ -107,7 +114,32 @@ def compute_studies(t_final=10.0, convergence_periods=CONVERGENCE_PERIODS, pairs
     arms = list(ARMS)
     out["real_arms"] = dict(zip(arms, pmap(real_arm_study, arms, executor, t_final=t_final)))
     progress("  real arms: done")
+    out["degradation"] = degradation_study(ctrl, t_final, executor)
+    progress("  degradation: done")
     return out
+
+
+def _delay_run(case, ctrl):
+    hold, delay = case
+    r = simulate(ctrl, DELAY_T, hold=hold, delay=delay)
+    late = r.t > r.t[-1] - DELAY_WINDOW
+    return {"status": r.status, "t_end": float(r.t[-1]), "late": float(r.err[late].max())}
+
+
+def degradation_study(ctrl, t_final=10.0, executor=None) -> dict:
+    """The paper's law on a plant of other masses (Q held), and with a one-period delay."""
+    mismatch = mismatch_sweep(ctrl, MASS_FACTORS, t_final, executor=executor)
+    cases = [(h, d) for h in HOLDS for d in (0, 1)]
+    runs = pmap(_delay_run, cases, executor, ctrl=ctrl)
+    ed0, ed1 = ErrorDynamics((ctrl.lam1, ctrl.mu1)), ErrorDynamics((ctrl.lam1, ctrl.mu1),
+                                                                   delay=1)
+    return {"mismatch": [{"factor": m.factor, "status": m.point.status,
+                          "t_end": m.point.t_end, "late": m.point.final_error, "lost": m.lost}
+                         for m in mismatch],
+            "delay": {f"{h}_{d}": r for (h, d), r in zip(cases, runs)},
+            "theory": {"Tc": (ed0.critical_sampling_period(), ed1.critical_sampling_period()),
+                       "lag": (ed0.steady_state_circle(0.05).at_samples,
+                               ed1.steady_state_circle(0.05).at_samples)}}
 
 
 def _get(results, *keys):
@@ -182,6 +214,40 @@ def _arm(results, name, key, hold=None):
     return row[key], f"status {row['status']} at {row['t_end']:g} s"
 
 
+def _mass(results, factor):
+    rec = _get(results, "degradation", "mismatch")
+    if rec is None:
+        return None, "run python -m paper_figures --all"
+    nominal = next(r for r in rec if r["factor"] == 1.0)
+    row = next(r for r in rec if r["factor"] == factor)
+    if row["status"] != "ok":
+        return float("inf"), f"the run stopped ({row['status']}) at {row['t_end']:g} s"
+    return row["late"] / nominal["late"], (f"max ‖p* − p‖ over the last 2 s {row['late']:.4g} m "
+                                           f"against {nominal['late']:.4g} m nominal")
+
+
+def _delay(results, hold):
+    rec = _get(results, "degradation")
+    if rec is None:
+        return None, "run python -m paper_figures --all"
+    now, late = rec["delay"][f"{hold}_0"], rec["delay"][f"{hold}_1"]
+    lag = rec["theory"]["lag"]
+    if late["status"] != "ok":
+        return late["t_end"], (f"the delayed run stopped ({late['status']}) at "
+                               f"{late['t_end']:g} s; without the delay it reaches "
+                               f"{now['t_end']:g} s")
+    return late["late"], (f"without the delay {now['late']:.4g} m; the idealised sampled loop "
+                          f"predicts {lag[1]:.4g} m with the delay, {lag[0]:.4g} m without")
+
+
+def _delay_tc(results):
+    rec = _get(results, "degradation", "theory")
+    if rec is None:
+        return None, "run python -m paper_figures --all"
+    tc0, tc1 = rec["Tc"]
+    return tc1 / tc0, f"T_c {tc1:.4g} s with the delay against {tc0:.4g} s without"
+
+
 def claims():
     out = []
     for remedy in [None] + remedy_list():
@@ -241,4 +307,22 @@ def claims():
                              "joints beyond their URDF limits during the run",
                              partial(_arm, name=name, key="limits", hold=hold), rule="new",
                              reading=r, fmt="d", group="all"))
+    for factor in MASS_FACTORS:
+        out.append(Claim(f"degr_mass_{slug(f'{factor:g}')}", "not in the paper",
+                         "robustness", "late error / the nominal run's (∞: the run stopped)",
+                         partial(_mass, factor=factor), rule="below", threshold=LOSS_FACTOR,
+                         reading={"plant masses": f"× {factor:g}", "hold": "Q held",
+                                  "law": "nominal model"}, fmt=".3g", group="all"))
+    for hold, hname in HOLDS.items():
+        out.append(Claim(f"degr_delay_{hold}", "not in the paper", "robustness",
+                         "max ‖p* − p‖ over the last 2 s of 20 s" if hold == "acceleration"
+                         else "the time the 20 s run reaches",
+                         partial(_delay, hold=hold), unit="m" if hold == "acceleration"
+                         else "s", rule="new",
+                         reading={"delay": "one period", "hold": hname, "period": 0.05},
+                         fmt=".4g", group="all"))
+    out.append(Claim("degr_delay_Tc", "not in the paper", "robustness",
+                     "T_c of the idealised loop with a one-period delay / without",
+                     _delay_tc, rule="new", reading={"gains": "(3, 2)"}, fmt=".3f",
+                     group="all"))
     return out
