@@ -1,7 +1,8 @@
 """The studies behind ``python -m paper_figures --all`` (issue: claims held to numbers):
-convergence in T, the remedies for the Fig. 3 claim, other reconstructions, and the
-paper's scenario on two real arms (UR5, Franka Panda). The computing is in
-:mod:`robot.studies` and :mod:`robot.arms`; this module runs it and declares the claims."""
+convergence in T, the remedies for the Fig. 3 claim, other reconstructions, the paper's
+scenario on two real arms (UR5, Franka Panda), and how the law degrades (model mismatch, a
+computation delay). The computing is in :mod:`robot.studies`, :mod:`robot.arms` and
+:mod:`robot.degradation`; this module runs it and declares the claims."""
 from __future__ import annotations
 
 import re
@@ -10,8 +11,8 @@ from functools import partial
 import numpy as np
 
 from robot.arms import ARMS, START_POSTURES, joint_limit_violations, scaled_circle
-from robot.degradation import LOSS_FACTOR, mismatch_sweep
 from robot.controller import VelocityAccelerationController
+from robot.degradation import LOSS_FACTOR, mismatch_sweep
 from robot.metrics import CLAIM_LEVEL, late_direction_error
 from robot.model import paper_robot
 from robot.simulate import simulate
@@ -95,7 +96,7 @@ def reconstruction_study(name, t_final=10.0) -> dict:
 
 def compute_studies(t_final=10.0, convergence_periods=CONVERGENCE_PERIODS, pairs=True,
                     progress=print, executor=None) -> dict:
-    """Run the four studies on the paper's scenario; returns plain data for the claims.
+    """Run the five studies on the paper's scenario; returns plain data for the claims.
     Every run goes to ``executor`` (default the local process pool)."""
     ctrl = VelocityAccelerationController(paper_robot())
     out = {"convergence": {}, "remedies": {}, "reconstructions": {}, "real_arms": {},
