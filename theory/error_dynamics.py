@@ -150,7 +150,9 @@ class ErrorDynamics:
 
         x = (y, ẏ, …, y^(l-1)) at t_k per axis; r_k = y*^(l)(t_k) + Σ λ_i y*^(l-i)(t_k).
         The same matrix propagates the error jet when the target is polynomial of
-        degree < l + 1 over a period; in general the target adds a forcing term.
+        degree < l + 1 over a period; in general the target adds a forcing term. With
+        ``delay=1`` the state per axis is (x_k, u_k), u_k the command held on
+        [t_k, t_{k+1}), computed at t_{k-1}: x_{k+1} = Ad x_k + Bd u_k, u_{k+1} = r_k − K x_k.
         """
         self._check_period(T)
         Acl, Bcl, Ccl = self._loop(T)
