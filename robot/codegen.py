@@ -313,20 +313,27 @@ _KIN_CACHE: dict[tuple, CompiledKinematics] = {}
 
 def compiled_kinematics(model: ArmModel, backend: str = "python") -> CompiledKinematics:
     """The generated kinematics of ``model`` (generated on first use, then cached)."""
-    if backend not in BACKENDS:
-        raise ValueError(f"backend must be one of {BACKENDS}, got {backend!r}")
-    key = (_fingerprint(model), backend)
-    if key not in _KIN_CACHE:
-        t0 = time.perf_counter()
+    def build(t0):
         derived = _derive_kinematics(model)
         source = generate_kinematics_source(model, derived=derived)
         if backend == "python":
             func = _exec_source(source, f" kinematics: {model.name}", "arm_kinematics")
         else:
             func = _llvm_outputs(model.dof, derived[0], derived[4])
-        _KIN_CACHE[key] = CompiledKinematics(source, source.count("\n"),
-                                             time.perf_counter() - t0, func, model.dof)
-    return _KIN_CACHE[key]
+        return CompiledKinematics(source, source.count("\n"), time.perf_counter() - t0, func,
+                                  model.dof)
+    return _cached(_KIN_CACHE, model, backend, build)
+
+
+def _cached(cache, model, backend, build):
+    """``cache[(model, backend)]``, made by ``build(t0)`` (t0: when the build started) on
+    first use; the backend checked against :data:`BACKENDS`."""
+    if backend not in BACKENDS:
+        raise ValueError(f"backend must be one of {BACKENDS}, got {backend!r}")
+    key = (_fingerprint(model), backend)
+    if key not in cache:
+        cache[key] = build(time.perf_counter())
+    return cache[key]
 
 
 def _llvm_outputs(N, prog, outs):
@@ -428,17 +435,13 @@ def _llvm_function(model: ArmModel, derived):
 
 def compiled_dynamics(model: ArmModel, backend: str = "python") -> CompiledDynamics:
     """The generated dynamics of ``model`` (generated on first use, then cached)."""
-    if backend not in BACKENDS:
-        raise ValueError(f"backend must be one of {BACKENDS}, got {backend!r}")
-    key = (_fingerprint(model), backend)
-    if key not in _CACHE:
-        t0 = time.perf_counter()
+    def build(t0):
         derived = _derive(model)
         source = generate_source(model, derived=derived)
         if backend == "python":
             func, forward = _exec_source(source, f": {model.name}", "arm_dynamics"), None
         else:
             func, forward = _llvm_function(model, derived)
-        _CACHE[key] = CompiledDynamics(source, source.count("\n"), time.perf_counter() - t0,
-                                       func, model.dof, forward)
-    return _CACHE[key]
+        return CompiledDynamics(source, source.count("\n"), time.perf_counter() - t0, func,
+                                model.dof, forward)
+    return _cached(_CACHE, model, backend, build)

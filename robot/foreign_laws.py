@@ -38,6 +38,7 @@ from theory.numeric import FeedbackLaw, NumericSystem
 from .backends import make_dynamics
 from .model import ArmModel
 from .screw_form import screw_form
+from .tracking_system import _LastState
 
 __all__ = ["joint_space_system", "mr_computed_torque", "MRTheorem31", "mr_theorem31",
            "PIDTarget", "mr_pid_theorem31", "mr_pid_run"]
@@ -46,16 +47,16 @@ __all__ = ["joint_space_system", "mr_computed_torque", "MRTheorem31", "mr_theore
 def joint_space_system(model: ArmModel, dynamics="generated") -> NumericSystem:
     """The arm as a system (3.1) with the joint angles as output: x = θ, u = Q, y = θ, l = 2
     (f̃ = −A⁻¹B, P = A⁻¹, g = θ, J = 1, φ = 0)."""
-    dyn = make_dynamics(model, dynamics)
+    last = _LastState(make_dynamics(model, dynamics))    # one A, B per state, as arm_system
     N = model.dof
 
     def drift(x_jet):
-        A, B = dyn.mass_and_bias(x_jet[0], x_jet[1])
+        A, B = last.mass_and_bias(x_jet[0], x_jet[1])
         return -np.linalg.solve(A, B)
 
     return NumericSystem(
         n=N, m=N, order=2, drift=drift,
-        input_matrix=lambda th: np.linalg.inv(dyn.mass_matrix(th)),
+        input_matrix=lambda th: np.linalg.inv(last.mass_matrix(th)),
         output=lambda th: np.asarray(th, dtype=float).copy(),
         jacobian=lambda th: np.eye(N),
         output_drift=lambda x_jet: np.zeros(N),

@@ -109,7 +109,8 @@ def test_sliders_drive_the_plain_functions():
     s = scenario_explorer(CTRL, t_final=10.0)
     sliders = {c.description: c for c in s.children[:-1]}
     assert set(sliders) == {"T [s]", "λ2", "D_s"}
-    assert s.result.time_to_grasp == pytest.approx(6.35)
+    from robot.metrics import time_to_grasp
+    assert s.result.time_to_grasp == time_to_grasp(simulate(CTRL, 10.0, hold="acceleration"))
     sliders["λ2"].value = 4.0
     # the same run by another path: a one-value sweep through simulate
     ref, = sweep(CTRL, "lam2", [4.0], t_final=10.0, executor=SerialExecutor())

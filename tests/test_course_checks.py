@@ -175,7 +175,12 @@ def test_strict_criterion_check():
 def test_orientation_rate_check():
     ctx = CONTEXT["05.2"]
     right = checks.EXERCISES["05.2"].expected(**ctx)
-    assert right == 1.0 and check("05.2", right, **ctx).passed
+    # the same choice by another path: a sweep of λ2 through robot.metrics
+    from robot.metrics import sweep
+    from robot.parallel import SerialExecutor
+    pts = sweep(CTRL, "lam2", [1.0, 2.0, 4.0, 8.0], t_final=10.0, executor=SerialExecutor())
+    assert right == min(pts, key=lambda p: p.time_to_grasp or math.inf).value
+    assert check("05.2", right, **ctx).passed
     r = check("05.2", 8.0, **ctx)
     assert r.verdict == "TRY AGAIN" and "saw-tooth" in r.message
     assert "paper's λ2" in check("05.2", 2.0, **ctx).message

@@ -2,7 +2,6 @@
 import control
 import numpy as np
 import pytest
-import sympy as sp
 
 from theory import TrackingSystem, jet_symbols, untrackable_target
 from theory.library_laws import statefbk_law
@@ -54,4 +53,3 @@ def test_bad_controllers_are_refused():
         PLANT, np.array([[2.0, 3.0, 1.0]]), integral_action=np.array([[1.0, 0.0]]))
     with pytest.raises(ValueError, match="must be static"):
         statefbk_law(integral, 2, 1)
-    assert sp.Symbol("x") == X

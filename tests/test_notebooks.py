@@ -143,9 +143,7 @@ def test_a_built_version_runs_from_its_own_folder(tmp_path, monkeypatch):
     monkeypatch.setenv("ZH_NOTEBOOK_FAST", "1")
     build.build(tmp_path, versions=("teacher",))
     folder = tmp_path / "teacher"
-    nb = _read(folder / NOTEBOOKS[1].name)            # notebook 02 claims registry values
-    nbclient.NotebookClient(nb, timeout=600, kernel_name="python3",
-                            resources={"metadata": {"path": str(folder)}}).execute()
+    nb = build.execute(_read(folder / NOTEBOOKS[1].name), folder)   # 02 claims the registry
     text = _text(nb)
     assert "registry: critical_period" in text and "PASS · Exercise 02.1" in text
 
@@ -164,10 +162,7 @@ def _solution_lines():
 
 
 def _run(path, version):
-    nb = build.version_of(_read(path), version)
-    nbclient.NotebookClient(nb, timeout=600, kernel_name="python3",
-                            resources={"metadata": {"path": str(FOLDER)}}).execute()
-    return nb
+    return build.execute(build.version_of(_read(path), version), FOLDER)
 
 
 @pytest.fixture(scope="module")
@@ -268,7 +263,7 @@ def test_every_number_in_the_prose_is_claimed(path):
                           f"{unclaimed}"
 
 
-def test_the_prose_test_sees_a_number_nobody_claimed(tmp_path):
+def test_the_prose_test_sees_a_number_nobody_claimed():
     """The rule bites: a changed number in the prose is caught."""
     assert "0.0814" in NUMBER.findall(_prose("the lag is 0.0814 m at $T = 0.05$ s"))
     assert NUMBER.findall(_prose("Theorem 3.1, (4.4), Fig. 2 and notebook 4")) == []
