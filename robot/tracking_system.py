@@ -8,19 +8,22 @@ catches (the error stays exactly 2l). A and B come from the generated code of
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
+import sympy as sp
 
-from theory import SolverSettings, numeric_tracking_law, workspace_untrackable_target
+from theory import (SolverSettings, TrackingSystem, jet_symbols, numeric_tracking_law,
+                    workspace_untrackable_target)
 from theory.closed_loop import Confirmation, confirm_untrackable
 from theory.counterexamples import WorkspaceUntrackableTarget
 from theory.numeric import NumericSystem
 
 from .backends import make_dynamics
+from .codegen import _derive, _derive_kinematics
 from .model import THETA0, ArmModel
 
-__all__ = ["arm_system", "theorem32_demo", "Theorem32Demo"]
+__all__ = ["arm_system", "symbolic_arm_system", "sub_arm", "theorem32_demo", "Theorem32Demo"]
 
 
 class _LastState:
@@ -69,6 +72,47 @@ def arm_system(model: ArmModel, dynamics="generated") -> NumericSystem:
         output_drift=lambda x_jet: gen.h1(x_jet[0], x_jet[1], last.frames(x_jet[0], x_jet[1])),
         name=model.name,
     )
+
+
+def sub_arm(model: ArmModel, joints: int) -> ArmModel:
+    """The first ``joints`` joints of an arm and the links they move, with p at the origin of
+    the next joint (the wrist, for the paper's arm cut after joint 3); no gripper."""
+    if not isinstance(joints, int) or not 1 <= joints <= model.dof:
+        raise ValueError(f"joints must be an integer in 1 … {model.dof}, got {joints!r}")
+    tool = model.joints[joints].xyz if joints < model.dof else model.tool_xyz
+    return replace(model, joints=model.joints[:joints], links=model.links[:joints],
+                   tool_xyz=tuple(float(v) for v in tool), gripper_joints=(),
+                   name=f"{model.name}, joints 1–{joints}")
+
+
+def symbolic_arm_system(model: ArmModel) -> TrackingSystem:
+    """The arm as a symbolic system (3.1) in its form (4.1): A(θ)θ̈ + B(θ, θ̇) = Q, y = p(θ).
+
+    A, B and p are the generated programs of :mod:`robot.codegen` (composite rigid bodies,
+    Newton–Euler, the forward pass), run on symbols, each line expanded, with the model's
+    numbers read as exact decimals (the shortest repr of each float) and s_i, c_i replaced
+    by sin θ_i, cos θ_i: rigid links with their full inertias, not point masses. The
+    fraction-free check of Theorem 3.3 then runs on the arm itself
+    (``symbolic_arm_system(sub_arm(paper_robot(), 3)).verify_tracking_law((3, 2))``).
+    """
+    prog, s, c, dq, A, B = _derive(model)
+    kprog, ks, kc, kdq, outs = _derive_kinematics(model)
+    names = [jt.name for jt in model.joints]
+    theta, dtheta = jet_symbols(names, 1)
+
+    def run(program, s, c, dq, wanted):
+        values = {**{si: sp.sin(t) for si, t in zip(s, theta)},
+                  **{ci: sp.cos(t) for ci, t in zip(c, theta)}, **dict(zip(dq, dtheta))}
+        for sym, expr in program.lines:
+            expr = expr.xreplace({f: sp.Rational(repr(float(f))) for f in expr.atoms(sp.Float)})
+            values[sym] = sp.expand(expr.xreplace(values))
+        return [sp.sympify(w).xreplace(values) for w in wanted]
+
+    N = model.dof
+    A = sp.Matrix(N, N, run(prog, s, c, dq, [x for row in A for x in row]))
+    B = run(prog, s, c, dq, B)
+    p = run(kprog, ks, kc, kdq, outs[15 * N:15 * N + 3])
+    return TrackingSystem.from_dynamics(names, A, B, p, order=2, name=model.name)
 
 
 @dataclass(frozen=True)

@@ -16,7 +16,7 @@ import sympy as sp
 from .system import TrackingSystem, jet_symbols
 
 __all__ = ["generic_system", "Example", "pendulum", "two_link_arm", "three_link_arm", "first_order",
-           "third_order", "ALL_EXAMPLES"]
+           "third_order", "point_mass_dynamics", "planar_arm", "spatial_arm", "ALL_EXAMPLES"]
 
 
 def generic_system(n: int, m: int, l: int) -> TrackingSystem:
@@ -127,6 +127,97 @@ def three_link_arm() -> Example:
                    workspace_bound=2 * values[l3], y0_offset=np.array([0.25, 0.1]))
 
 
+def point_mass_dynamics(q, dq, positions, masses, gravity):
+    """A(q) and B(q, q̇) of (4.1) for point masses m_k at positions r_k(q), by d'Alembert.
+
+    Parameters
+    ----------
+    q, dq : sequences of Symbols
+        The joint angles and their rates (the jet symbols x and ẋ).
+    positions : sequence of 3- (or 2-) vectors of expressions
+        r_k(q), one per mass.
+    masses : sequence of expressions
+        m_k.
+    gravity : vector of expressions
+        The gravity acceleration, of the same length as each r_k.
+
+    Returns
+    -------
+    (Matrix, Matrix)
+        A = Σ m_k J_kᵀ J_k and B = Σ m_k J_kᵀ (J̇_k q̇ − g), J_k = ∂r_k/∂q: with r̈_k =
+        J_k q̈ + J̇_k q̇, the joint torques that move the masses are A q̈ + B. These are the
+        arm's true dynamics, in sin and cos of the angles, not opaque functions.
+    """
+    q, dq = sp.Matrix(q), sp.Matrix(dq)
+    g = sp.Matrix(gravity)
+    A = sp.zeros(len(q), len(q))
+    B = sp.zeros(len(q), 1)
+    for r, m in zip(positions, masses):
+        Jk = sp.Matrix(r).jacobian(q)
+        Jdq = (Jk * dq).jacobian(q) * dq          # J̇_k q̇
+        A += m * Jk.T * Jk
+        B += m * Jk.T * (Jdq - g)
+    return A.applyfunc(sp.expand), B.applyfunc(sp.expand)
+
+
+def planar_arm(n: int = 3) -> Example:
+    """Planar n-link arm with its real dynamics (point masses m_i at the link tips, gravity
+    g along −y), output the tip position (m = 2, redundant for n = 3), in the arm's form
+    (4.1) A(q) q̈ + B(q, q̇) = u (:meth:`TrackingSystem.from_dynamics`).
+
+    With Δ = (0, …, 0, π) the tip moves by exactly 2 l_n: Theorem 3.2 with a = 2 l_n.
+    """
+    if not isinstance(n, int) or n < 2:
+        raise ValueError(f"n must be an integer >= 2, got {n!r}")
+    names = [f"q{i + 1}" for i in range(n)]
+    q, dq = jet_symbols(names, 1)
+    m = sp.symbols(f"m1:{n + 1}", positive=True)
+    ln = sp.symbols(f"l1:{n + 1}", positive=True)
+    grav = sp.Symbol("g", positive=True)
+    tips, x, y, angle = [], 0, 0, 0
+    for i in range(n):
+        angle += q[i]
+        x, y = x + ln[i] * sp.cos(angle), y + ln[i] * sp.sin(angle)
+        tips.append((x, y))
+    A, B = point_mass_dynamics(q, dq, tips, m, (0, -grav))
+    sys = TrackingSystem.from_dynamics(names, A, B, list(tips[-1]), order=2,
+                                       parameters=(*m, *ln, grav), name=f"planar {n}-link arm")
+    values = {**dict(zip(m, np.linspace(1.2, 0.6, n))), **dict(zip(ln, np.linspace(1.0, 0.5, n))),
+              grav: 9.81}
+    x0 = np.zeros((2, n))
+    x0[0] = np.linspace(0.3, 0.9, n)
+    return Example(sys, values, x0, (5, 4), f"planar {n}-link arm, real dynamics (4.1)",
+                   shift=np.r_[np.zeros(n - 1), np.pi], workspace_bound=2 * values[ln[-1]],
+                   y0_offset=np.array([0.25, 0.1]))
+
+
+def spatial_arm() -> Example:
+    """Spatial three-joint arm (the first three joints of an elbow manipulator such as
+    the paper's): a vertical base joint q1, shoulder and elbow q2, q3 about horizontal
+    axes; point masses m2, m3 at the elbow and the tip, a base inertia I1 about the
+    vertical, gravity g along −z; output the tip position (m = n = 3). Real dynamics in
+    the form (4.1).
+
+    With Δ = (0, 0, π) the forearm turns over and the tip moves by exactly 2 l3.
+    """
+    names = ["q1", "q2", "q3"]
+    q, dq = jet_symbols(names, 1)
+    l1, l2, l3, m2, m3, I1, grav = sp.symbols("l1 l2 l3 m2 m3 I1 g", positive=True)
+    radial = sp.Matrix([sp.cos(q[0]), sp.sin(q[0]), 0])
+    up = sp.Matrix([0, 0, 1])
+    elbow = l1 * up + l2 * (sp.cos(q[1]) * radial + sp.sin(q[1]) * up)
+    tip = elbow + l3 * (sp.cos(q[1] + q[2]) * radial + sp.sin(q[1] + q[2]) * up)
+    A, B = point_mass_dynamics(q, dq, [elbow, tip], [m2, m3], (0, 0, -grav))
+    A[0, 0] += I1
+    sys = TrackingSystem.from_dynamics(names, A, B, list(tip), order=2,
+                                       parameters=(l1, l2, l3, m2, m3, I1, grav),
+                                       name="spatial 3-joint arm")
+    values = {l1: 0.5, l2: 1.0, l3: 0.8, m2: 2.0, m3: 1.0, I1: 0.3, grav: 9.81}
+    return Example(sys, values, np.array([[0.2, 0.5, 0.9], [0.0, 0.0, 0.0]]), (5, 4),
+                   "spatial 3-joint arm, real dynamics (4.1)", shift=np.array([0, 0, np.pi]),
+                   workspace_bound=2 * values[l3], y0_offset=np.array([0.2, -0.1, 0.15]))
+
+
 def first_order() -> Example:
     """l = 1, n = 2, m = 1: ẋ1 = −x1³ + x2 + (2 + sin x2) u1, ẋ2 = −x2 + u2.
 
@@ -151,4 +242,4 @@ def third_order() -> Example:
 
 ALL_EXAMPLES = {"pendulum": pendulum, "two_link_arm": two_link_arm,
                 "three_link_arm": three_link_arm, "first_order": first_order,
-                "third_order": third_order}
+                "third_order": third_order, "planar_arm": planar_arm, "spatial_arm": spatial_arm}

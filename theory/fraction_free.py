@@ -16,6 +16,23 @@ both). Every function of the jet is an independent symbol (opaque), so N is comp
 a polynomial ring over ℚ when every entry is a polynomial in those symbols (generic
 systems), and in its field of fractions otherwise (the worked examples' 1/(m l²) terms):
 exact arithmetic with no rational-function simplification of large expressions.
+
+A system in the arm's form (4.1), A x^(l) + B = u (:meth:`TrackingSystem.from_dynamics`),
+has P = A⁻¹: the law is u = A Jᵀ M⁻¹(r − φ) + B and the numerator, multiplied by
+det A · det M, is
+
+.. math::
+
+    N = J \\operatorname{adj}(A)\\big(A J^T \\operatorname{adj}(M)(r - \\varphi)
+        + \\det M\\,B - \\det M\\,B\\big) + \\det A \\det M\\,(\\varphi - r),
+
+polynomial in the entries of A, B, J and φ: with sin and cos of each angle as
+independent symbols, real trigonometric dynamics stay in the polynomial ring. N is
+linear in r − φ, so it is formed as C (r − φ) with the coefficient matrix
+C = J adj(A) A Jᵀ adj(M) − det A det M · I computed first (it depends on the angles only),
+as C = det A · E_M + J E_A Jᵀ adj(M) with E_A = adj(A) A − det A · I and
+E_M = M adj(M) − det M · I: an exact rearrangement that checks the two inverses one at a
+time, the products of large polynomials being those of A with its adjugate.
 """
 
 from __future__ import annotations
@@ -66,7 +83,10 @@ def tracking_law_numerator(system, gains):
     r = sp.Matrix(system.y_star[l])
     for i in range(1, l + 1):
         r += gains[i - 1] * (sp.Matrix(system.y_star[l - i]) - system.g[l - i])
-    exprs = [system.J, system.P, system.drift, system.phi, r]
+    mechanical = system.input_inverse is not None
+    exprs = [system.J, system.input_inverse, system.bias] if mechanical else [
+        system.J, system.P, system.drift]
+    exprs += [system.phi, r]
     forward, _ = opaque_atoms(exprs, all_functions=True)
     exprs = [sp.Matrix(e).xreplace(forward) for e in exprs]
     symbols = sorted(set().union(*(e.free_symbols for e in exprs)), key=sp.default_sort_key)
@@ -82,8 +102,31 @@ def tracking_law_numerator(system, gains):
     Jt = [list(c) for c in zip(*J)]
     M = _mul(J, Jt)
     dM, aM = _det(M), _adj(M)
-    dP, aP = _det(P), _adj(P)
     r_phi = [[a[0] - b[0]] for a, b in zip(ref, phi)]
+    if mechanical:
+        # P = A and f = B here. det M · u = A Jᵀ adj(M)(r − φ) + det M · B, and the loop
+        # A x^(l) + B = u gives det A det M · x^(l) = adj(A)(det M · u − det M · B). N is
+        # linear in r − φ: N = C (r − φ) + J adj(A)(det M · B − det M · B), with the
+        # coefficient matrix C = J adj(A) A Jᵀ adj(M) − det A det M · I in the angles alone,
+        # which is much smaller than the products with r − φ (seconds → tenths)
+        # C = det A · E_M + J E_A Jᵀ adj(M) with E_A = adj(A) A − det A · I and
+        # E_M = M adj(M) − det M · I (M = J Jᵀ): the two inverses are checked one at a time,
+        # and the products with E_A and E_M cost nothing once these are the zero matrix
+        A, B = P, f
+        dA, aA = _det(A), _adj(A)
+        E_A, E_M = _mul(aA, A), _mul(M, aM)
+        for E, d in ((E_A, dA), (E_M, dM)):
+            for i in range(len(E)):
+                E[i][i] -= d
+        C = _mul(_mul(J, _mul(E_A, Jt)), aM)
+        C = [[C[i][k] + dA * E_M[i][k] for k in range(len(C))] for i in range(len(C))]
+        law_bias = [dM * b[0] for b in B]       # the law's + B, times det M
+        plant_bias = [dM * b[0] for b in B]     # the plant's − B in x^(l) = A⁻¹(u − B)
+        bias = _mul(J, _mul(aA, [[a - b] for a, b in zip(law_bias, plant_bias)]))
+        N = [sum((C[i][k] * r_phi[k][0] for k in range(len(C))), bias[i][0])
+             for i in range(len(C))]
+        return N, domain
+    dP, aP = _det(P), _adj(P)
     v = [[a[0] - dM * b[0]] for a, b in zip(_mul(Jt, _mul(aM, r_phi)), f)]
     Jx = _mul(J, _mul(P, _mul(aP, v)))
     Jf = _mul(J, f)

@@ -32,6 +32,15 @@ def _reference_term(system, gains):
     return acc
 
 
+def _solve_input(system, w, drift: bool = True) -> sp.Matrix:
+    """P⁻¹(w − f̃) (``drift=True``) or P⁻¹w, exactly. For a system in the form (4.1)
+    (:meth:`TrackingSystem.from_dynamics`) P⁻¹ = A and −P⁻¹f̃ = B: no inverse is formed."""
+    if system.input_inverse is not None:
+        u = system.input_inverse * w
+        return u + system.bias if drift else u
+    return solve_opaque(system.P, w - system.drift if drift else w)
+
+
 def tracking_law(system, gains) -> sp.Matrix:
     """The Theorem 3.3 law, (3.8) in corrected form (NOTES.md, erratum 2).
 
@@ -60,8 +69,7 @@ def tracking_law(system, gains) -> sp.Matrix:
     """
     gains = check_hurwitz(gains)
     check_gain_count(system, gains)
-    v = system.J1 * (_reference_term(system, gains) - system.phi) - system.drift
-    return solve_opaque(system.P, v)
+    return _solve_input(system, system.J1 * (_reference_term(system, gains) - system.phi))
 
 
 def printed_tracking_law(system, gains, reading: str = "A") -> sp.Matrix:
@@ -83,7 +91,7 @@ def printed_tracking_law(system, gains, reading: str = "A") -> sp.Matrix:
     gains = check_hurwitz(gains)
     check_gain_count(system, gains)
     f = system.phi if reading == "A" else system.J * system.drift + system.phi
-    return solve_opaque(system.P, system.J1 * (_reference_term(system, gains) - f))
+    return _solve_input(system, system.J1 * (_reference_term(system, gains) - f), drift=False)
 
 
 def drop_feedforward(system, law) -> sp.Matrix:
@@ -144,7 +152,7 @@ def damped_law(system, gains, damping) -> sp.Matrix:
     acc = sp.zeros(system.m, 1)
     for i in range(1, l + 1):
         acc += gains[i - 1] * (sp.Matrix(system.y_star[l - i]) - system.g[l - i])
-    v = system.J.T * acc - system.drift
+    w = system.J.T * acc
     for i in range(1, l + 1):
-        v -= damping[i - 1] * sp.Matrix(system.x[l - i])
-    return solve_opaque(system.P, v)
+        w -= damping[i - 1] * sp.Matrix(system.x[l - i])
+    return _solve_input(system, w)

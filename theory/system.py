@@ -13,7 +13,7 @@ import sympy as sp
 
 from .errors import SymbolicSystemError
 
-from .symbolic import solve_opaque
+from .symbolic import opaque_atoms, solve_opaque
 
 __all__ = ["jet_symbols", "TrackingSystem"]
 
@@ -129,6 +129,15 @@ def _as_column(value, name: str, rows: int | None) -> sp.Matrix:
     return mat
 
 
+def _check_symbols(mat, allowed, label, what):
+    foreign = set().union(*(e.free_symbols for e in mat)) - allowed
+    if foreign:
+        names = ", ".join(sorted(str(s) for s in foreign))
+        raise SymbolicSystemError(
+            f"{label} uses symbols {names} that are neither jet symbols ({what}) nor "
+            f"parameters; declare constants with parameters=(...)")
+
+
 class TrackingSystem:
     """System (3.1) from sympy expressions.
 
@@ -165,7 +174,13 @@ class TrackingSystem:
     phi : Matrix
         The drift term of y^(l) = J x^(l) + φ (the print names it f, which clashes
         with f of (3.3); NOTES.md, Theorem 3.3).
+    input_inverse, bias : Matrix or None
+        A = P⁻¹ and B = −P⁻¹f̃ when the system was built by :meth:`from_dynamics`
+        (the arm's form (4.1)); None otherwise.
     """
+
+    input_inverse = None
+    bias = None
 
     def __init__(self, states, drift, input_matrix, output, order, parameters=(), name="system"):
         if not isinstance(order, int) or isinstance(order, bool) or order < 1:
@@ -208,7 +223,7 @@ class TrackingSystem:
 
         # one exact-enough evaluation away from zero proves det P ≢ 0; only when every
         # random point gives ~0 is the determinant expanded symbolically (slow for P = A⁻¹)
-        if not _generically_nonzero(self.P, "det") and \
+        if self.input_inverse is None and not _generically_nonzero(self.P, "det") and \
                 sp.expand(self.P.det(method="berkowitz")) == 0:
             raise SymbolicSystemError("input_matrix P(x) is singular for every x (det P ≡ 0)")
 
@@ -227,12 +242,78 @@ class TrackingSystem:
         self.phi = self.g[l].subs({s: 0 for s in self.x[l]})
 
     def _check_symbols(self, mat, allowed, label, what):
-        foreign = set().union(*(e.free_symbols for e in mat)) - allowed
-        if foreign:
-            names = ", ".join(sorted(str(s) for s in foreign))
+        _check_symbols(mat, allowed, label, what)
+
+    @classmethod
+    def from_dynamics(cls, states, mass_matrix, bias, output, order=2, parameters=(),
+                      name="system"):
+        """System (3.1) given in the form of the arm's dynamics (4.1):
+        A(x) x^(l) + B(x, …, x^(l-1)) = u, y = g(x).
+
+        Then P = A⁻¹ and f̃ = −A⁻¹B. Both are formed (unexpanded, as cofactors over
+        det A) for the numeric side, but A and B are also kept (``input_inverse`` and
+        ``bias``): the Theorem 3.3 law is u = A J₁(r − φ) + B with no inverse, and the
+        fraction-free check (:mod:`theory.fraction_free`) stays polynomial in the entries
+        of A and B, which is what lets it reach real arm dynamics.
+
+        Parameters
+        ----------
+        states : sequence
+            The n states x (names, Symbols or functions of t).
+        mass_matrix : n×n matrix
+            A(x), a function of x only, invertible (checked generically).
+        bias : sequence of n expressions
+            B, in the jet of x up to order l-1 (Coriolis, centrifugal and gravity terms
+            for an arm).
+        output : sequence of m ≤ n expressions
+            g(x).
+        order : int
+            l ≥ 1 (2 for a mechanical system).
+        parameters : sequence of Symbols
+            Constants allowed in the expressions.
+        name : str
+
+        Returns
+        -------
+        TrackingSystem
+            With ``input_inverse = A`` and ``bias = B`` set.
+        """
+        if not isinstance(order, int) or isinstance(order, bool) or order < 1:
+            raise SymbolicSystemError(f"order must be an integer l >= 1, got {order!r}")
+        states = [states] if isinstance(states, (str, sp.Basic)) else list(states)
+        jet = jet_symbols(states, order)
+        n = len(states)
+        try:
+            A = sp.Matrix(mass_matrix)
+        except (TypeError, ValueError, sp.SympifyError) as exc:
+            raise SymbolicSystemError(f"mass_matrix: cannot make a sympy matrix: {exc}")
+        if A.shape != (n, n):
             raise SymbolicSystemError(
-                f"{label} uses symbols {names} that are neither jet symbols ({what}) nor "
-                f"parameters; declare constants with parameters=(...)")
+                f"mass_matrix must be square n×n = {n}×{n}, got shape {A.shape}")
+
+        def normalise(e):
+            return _normalise_time_functions(sp.sympify(e), states, jet)
+
+        A = A.applyfunc(normalise)
+        B = _as_column(bias, "bias", n).applyfunc(normalise)
+        params = set(parameters)
+        _check_symbols(A, set(jet[0]) | params, "mass_matrix", "x")
+        _check_symbols(B, set().union(*jet[:order]) | params, "bias", f"x … x^({order - 1})")
+        if not _generically_nonzero(A, "det") and sp.expand(A.det(method="berkowitz")) == 0:
+            raise SymbolicSystemError("mass_matrix A(x) is singular for every x (det A ≡ 0)")
+        # P = adj(A)/det A by cofactors of a matrix of plain symbols, substituted back
+        forward, backward = opaque_atoms([A])
+        Ao = A.xreplace(forward)
+        generic = {e: sp.Dummy(f"a{i}") for i, e in enumerate(Ao) if not e.is_number}
+        Ag = Ao.xreplace(generic)
+        back = {v: k for k, v in generic.items()}
+        P = (Ag.adjugate(method="berkowitz") / Ag.det(method="berkowitz")).xreplace(
+            back).xreplace(backward)
+        system = cls.__new__(cls)
+        # set before __init__: det P ≢ 0 then follows from det A ≢ 0, checked above
+        system.input_inverse, system.bias = A, B
+        system.__init__(states, -P * B, P, output, order, parameters, name)
+        return system
 
     # -- the jet -----------------------------------------------------------------
     def time_derivative(self, expr):
