@@ -15,6 +15,9 @@ from theory.examples import ALL_EXAMPLES, generic_system, planar_arm
 from theory.identity_test import identity_test
 from theory.laws import damped_law
 
+from robot.model import paper_robot
+from robot.tracking_system import sub_arm, symbolic_arm_system
+
 GAINS = {1: (2,), 2: (3, 5), 3: (6, 11, 6)}
 
 
@@ -24,6 +27,9 @@ SUBSTITUTION_UP_TO = {(3, 3, 3), (4, 2, 2)}       # minutes by substitution: not
 SLOW_SUBSTITUTION = {"planar_arm", "spatial_arm"}  # minutes (3.6 min for the planar arm)
 ARM_GOAL = 2.0                                     # s, the three-link arms
 REACH = (2, 3, 4, 5)                               # planar arms of n links, real dynamics
+IDENTITY_UP_TO = 4                                 # 3 min at n = 5
+PAPER_JOINTS = (3,)                                # the paper's arm cut after joint k
+PAPER_JOINTS_SLOW = (4,)
 
 
 def main(argv=None):
@@ -79,10 +85,23 @@ def main(argv=None):
         t1 = time.perf_counter()
         proof = ex.system.verify_tracking_law(ex.gains)
         t2 = time.perf_counter()
+        if n > IDENTITY_UP_TO and not args.slow:
+            print(f"{n:3d} {t1 - t0:10.2f} {t2 - t1:18.2f} {'skipped':>18s}  holds={proof.holds}")
+            continue
         test = identity_test(ex.system, ex.gains)
         t3 = time.perf_counter()
         print(f"{n:3d} {t1 - t0:10.2f} {t2 - t1:18.2f} {t3 - t2:18.2f} {test.degree_bound:13d} "
               f"{test.failure_probability:14.1e}  holds={proof.holds and test.holds}")
+    print("\nthe paper's arm cut after joint k (rigid links, full inertias; robot.codegen's "
+          "programs)")
+    print(f"{'k':>3s} {'build [s]':>10s} {'fraction-free [s]':>18s}")
+    for k in PAPER_JOINTS + (PAPER_JOINTS_SLOW if args.slow else ()):
+        t0 = time.perf_counter()
+        system = symbolic_arm_system(sub_arm(paper_robot(), k))
+        t1 = time.perf_counter()
+        proof = system.verify_tracking_law((3, 2))
+        t2 = time.perf_counter()
+        print(f"{k:3d} {t1 - t0:10.2f} {t2 - t1:18.2f}  holds={proof.holds}")
 
 
 if __name__ == "__main__":

@@ -76,7 +76,18 @@ def arm_system(model: ArmModel, dynamics="generated") -> NumericSystem:
 
 def sub_arm(model: ArmModel, joints: int) -> ArmModel:
     """The first ``joints`` joints of an arm and the links they move, with p at the origin of
-    the next joint (the wrist, for the paper's arm cut after joint 3); no gripper."""
+    the next joint (the wrist, for the paper's arm cut after joint 3); no gripper.
+
+    Parameters
+    ----------
+    model : ArmModel
+    joints : int
+        How many joints to keep, 1 … ``model.dof``.
+
+    Returns
+    -------
+    ArmModel
+    """
     if not isinstance(joints, int) or not 1 <= joints <= model.dof:
         raise ValueError(f"joints must be an integer in 1 … {model.dof}, got {joints!r}")
     tool = model.joints[joints].xyz if joints < model.dof else model.tool_xyz
@@ -94,6 +105,16 @@ def symbolic_arm_system(model: ArmModel) -> TrackingSystem:
     by sin θ_i, cos θ_i: rigid links with their full inertias, not point masses. The
     fraction-free check of Theorem 3.3 then runs on the arm itself
     (``symbolic_arm_system(sub_arm(paper_robot(), 3)).verify_tracking_law((3, 2))``).
+
+    Parameters
+    ----------
+    model : ArmModel
+        With at least three joints (y = p has three entries and needs m ≤ n).
+
+    Returns
+    -------
+    theory.TrackingSystem
+        States named after the joints, built by :meth:`TrackingSystem.from_dynamics`.
     """
     prog, s, c, dq, A, B = _derive(model)
     kprog, ks, kc, kdq, outs = _derive_kinematics(model)

@@ -166,6 +166,16 @@ def planar_arm(n: int = 3) -> Example:
     (4.1) A(q) q̈ + B(q, q̇) = u (:meth:`TrackingSystem.from_dynamics`).
 
     With Δ = (0, …, 0, π) the tip moves by exactly 2 l_n: Theorem 3.2 with a = 2 l_n.
+
+    Parameters
+    ----------
+    n : int
+        The number of links, ≥ 2 (the symbolic check reaches n = 5 in seconds).
+
+    Returns
+    -------
+    Example
+        Masses 1.2 … 0.6 kg and lengths 1.0 … 0.5 m, g = 9.81, the shift Δ and its bound.
     """
     if not isinstance(n, int) or n < 2:
         raise ValueError(f"n must be an integer >= 2, got {n!r}")
@@ -199,6 +209,12 @@ def spatial_arm() -> Example:
     the form (4.1).
 
     With Δ = (0, 0, π) the forearm turns over and the tip moves by exactly 2 l3.
+
+    Returns
+    -------
+    Example
+        l = (0.5, 1.0, 0.8) m, m2 = 2 kg, m3 = 1 kg, I1 = 0.3 kg m², g = 9.81, the shift Δ
+        and its bound a = 2 l3.
     """
     names = ["q1", "q2", "q3"]
     q, dq = jet_symbols(names, 1)
