@@ -5,14 +5,14 @@ A :class:`Dynamics` object is chosen once, on the controller
 :func:`robot.simulate.simulate` integrates the same object as the plant unless it is
 given another one (``plant=``: a different model, a payload, torque limits).
 
-======================  ====================================================  =========
-name                    what computes A(θ) and B(θ, θ̇)                        needs
-======================  ====================================================  =========
-``"generated"``         :mod:`robot.codegen`'s straight-line Python code      —
-``"llvm"``              the same program compiled by symengine's LLVM         ``[fast]``
-``"numpy"``             :mod:`robot.dynamics` (energy form of A, Newton–Euler) —
-``"pinocchio"``         Pinocchio's CRBA and RNEA on :func:`robot.urdf.to_urdf` ``pin``
-======================  ====================================================  =========
+=================  ========================================================  ==========
+name               what computes A(θ) and B(θ, θ̇)                            needs
+=================  ========================================================  ==========
+``"generated"``    :mod:`robot.codegen`'s straight-line Python code          —
+``"llvm"``         the same program compiled by symengine's LLVM             ``[fast]``
+``"numpy"``        :mod:`robot.dynamics` (energy form of A, Newton–Euler)    —
+``"pinocchio"``    Pinocchio's CRBA and RNEA on :func:`robot.urdf.to_urdf`   ``pin``
+=================  ========================================================  ==========
 
 All four agree to rounding (the tests hold them to 1e-9 relative against
 ``"numpy"``, the package's reference). The kinematics (p, J, h1 = J̇θ̇, n and its

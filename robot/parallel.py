@@ -55,6 +55,8 @@ class SerialExecutor(cf.Executor):
     """Runs each submitted call at once, in this process (``--jobs 1``)."""
 
     def submit(self, fn, /, *args, **kwargs):
+        """Run ``fn(*args, **kwargs)`` now and return a finished future holding its result
+        (or the exception it raised)."""
         future = cf.Future()
         try:
             future.set_result(fn(*args, **kwargs))

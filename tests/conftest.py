@@ -1,5 +1,6 @@
 import os
 
+import pytest
 from hypothesis import HealthCheck, settings
 
 settings.register_profile("ci", max_examples=25, deadline=None, derandomize=True,
@@ -14,6 +15,11 @@ if "ZH_CACHE_DIR" not in os.environ:
     os.environ["ZH_CACHE_DIR"] = tempfile.mkdtemp(prefix="zh-test-cache-")
 
 
+#: test files that run the course's notebooks: one xdist group, so one kernel at a time and
+#: one set of executed notebooks (the ``executed`` fixture) for all of them
+COURSE_FILES = {"test_notebooks", "test_site"}
+
+
 def pytest_collection_modifyitems(config, items):
     """Groups for pytest-xdist's ``--dist loadgroup`` (see pyproject.toml): the tests of one
     file stay on one worker, so that its module-scoped fixtures are built once. The
@@ -22,4 +28,29 @@ def pytest_collection_modifyitems(config, items):
     instead of twenty seconds in the full suite)."""
     import pytest
     for item in items:
-        item.add_marker(pytest.mark.xdist_group(item.module.__name__))
+        name = item.module.__name__.rsplit(".", 1)[-1]
+        item.add_marker(pytest.mark.xdist_group("course" if name in COURSE_FILES else name))
+
+
+@pytest.fixture(scope="session")
+def executed():
+    """Each course notebook in each version, run once in a fresh kernel with
+    ZH_NOTEBOOK_FAST=1: ``executed(path, version)`` (shared by the notebook and site tests)."""
+    import sys
+    from pathlib import Path
+
+    import nbformat
+    folder = Path(__file__).parent.parent / "notebooks"
+    sys.path.insert(0, str(folder))
+    import build  # notebooks/build.py
+    mp = pytest.MonkeyPatch()
+    mp.setenv("ZH_NOTEBOOK_FAST", "1")
+    cache = {}
+
+    def get(path, version):
+        if (path, version) not in cache:
+            nb = build.version_of(nbformat.read(path, as_version=4), version)
+            cache[path, version] = build.execute(nb, folder)
+        return cache[path, version]
+    yield get
+    mp.undo()

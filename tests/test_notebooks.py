@@ -161,25 +161,6 @@ def _solution_lines():
     return solution - other
 
 
-def _run(path, version):
-    return build.execute(build.version_of(_read(path), version), FOLDER)
-
-
-@pytest.fixture(scope="module")
-def executed():
-    """Each notebook in each version, run once in a fresh kernel with ZH_NOTEBOOK_FAST=1."""
-    mp = pytest.MonkeyPatch()
-    mp.setenv("ZH_NOTEBOOK_FAST", "1")
-    cache = {}
-
-    def get(path, version):
-        if (path, version) not in cache:
-            cache[path, version] = _run(path, version)
-        return cache[path, version]
-    yield get
-    mp.undo()
-
-
 def _text(nb):
     out = []
     for c in nb.cells:
@@ -297,3 +278,16 @@ def test_the_fast_flag_is_used_where_it_is_defined(path):
     source = "\n".join(c.source for c in _read(path).cells if c.cell_type == "code")
     if "ZH_NOTEBOOK_FAST" in source:
         assert len(re.findall(r"\bFAST\b", source)) >= 2, "FAST is defined but never used"
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=IDS)
+def test_each_notebook_starts_with_an_install_cell(path):
+    """The first code cell says how to install and stops with that message when the package
+    is missing; both versions keep it."""
+    nb = _read(path)
+    first = next(c for c in nb.cells if c.cell_type == "code")
+    assert "install" in _tags(first)
+    assert 'pip install -e ".[notebooks]"' in first.source
+    for version in build.VERSIONS:
+        kept = next(c for c in build.version_of(nb, version).cells if c.cell_type == "code")
+        assert kept.source == first.source

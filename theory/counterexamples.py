@@ -115,11 +115,17 @@ class WorkspaceUntrackableTarget(_RunStatus):
     Besides the fields of :class:`UntrackableTarget` (``expected_error`` is here
     the time series g(x̃) − g(x̃ + Δ)):
 
-    separation : (N,) ‖g(x̃(t) + Δ) − g(x̃(t))‖, equal to ‖error‖ by the theorem
-    infimum : min of ``separation`` along the run
-    known_bound : the global a of ‖g(x + Δ) − g(x)‖ ≥ a, when known, else None
-    target_consistency : max_t ‖y*(t) − g(x̃(t) + Δ)‖ (the integrated target stays
-        on the shifted output: it lies in the reachable set Ω)
+    Attributes
+    ----------
+    separation : (N,) array
+        ‖g(x̃(t) + Δ) − g(x̃(t))‖, equal to ‖error‖ by the theorem.
+    infimum : float
+        The minimum of ``separation`` along the run.
+    known_bound : float or None
+        The global a of ‖g(x + Δ) − g(x)‖ ≥ a, when known.
+    target_consistency : float
+        max_t ‖y*(t) − g(x̃(t) + Δ)‖ (the integrated target stays on the shifted output:
+        it lies in the reachable set Ω).
     """
 
     t: np.ndarray

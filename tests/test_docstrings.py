@@ -1,0 +1,100 @@
+"""Numpydoc docstrings of the public functions (the modules of the site's API reference).
+
+As python-control's docstring test does: every parameter in a function's signature must be
+documented in its Parameters section (not merely a heading), and a function that returns
+something has a Returns (or Yields) section. ``tests/docstring_backlog.txt`` lists the
+functions that do not meet this yet; the test fails for any function not on the list that
+falls short (new functions join the rule as they land), and for any function on the list
+that now meets it (so the list can only shrink).
+"""
+import importlib
+import inspect
+import sys
+from pathlib import Path
+
+import pytest
+
+numpydoc = pytest.importorskip("numpydoc.docscrape")
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "notebooks"))
+import build_site  # noqa: E402  (notebooks/build_site.py: the API reference's modules)
+
+BACKLOG = ROOT / "tests" / "docstring_backlog.txt"
+
+
+def _public_functions():
+    for modules in build_site.API_MODULES.values():
+        for name in modules:
+            module = importlib.import_module(name)
+            public = getattr(module, "__all__", None) or [
+                n for n in vars(module) if not n.startswith("_")]
+            for attr in public:
+                obj = getattr(module, attr, None)
+                if inspect.isfunction(obj) and obj.__module__ == name:
+                    yield f"{name}.{attr}", obj
+
+
+def problems(func) -> list[str]:
+    """What the numpydoc docstring of ``func`` lacks (empty when complete)."""
+    doc = numpydoc.FunctionDoc(func)
+    documented = set()
+    for param in doc["Parameters"]:
+        for part in param.name.split(","):
+            documented.add(part.strip().lstrip("*"))
+    out = []
+    for p in inspect.signature(func).parameters.values():
+        if p.name not in documented:
+            out.append(f"parameter {p.name!r} not documented")
+    returns_none = inspect.signature(func).return_annotation in (None, "None")
+    if not returns_none and not doc["Returns"] and not doc["Yields"]:
+        out.append("no Returns section")
+    return out
+
+
+def _backlog():
+    lines = BACKLOG.read_text(encoding="utf-8").splitlines()
+    return {ln.strip() for ln in lines if ln.strip() and not ln.startswith("#")}
+
+
+def test_public_functions_are_documented_or_on_the_shrinking_backlog():
+    backlog = _backlog()
+    seen, undocumented, done = set(), [], []
+    for name, func in _public_functions():
+        seen.add(name)
+        missing = problems(func)
+        if missing and name not in backlog:
+            undocumented.append(f"{name}: {'; '.join(missing)}")
+        if not missing and name in backlog:
+            done.append(name)
+    assert not undocumented, "document these (numpydoc Parameters/Returns):\n" + "\n".join(
+        undocumented)
+    assert not done, "now complete, remove from tests/docstring_backlog.txt:\n" + "\n".join(done)
+    assert backlog <= seen, f"not public functions any more: {sorted(backlog - seen)}"
+
+
+def test_the_rule_catches_a_missing_parameter_and_a_missing_returns():
+    def complete(a, b=1):
+        """Add.
+
+        Parameters
+        ----------
+        a, b : float
+
+        Returns
+        -------
+        float
+        """
+        return a + b
+
+    def heading_only(a, b):
+        """Add.
+
+        Parameters
+        ----------
+        a : float
+        """
+        return a + b
+
+    assert problems(complete) == []
+    assert problems(heading_only) == ["parameter 'b' not documented", "no Returns section"]

@@ -1,0 +1,192 @@
+"""The course site (notebooks/build_site.py): built offline from the executed notebooks, loaded
+in headless Chromium, checked from the browser's DOM.
+
+A script on every page writes onto ``<body>`` what the browser did (MathJax's typesetting of
+each math span, the load of each image); the tests read those attributes back from
+``chromium --dump-dom``, and show that the check fails on a page with a broken formula and a
+missing image. With ``CI=true`` a missing Chromium fails the browser tests instead of
+skipping them. Screenshots are written under the test's ``tmp_path`` (the path is printed).
+"""
+import functools
+import http.server
+import os
+import re
+import shutil
+import subprocess
+import sys
+import threading
+from pathlib import Path
+
+import pytest
+
+pytest.importorskip("nbclient")
+pytest.importorskip("sphinx")
+pytest.importorskip("myst_nb")
+
+FOLDER = Path(__file__).parent.parent / "notebooks"
+sys.path.insert(0, str(FOLDER))
+import build  # noqa: E402  (notebooks/build.py)
+import build_site  # noqa: E402  (notebooks/build_site.py)
+
+LESSONS = [p.stem for p in build.notebooks(FOLDER)]
+PAGES = ["index.html", f"lessons/{LESSONS[1]}.html", f"lessons/{LESSONS[4]}.html",
+         "api_theory.html", "concordance.html"]
+
+
+def _chromium():
+    for name in ("chromium", "chromium-browser", "google-chrome"):
+        path = shutil.which(name)
+        if path:
+            return path
+    if os.environ.get("CI") == "true":
+        pytest.fail("CI=true but no Chromium: .ci/run installs Debian's chromium")
+    pytest.skip("no headless Chromium on this machine (apt-get install chromium)")
+
+
+@pytest.fixture(scope="module")
+def sites(tmp_path_factory, executed):
+    """The teacher and the student site, from the notebooks the notebook tests ran."""
+    out = {}
+    for version in ("teacher", "student"):
+        folder = tmp_path_factory.mktemp(f"site-{version}")
+        info = build_site.build_site(folder, version,
+                                     runner=functools.partial(executed, version=version))
+        print(f"{version} site: sphinx {info['sphinx_s']:.1f} s, {info['warnings']} warnings, "
+              f"{info['html']}")
+        out[version] = info
+    return out
+
+
+@pytest.fixture(scope="module")
+def served(sites):
+    """The teacher site on a local HTTP server (as a reader would serve it)."""
+    handler = functools.partial(_QuietHandler, directory=str(sites["teacher"]["html"]))
+    server = http.server.ThreadingHTTPServer(("127.0.0.1", 0), handler)
+    thread = threading.Thread(target=server.serve_forever, daemon=True)
+    thread.start()
+    yield f"http://127.0.0.1:{server.server_address[1]}"
+    server.shutdown()
+
+
+class _QuietHandler(http.server.SimpleHTTPRequestHandler):
+    def log_message(self, *args):
+        pass
+
+
+def _browser(args, tmp_path):
+    profile = tmp_path / "chromium-profile"
+    profile.mkdir(exist_ok=True)
+    cmd = [_chromium(), "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic",
+           "--no-first-run", "--disable-background-networking", "--disable-component-update",
+           "--disable-sync", f"--user-data-dir={profile}", "--virtual-time-budget=30000",
+           *args]
+    return subprocess.run(cmd, capture_output=True, text=True, timeout=180)
+
+
+def _body(dom):
+    tag = re.search(r"<body([^>]*)>", dom)
+    assert tag, "no <body> in the DOM"
+    return dict(re.findall(r'data-([\w-]+)="([^"]*)"', tag.group(1)))
+
+
+def _html(sites, version, page):
+    return (sites[version]["html"] / page).read_text(encoding="utf-8")
+
+
+def test_pages_render_in_headless_chromium(sites, served, tmp_path):
+    for page in PAGES:
+        run = _browser(["--dump-dom", f"{served}/{page}"], tmp_path)
+        assert run.returncode == 0, run.stderr[-2000:]
+        body = _body(run.stdout)
+        assert body.get("math-errors") == "0", (page, body)
+        assert body.get("math-rendered") == body.get("math-spans", "0"), (page, body)
+        if page.startswith("lessons/") or page.startswith("api_"):
+            assert int(body["math-spans"]) > 5, (page, body)
+        images = len(re.findall(r"<img\b", _html(sites, "teacher", page)))
+        assert body.get("images-broken") == "", (page, body)
+        assert body.get("images-ok") == str(images), (page, body)
+    shots = []
+    for page in PAGES[1:3]:
+        shot = tmp_path / (Path(page).stem + ".png")
+        run = _browser(["--window-size=1200,1600", f"--screenshot={shot}", f"{served}/{page}"],
+                       tmp_path)
+        assert run.returncode == 0 and shot.exists(), run.stderr[-2000:]
+        from PIL import Image
+        with Image.open(shot) as im:
+            assert im.size == (1200, 1600)
+            assert len(im.convert("RGB").getcolors(maxcolors=1 << 20) or ()) > 200  # not blank
+        shots.append(shot)
+    print("screenshots:", *shots)
+
+
+def test_the_browser_check_fails_on_a_broken_formula_and_a_missing_image(sites, served,
+                                                                         tmp_path):
+    html = sites["teacher"]["html"]
+    page = _html(sites, "teacher", PAGES[1])
+    spans = re.findall(r'<span class="math notranslate nohighlight">(.*?)</span>', page)
+    assert spans
+    broken = page.replace(spans[0], r"\(\frac{\lambda_1\)", 1)
+    broken = re.sub(r'(<img[^>]*src=")[^"]+"', r'\1../_images/missing.png"', broken, count=1)
+    (html / "lessons" / "broken.html").write_text(broken, encoding="utf-8")
+    try:
+        run = _browser(["--dump-dom", f"{served}/lessons/broken.html"], tmp_path)
+    finally:
+        (html / "lessons" / "broken.html").unlink()
+    body = _body(run.stdout)
+    assert int(body["math-errors"]) >= 1
+    assert "missing.png" in body["images-broken"]
+
+
+def test_every_page_has_previous_contents_next_and_every_image_alt_text(sites):
+    order = ["index"] + [f"lessons/{name}" for name in LESSONS] + [
+        "concordance", "api_theory", "api_robot", "api_paper_figures"]
+    for version in ("teacher", "student"):
+        for i, doc in enumerate(order):
+            page = _html(sites, version, doc + ".html")
+            navs = re.findall(r'<nav class="course-nav".*?</nav>', page, flags=re.S)
+            assert len(navs) == 2, doc                       # top and bottom
+            nav = navs[0]
+            assert ">contents</a>" in nav, doc
+            if i > 0:
+                prev = re.search(r'rel="prev" href="([^"]+)"', nav).group(1)
+                assert prev.split("#")[0].endswith(Path(order[i - 1]).name + ".html"), doc
+            if i + 1 < len(order):
+                nxt = re.search(r'rel="next" href="([^"]+)"', nav).group(1)
+                assert nxt.split("#")[0].endswith(Path(order[i + 1]).name + ".html"), doc
+            for img in re.findall(r"<img\b[^>]*>", page):
+                alt = re.search(r'alt="([^"]*)"', img)
+                assert alt and alt.group(1).strip() and not alt.group(1).startswith("_images"), \
+                    (doc, img[:200])
+
+
+def test_sliders_are_static_figures_marked_live_in_jupyter(sites):
+    assert sites["teacher"]["widgets"] == 2
+    for lesson in (LESSONS[1], LESSONS[4]):
+        page = _html(sites, "teacher", f"lessons/{lesson}.html")
+        note = page.index("Live in Jupyter:")
+        assert "<img" in page[note:note + 3000], lesson
+    for path in sites["teacher"]["html"].rglob("*.html"):
+        assert "widget-view+json" not in path.read_text(encoding="utf-8"), path
+    # the animation player (notebook 04) keeps its buttons without Font Awesome
+    player = _html(sites, "teacher", f"lessons/{LESSONS[3]}.html")
+    assert "_anim_img" in player and "▶" in player and "fa fa-play" not in player
+
+
+def test_the_student_site_shows_no_solution(sites):
+    def text(version):
+        return "\n".join(p.read_text(encoding="utf-8")
+                         for p in (sites[version]["html"] / "lessons").glob("*.html"))
+    teacher, student = text("teacher"), text("student")
+    assert teacher.count("Solution to exercise") >= 15
+    assert "Solution to exercise" not in student
+    assert "PASS · Exercise" in teacher and "PASS · Exercise" not in student
+    assert student.count("NO ANSWER · Exercise") >= 15
+
+
+def test_the_site_needs_no_network(sites):
+    html = sites["teacher"]["html"]
+    assert (html / "_static" / "mathjax" / "MathJax.js").exists()
+    for path in html.rglob("*.html"):
+        page = path.read_text(encoding="utf-8")
+        for src in re.findall(r'<(?:script|link|img)\b[^>]*(?:src|href)="([^"]+)"', page):
+            assert not src.startswith(("http:", "https:", "//")), (path.name, src)
