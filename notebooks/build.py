@@ -45,10 +45,22 @@ def version_of(nb, version: str):
 
 
 def execute(nb, folder: Path, timeout: int = 600):
-    """Run ``nb`` top to bottom in a fresh kernel with ``folder`` as its working directory."""
+    """Run ``nb`` top to bottom in a fresh kernel with ``folder`` as its working directory.
+
+    The kernel talks over IPC sockets in a folder of its own, not over TCP ports on
+    localhost: with TCP, a new kernel can be given a port that a kernel just shut down (or
+    another process) was using, and a run of the test suite hung now and then with the
+    kernel idle and the client still waiting for a reply.
+    """
+    import tempfile
+
     import nbclient
-    nbclient.NotebookClient(nb, timeout=timeout, kernel_name="python3",
-                            resources={"metadata": {"path": str(folder)}}).execute()
+    from jupyter_client.manager import KernelManager
+    with tempfile.TemporaryDirectory(prefix="zh-kernel-") as sockets:
+        km = KernelManager(kernel_name="python3", transport="ipc",
+                           ip=str(Path(sockets) / "kernel"))
+        nbclient.NotebookClient(nb, km=km, timeout=timeout, kernel_name="python3",
+                                resources={"metadata": {"path": str(folder)}}).execute()
     return nb
 
 
