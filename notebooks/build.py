@@ -59,8 +59,13 @@ def execute(nb, folder: Path, timeout: int = 600):
     with tempfile.TemporaryDirectory(prefix="zh-kernel-") as sockets:
         km = KernelManager(kernel_name="python3", transport="ipc",
                            ip=str(Path(sockets) / "kernel"))
-        nbclient.NotebookClient(nb, km=km, timeout=timeout, kernel_name="python3",
-                                resources={"metadata": {"path": str(folder)}}).execute()
+        try:
+            nbclient.NotebookClient(nb, km=km, timeout=timeout, kernel_name="python3",
+                                    resources={"metadata": {"path": str(folder)}}).execute()
+        finally:
+            # nbclient shuts down only the kernels it started itself
+            if km.has_kernel:
+                km.shutdown_kernel(now=True)
     return nb
 
 
