@@ -43,14 +43,13 @@ def executed():
     folder = Path(__file__).parent.parent / "notebooks"
     sys.path.insert(0, str(folder))
     import build  # notebooks/build.py
-    mp = pytest.MonkeyPatch()
-    mp.setenv("ZH_NOTEBOOK_FAST", "1")
     cache = {}
 
     def get(path, version):
         if (path, version) not in cache:
             nb = build.version_of(nbformat.read(path, as_version=4), version)
-            cache[path, version] = build.execute(nb, folder)
+            with pytest.MonkeyPatch.context() as mp:      # only while the kernel starts
+                mp.setenv("ZH_NOTEBOOK_FAST", "1")
+                cache[path, version] = build.execute(nb, folder)
         return cache[path, version]
-    yield get
-    mp.undo()
+    return get
