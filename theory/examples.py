@@ -24,6 +24,16 @@ def generic_system(n: int, m: int, l: int) -> TrackingSystem:
 
     f̃_i(x, …, x^(l-1)), P_ij(x), g_k(x): a law verified on it holds for every
     system of that size (the proof of Theorem 3.3 uses no property of them).
+
+    Parameters
+    ----------
+    n, m, l : int
+        The number of states, of outputs (m ≤ n) and the order.
+
+    Returns
+    -------
+    TrackingSystem
+        Named "generic (n, m, l) = (…)".
     """
     names = [f"x{i + 1}" for i in range(n)]
     jet = jet_symbols(names, l - 1)
@@ -61,6 +71,11 @@ def pendulum() -> Example:
     """Scalar, l = 2: a damped pendulum with state-dependent actuation and a nonlinear output.
 
     ẍ = −(g/L) sin x − c ẋ + (2 + cos x) u,   y = x + ½ sin x   (J = 1 + ½ cos x ≥ ½).
+
+    Returns
+    -------
+    Example
+        g/L = 9.81, c = 0.4, x0 = (0.3, 0), gains (3, 2).
     """
     grav, c = sp.symbols("g_L c", positive=True)
     (x,), (dx,) = jet_symbols(["x"], 1)
@@ -92,6 +107,11 @@ def two_link_arm() -> Example:
 
     With Δ = (0, π), ‖g(q + Δ) − g(q)‖ = 2 l2 for every q, so Theorem 3.2 applies
     with a = 2 l2.
+
+    Returns
+    -------
+    Example
+        m = (1.0, 0.7) kg, l = (1.0, 0.6) m, g = 9.81, gains (4, 3), the shift and a.
     """
     (q1, q2), (m1, m2, l1, l2, grav), M, Cqd, G = _planar_two_link()
     Minv = M.inv()
@@ -111,6 +131,11 @@ def three_link_arm() -> Example:
     Simplified dynamics: unit inertias with viscous damping and a state-dependent
     actuator gain, q̈ = −c q̇ + diag(1 + ½ cos² q) u; output the tip position.
     With Δ = (0, 0, π) the tip moves by exactly 2 l3.
+
+    Returns
+    -------
+    Example
+        l = (1.0, 0.8, 0.5) m, c = 0.5, gains (5, 4), the shift and a = 2 l3.
     """
     names = ["q1", "q2", "q3"]
     q, dq = jet_symbols(names, 1)
@@ -238,6 +263,11 @@ def first_order() -> Example:
     """l = 1, n = 2, m = 1: ẋ1 = −x1³ + x2 + (2 + sin x2) u1, ẋ2 = −x2 + u2.
 
     Output y = x1 + x2²/2, so J = (1, x2) has full rank everywhere.
+
+    Returns
+    -------
+    Example
+        No parameters, x0 = (0.2, −0.4), gain 2.
     """
     x1, x2 = sp.symbols("x1 x2")
     sys = TrackingSystem(["x1", "x2"], [-x1**3 + x2, -x2], [[2 + sp.sin(x2), 0], [0, 1]],
@@ -247,7 +277,13 @@ def first_order() -> Example:
 
 
 def third_order() -> Example:
-    """l = 3, scalar: x''' = −2ẍ − ẋ − sin x + (1.5 + cos x) u, y = x + 0.3 x³."""
+    """l = 3, scalar: x''' = −2ẍ − ẋ − sin x + (1.5 + cos x) u, y = x + 0.3 x³.
+
+    Returns
+    -------
+    Example
+        No parameters, x0 = (0.1, 0, 0), gains (6, 11, 6).
+    """
     x = sp.Symbol("x")
     (_, dx, ddx) = [j[0] for j in jet_symbols(["x"], 2)]
     sys = TrackingSystem(["x"], [-2 * ddx - dx - sp.sin(x)], [[sp.Rational(3, 2) + sp.cos(x)]],

@@ -76,9 +76,20 @@ def _mul(A, B):
 
 
 def tracking_law_numerator(system, gains):
-    """N of the module docstring for ``system`` and ``gains`` (list of m ring or field
-    elements; the check holds when every entry is zero) and the domain used ("ring" or
-    "field")."""
+    """N of the module docstring for ``system`` and ``gains``.
+
+    Parameters
+    ----------
+    system : TrackingSystem
+        Either form: P and f̃, or A and B (:meth:`TrackingSystem.from_dynamics`).
+    gains : sequence (λ1, …, λl)
+
+    Returns
+    -------
+    (list, str)
+        The m entries of N (ring or field elements; the check holds when every entry is
+        zero) and the domain used, "ring" or "field".
+    """
     l = system.order
     r = sp.Matrix(system.y_star[l])
     for i in range(1, l + 1):

@@ -85,6 +85,19 @@ def printed_tracking_law(system, gains, reading: str = "A") -> sp.Matrix:
     definition line, which should read y^(l) = J P u + f. This law differs from
     :func:`tracking_law` by P⁻¹(I − J₁J) f̃, which J P maps to zero: the same error
     equation, another null-space motion (the two coincide when J is square).
+
+    Parameters
+    ----------
+    system : TrackingSystem
+    gains : sequence (λ1, …, λl)
+        Hurwitz.
+    reading : {"A", "B"}
+        Which ``f`` the print means.
+
+    Returns
+    -------
+    sympy.Matrix (n×1)
+        u in the jet symbols, the target's jet and the parameters.
     """
     if reading not in ("A", "B"):
         raise ValueError(f"reading must be 'A' (f = φ) or 'B' (f = J f̃ + φ), got {reading!r}")
@@ -95,11 +108,32 @@ def printed_tracking_law(system, gains, reading: str = "A") -> sp.Matrix:
 
 
 def drop_feedforward(system, law) -> sp.Matrix:
-    """The law with y*^(l) set to zero: a law of the form (3.2) that Theorem 3.1 defeats."""
+    """The law with y*^(l) set to zero: a law of the form (3.2) that Theorem 3.1 defeats.
+
+    Parameters
+    ----------
+    system : TrackingSystem
+    law : sympy Matrix (n×1)
+        A law in the jet symbols and the target's jet y*, …, y*^(l).
+
+    Returns
+    -------
+    sympy.Matrix (n×1)
+        The same law with every y*^(l) symbol replaced by 0.
+    """
     return sp.Matrix(law).subs({s: 0 for s in system.y_star[system.order]})
 
 
-def check_gain_count(system, gains):
+def check_gain_count(system, gains) -> None:
+    """Raise :class:`SymbolicSystemError` unless ``gains`` has l entries.
+
+    Parameters
+    ----------
+    system : TrackingSystem or NumericSystem
+        Anything with an ``order`` l.
+    gains : sequence
+        λ1 … λl.
+    """
     if len(gains) != system.order:
         raise SymbolicSystemError(
             f"gains has {len(gains)} entries; expected l = {system.order} (λ1 … λl)")
@@ -110,6 +144,19 @@ def numeric_tracking_law(system: NumericSystem, gains, feedforward: bool = True)
 
     With ``feedforward=False`` the term y*^(l) is left out: the law is then of the
     form (3.2), ``target_order = l - 1``, and Theorems 3.1/3.2 defeat it.
+
+    Parameters
+    ----------
+    system : NumericSystem
+    gains : sequence (λ1, …, λl)
+        Hurwitz (checked).
+    feedforward : bool
+        Use y*^(l) (Theorem 3.3) or leave it out (a law of the form (3.2)).
+
+    Returns
+    -------
+    FeedbackLaw
+        ``func(t, x_jet, y_star_jet) -> u`` with its target order (l or l − 1).
     """
     lam = np.array([float(g) for g in check_hurwitz(gains)])
     l = system.order
@@ -143,6 +190,19 @@ def damped_law(system, gains, damping) -> sp.Matrix:
     and 3.2 defeat it; with Hurwitz ``damping`` (c_1 … c_l) x is a stable filter
     of the bounded Jᵀ(y* − g), so counter-example runs stay bounded and away from
     nothing singular, which makes it a good test case.
+
+    Parameters
+    ----------
+    system : TrackingSystem
+    gains : sequence (λ1, …, λl)
+        Hurwitz.
+    damping : sequence (c1, …, cl)
+        Hurwitz.
+
+    Returns
+    -------
+    sympy.Matrix (n×1)
+        u in the jet symbols x … x^(l-1) and y* … y*^(l-1).
     """
     gains = check_hurwitz(gains)
     damping = check_hurwitz(damping, name="damping")

@@ -53,6 +53,15 @@ def simplify_exact(expr):
 
     ``cancel`` decides zero exactly for rational functions; systems with
     trigonometric terms get an additional ``trigsimp``/``simplify`` pass.
+
+    Parameters
+    ----------
+    expr : sympy expression
+
+    Returns
+    -------
+    sympy expression
+        Equal to ``expr``; 0 when the simplification proves it zero.
     """
     expr = _cancel(expr)
     if expr != 0 and expr.has(sp.sin, sp.cos, sp.tan):
@@ -78,6 +87,22 @@ def verify_tracking_law(system, gains, law=None, method="auto") -> VerificationR
 
     which is zero for the Theorem 3.3 law. The printed (3.8) leaves ``J f̃``
     (NOTES.md, erratum 2).
+
+    Parameters
+    ----------
+    system : TrackingSystem
+    gains : sequence (λ1, …, λl)
+        Hurwitz (symbols allowed).
+    law : sympy Matrix (n×1), optional
+        The law to check; default the corrected (3.8).
+    method : {"auto", "fraction_free", "substitution"}
+        See above.
+
+    Returns
+    -------
+    VerificationResult
+        ``holds``, the residual, the law substituted (None for the fraction-free check)
+        and the method used.
     """
     gains = check_hurwitz(gains)
     check_gain_count(system, gains)
