@@ -23,7 +23,18 @@ __all__ = ["mass_matrix", "bias_forces", "inverse_dynamics", "forward_dynamics",
 
 
 def link_inertias(model: ArmModel, frames: Frames):
-    """World COM positions (N, 3) and world inertia tensors (N, 3, 3) about the COMs."""
+    """World COM positions (N, 3) and world inertia tensors (N, 3, 3) about the COMs.
+
+    Parameters
+    ----------
+    model : ArmModel
+    frames : Frames
+        The forward pass at θ.
+
+    Returns
+    -------
+    (array, array)
+    """
     # link i's frame origin is joint i's origin (the joint rotation does not move it)
     com = np.array([o + R @ np.asarray(l.com) for o, R, l in
                     zip(frames.o, frames.R, model.links)])
@@ -42,7 +53,20 @@ def _masses(model):
 
 
 def mass_matrix(model: ArmModel, theta, frames: Frames | None = None) -> np.ndarray:
-    """A(θ), symmetric positive definite (N×N), from the kinetic energy."""
+    """A(θ), symmetric positive definite (N×N), from the kinetic energy.
+
+    Parameters
+    ----------
+    model : ArmModel
+    theta : (N,) array
+        The joint angles θ [rad].
+    frames : Frames, optional
+        The forward pass at θ (:func:`robot.kinematics.forward`), if already at hand.
+
+    Returns
+    -------
+    (N, N) array
+    """
     f = frames or forward(model, theta)
     com, inert = link_inertias(model, f)
     N = model.dof
@@ -59,7 +83,27 @@ def mass_matrix(model: ArmModel, theta, frames: Frames | None = None) -> np.ndar
 
 def inverse_dynamics(model: ArmModel, theta, dtheta, ddtheta, gravity=True,
                      frames: Frames | None = None) -> np.ndarray:
-    """Q = A(θ) θ̈ + B(θ, θ̇) by recursive Newton–Euler (world frame)."""
+    """Q = A(θ) θ̈ + B(θ, θ̇) by recursive Newton–Euler (world frame).
+
+    Parameters
+    ----------
+    model : ArmModel
+    theta : (N,) array
+        The joint angles θ [rad].
+    dtheta : (N,) array
+        The joint rates θ̇ [rad/s].
+    ddtheta : (N,) array
+        The joint accelerations θ̈ [rad/s²].
+    gravity : bool
+        Include the model's gravity (False: the torques without it).
+    frames : Frames, optional
+        The forward pass at θ (:func:`robot.kinematics.forward`), if already at hand.
+
+    Returns
+    -------
+    (N,) array
+        Q [N m].
+    """
     f = frames or forward(model, theta)
     dtheta = np.asarray(dtheta, dtype=float)
     ddtheta = np.asarray(ddtheta, dtype=float)
@@ -98,22 +142,84 @@ def inverse_dynamics(model: ArmModel, theta, dtheta, ddtheta, gravity=True,
 
 
 def bias_forces(model: ArmModel, theta, dtheta, frames: Frames | None = None) -> np.ndarray:
-    """B(θ, θ̇): Coriolis, centrifugal and gravity torques (4.1)."""
+    """B(θ, θ̇): Coriolis, centrifugal and gravity torques (4.1).
+
+    Parameters
+    ----------
+    model : ArmModel
+    theta : (N,) array
+        The joint angles θ [rad].
+    dtheta : (N,) array
+        The joint rates θ̇ [rad/s].
+    frames : Frames, optional
+        The forward pass at θ (:func:`robot.kinematics.forward`), if already at hand.
+
+    Returns
+    -------
+    (N,) array
+        [N m].
+    """
     return inverse_dynamics(model, theta, dtheta, np.zeros(model.dof), frames=frames)
 
 
 def forward_dynamics(model: ArmModel, theta, dtheta, Q, frames: Frames | None = None):
-    """θ̈ = A⁻¹(θ) (Q − B(θ, θ̇)), (4.1)."""
+    """θ̈ = A⁻¹(θ) (Q − B(θ, θ̇)), (4.1).
+
+    Parameters
+    ----------
+    model : ArmModel
+    theta : (N,) array
+        The joint angles θ [rad].
+    dtheta : (N,) array
+        The joint rates θ̇ [rad/s].
+    Q : (N,) array
+        The joint torques [N m].
+    frames : Frames, optional
+        The forward pass at θ (:func:`robot.kinematics.forward`), if already at hand.
+
+    Returns
+    -------
+    (N,) array
+        θ̈ [rad/s²].
+    """
     f = frames or forward(model, theta)
     A = mass_matrix(model, theta, f)
     return np.linalg.solve(A, np.asarray(Q, dtype=float) - bias_forces(model, theta, dtheta, f))
 
 
 def kinetic_energy(model: ArmModel, theta, dtheta) -> float:
+    """T = ½ θ̇ᵀ A(θ) θ̇.
+
+    Parameters
+    ----------
+    model : ArmModel
+    theta : (N,) array
+        The joint angles θ [rad].
+    dtheta : (N,) array
+        The joint rates θ̇ [rad/s].
+
+    Returns
+    -------
+    float
+        [J].
+    """
     dtheta = np.asarray(dtheta, dtype=float)
     return 0.5 * float(dtheta @ mass_matrix(model, theta) @ dtheta)
 
 
 def potential_energy(model: ArmModel, theta) -> float:
+    """V(θ) = −Σ m_i g · c_i, with c_i the links' centres of mass.
+
+    Parameters
+    ----------
+    model : ArmModel
+    theta : (N,) array
+        The joint angles θ [rad].
+
+    Returns
+    -------
+    float
+        [J].
+    """
     com, _ = link_inertias(model, forward(model, theta))
     return float(-np.sum(_masses(model)[:, None] * com @ np.asarray(model.gravity)))

@@ -56,7 +56,19 @@ def _check(model, theta):
 
 
 def forward(model: ArmModel, theta) -> Frames:
-    """Forward kinematics of the arm (without the gripper)."""
+    """Forward kinematics of the arm (without the gripper).
+
+    Parameters
+    ----------
+    model : ArmModel
+    theta : (N,) array
+        The joint angles θ [rad].
+
+    Returns
+    -------
+    Frames
+        Per joint its world origin, axis and link rotation, and p.
+    """
     theta = _check(model, theta)
     N = model.dof
     R = np.empty((N, 3, 3))
@@ -74,12 +86,37 @@ def forward(model: ArmModel, theta) -> Frames:
 
 
 def gripper_root(model: ArmModel, theta) -> np.ndarray:
-    """p(θ), (4.2)."""
+    """p(θ), (4.2).
+
+    Parameters
+    ----------
+    model : ArmModel
+    theta : (N,) array
+        The joint angles θ [rad].
+
+    Returns
+    -------
+    (3,) array
+        The gripper's root p in the world [m].
+    """
     return forward(model, theta).p
 
 
 def jacobian(model: ArmModel, theta, frames: Frames | None = None) -> np.ndarray:
-    """J = ∂p/∂θ (3×N): column i is z_i × (p − o_i)."""
+    """J = ∂p/∂θ (3×N): column i is z_i × (p − o_i).
+
+    Parameters
+    ----------
+    model : ArmModel
+    theta : (N,) array
+        The joint angles θ [rad].
+    frames : Frames, optional
+        The forward pass at θ (:func:`robot.kinematics.forward`), if already at hand.
+
+    Returns
+    -------
+    (3, N) array
+    """
     f = frames or forward(model, theta)
     if f.J is not None:
         return f.J
@@ -94,6 +131,21 @@ def h1(model: ArmModel, theta, dtheta, frames: Frames | None = None) -> np.ndarr
     Computed recursively: with ω_i the angular velocity of the frame holding axis
     z_i, ż_i = ω_i × z_i, and J̇_i = ż_i × (p − o_i) + z_i × (ṗ − ȯ_i). The paper's
     Hessian form θ̇ᵀ ∂²p_k/∂θ² θ̇ is :func:`h1_hessian` (used to check this one).
+
+    Parameters
+    ----------
+    model : ArmModel
+    theta : (N,) array
+        The joint angles θ [rad].
+    dtheta : (N,) array
+        The joint rates θ̇ [rad/s].
+    frames : Frames, optional
+        The forward pass at θ (:func:`robot.kinematics.forward`), if already at hand.
+
+    Returns
+    -------
+    (3,) array
+        J̇θ̇ [m/s²].
     """
     f = frames or forward(model, theta)
     dtheta = np.asarray(dtheta, dtype=float)
@@ -115,7 +167,23 @@ def h1(model: ArmModel, theta, dtheta, frames: Frames | None = None) -> np.ndarr
 
 
 def h1_hessian(model: ArmModel, theta, dtheta, eps=1e-5) -> np.ndarray:
-    """The paper's form of h1: (θ̇ᵀ ∂²p_k/∂θ² θ̇)_k, by central differences of J (a check)."""
+    """The paper's form of h1: (θ̇ᵀ ∂²p_k/∂θ² θ̇)_k, by central differences of J (a check).
+
+    Parameters
+    ----------
+    model : ArmModel
+    theta : (N,) array
+        The joint angles θ [rad].
+    dtheta : (N,) array
+        The joint rates θ̇ [rad/s].
+    eps : float
+        The step of the central differences [rad].
+
+    Returns
+    -------
+    (3,) array
+        h1, to about eps² relative.
+    """
     theta = _check(model, theta)
     dtheta = np.asarray(dtheta, dtype=float)
     dJ = (jacobian(model, theta + eps * dtheta) - jacobian(model, theta - eps * dtheta)) / (2 * eps)
@@ -145,7 +213,23 @@ def _gripper_frames(model, R_last, phi, p=None):
 def gripper_frames(model: ArmModel, theta, phi, frames: Frames | None = None) -> Frames:
     """The gripper links' frames: ``R[k]`` and ``o[k]`` of gripper link k (after joint k),
     ``z[k]`` joint k's world axis, ``p`` the gripper's last origin. The joints' xyz
-    offsets move these frames; they never change n, which is a direction (4.3)."""
+    offsets move these frames; they never change n, which is a direction (4.3).
+
+    Parameters
+    ----------
+    model : ArmModel
+    theta : (N,) array
+        The joint angles θ [rad].
+    phi : (m,) array
+        The gripper's joint angles φ [rad].
+    frames : Frames, optional
+        The forward pass at θ (:func:`robot.kinematics.forward`), if already at hand.
+
+    Returns
+    -------
+    Frames
+        The gripper links' frames.
+    """
     f = frames or forward(model, theta)
     _, axes, rots, origins = _gripper_frames(model, f.R[-1], phi, f.p)
     return Frames(np.array(rots), np.array(origins), axes, origins[-1] if origins else f.p)
@@ -156,6 +240,21 @@ def pointing(model: ArmModel, theta, phi, frames: Frames | None = None):
 
     n is the gripper's pointing axis in the world; every joint upstream turns it
     rigidly, so ∂n/∂θ_i = z_i × n and ∂n/∂φ_j = w_j × n (w_j the gripper axes).
+
+    Parameters
+    ----------
+    model : ArmModel
+    theta : (N,) array
+        The joint angles θ [rad].
+    phi : (m,) array
+        The gripper's joint angles φ [rad].
+    frames : Frames, optional
+        The forward pass at θ (:func:`robot.kinematics.forward`), if already at hand.
+
+    Returns
+    -------
+    (array, array, array)
+        n (3,), ∂n/∂θ (3×N) and ∂n/∂φ (3×m).
     """
     f = frames or forward(model, theta)
     Rg, w, _, _ = _gripper_frames(model, f.R[-1], phi)
