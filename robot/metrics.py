@@ -40,7 +40,21 @@ class LateDirection(NamedTuple):
 def late_direction_error(result, t_from=CLAIM_TIME, level=CLAIM_LEVEL):
     """:class:`LateDirection` of a run's logged d_a over t > ``t_from`` (the samples only;
     :func:`robot.mechanism.dense_direction_error` looks between them), or None when the
-    run ends before ``t_from``."""
+    run ends before ``t_from``.
+
+    Parameters
+    ----------
+    result : SimulationResult
+        A sampled run (:func:`robot.simulate.simulate`).
+    t_from : float
+        [s] (2.5: the Fig. 3 claim).
+    level : float
+        The level d_a is compared with (0.1: the paper's).
+
+    Returns
+    -------
+    LateDirection or None
+    """
     late = result.t > t_from
     if not late.any():
         return None
@@ -64,7 +78,20 @@ class GraspCriterion:
 
 
 def time_to_grasp(result: SimulationResult, criterion: GraspCriterion = GraspCriterion()):
-    """The first t_k with ‖p* − p‖ < r and d_a < d at every sample of [t_k, t_k + τ]."""
+    """The first t_k with ‖p* − p‖ < r and d_a < d at every sample of [t_k, t_k + τ].
+
+    Parameters
+    ----------
+    result : SimulationResult
+        A sampled run (:func:`robot.simulate.simulate`).
+    criterion : GraspCriterion
+        Radius r, direction level d and dwell τ.
+
+    Returns
+    -------
+    float or None
+        t_k [s], or None when the run never grasps.
+    """
     inside = (result.err < criterion.radius) & (result.d_a < criterion.direction)
     t = result.t
     # end[k]: the last sample time of the run of inside samples that contains k
@@ -79,7 +106,19 @@ def time_to_grasp(result: SimulationResult, criterion: GraspCriterion = GraspCri
 def kept_fraction(result: SimulationResult, criterion: GraspCriterion = GraspCriterion()):
     """The fraction of the samples from the time-to-grasp on that still meet the criterion
     (1.0: the grasp, once made, is never lost), or None when there is no grasp. A
-    time-to-grasp is a first dwell, not a promise: this says how well it is kept."""
+    time-to-grasp is a first dwell, not a promise: this says how well it is kept.
+
+    Parameters
+    ----------
+    result : SimulationResult
+        A sampled run (:func:`robot.simulate.simulate`).
+    criterion : GraspCriterion
+        Radius r, direction level d and dwell τ.
+
+    Returns
+    -------
+    float or None
+    """
     ttg = time_to_grasp(result, criterion)
     if ttg is None:
         return None
@@ -89,7 +128,20 @@ def kept_fraction(result: SimulationResult, criterion: GraspCriterion = GraspCri
 
 
 def accuracy(result: SimulationResult, window: float = 2.0):
-    """(max ‖p* − p‖, max d_a) over the last ``window`` seconds of the run."""
+    """(max ‖p* − p‖, max d_a) over the last ``window`` seconds of the run.
+
+    Parameters
+    ----------
+    result : SimulationResult
+        A sampled run (:func:`robot.simulate.simulate`).
+    window : float
+        [s].
+
+    Returns
+    -------
+    (float, float)
+        [m] and the dimensionless d_a.
+    """
     if not window > 0:
         raise ValueError(f"window must be > 0 seconds, got {window!r}")
     late = result.t >= result.t[-1] - window
@@ -176,7 +228,21 @@ def sweep(controller, parameter: str, values, t_final=10.0, hold="acceleration",
 
 def sweep_table(points, name="value", unit="") -> str:
     """A plain-text table of a sweep: one row per point with its outcome; the accuracy
-    columns are filled only for runs that finished (a stopped run shows '—')."""
+    columns are filled only for runs that finished (a stopped run shows '—').
+
+    Parameters
+    ----------
+    points : sequence of SweepPoint
+        From :func:`sweep`.
+    name : str
+        The swept parameter's column heading.
+    unit : str
+        Its unit, shown in the heading.
+
+    Returns
+    -------
+    str
+    """
     head = f"{name + (f' [{unit}]' if unit else ''):>14}  {'outcome':<22}  " \
            f"{'time-to-grasp':>13}  {'max ‖p*−p‖ [m]':>15}  {'max d_a':>8}"
     rows = [head, "-" * len(head)]

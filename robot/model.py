@@ -36,7 +36,17 @@ __all__ = ["Joint", "Link", "ArmModel", "paper_robot", "random_arm", "rotation_r
 
 
 def rotation_rpy(rpy) -> np.ndarray:
-    """Rotation matrix of URDF roll-pitch-yaw angles: R = Rz(yaw) Ry(pitch) Rx(roll)."""
+    """Rotation matrix of URDF roll-pitch-yaw angles: R = Rz(yaw) Ry(pitch) Rx(roll).
+
+    Parameters
+    ----------
+    rpy : 3 floats
+        Roll, pitch, yaw [rad].
+
+    Returns
+    -------
+    (3, 3) array
+    """
     r, p, y = rpy
     cr, sr, cp, sp, cy, sy = np.cos(r), np.sin(r), np.cos(p), np.sin(p), np.cos(y), np.sin(y)
     return np.array([[cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
@@ -46,7 +56,18 @@ def rotation_rpy(rpy) -> np.ndarray:
 
 def rpy_from_rotation(R) -> tuple:
     """URDF roll-pitch-yaw angles of a rotation matrix (the inverse of :func:`rotation_rpy`;
-    at pitch = ±π/2 the roll is set to 0 and the yaw takes the whole turn)."""
+    at pitch = ±π/2 the roll is set to 0 and the yaw takes the whole turn).
+
+    Parameters
+    ----------
+    R : (3, 3) array
+        A rotation matrix.
+
+    Returns
+    -------
+    tuple
+        (roll, pitch, yaw) [rad].
+    """
     R = np.asarray(R, dtype=float)
     pitch = float(np.arctan2(-R[2, 0], np.hypot(R[0, 0], R[1, 0])))
     if np.hypot(R[0, 0], R[1, 0]) < 1e-12:
@@ -55,7 +76,20 @@ def rpy_from_rotation(R) -> tuple:
 
 
 def box_inertia(mass, size) -> np.ndarray:
-    """Inertia tensor of a uniform box about its centre, in its own axes."""
+    """Inertia tensor of a uniform box about its centre, in its own axes.
+
+    Parameters
+    ----------
+    mass : float
+        [kg].
+    size : 3 floats
+        The box's edges along its x, y, z [m].
+
+    Returns
+    -------
+    (3, 3) array
+        Diagonal [kg m²].
+    """
     a, b, c = size
     return mass / 12.0 * np.diag([b * b + c * c, a * a + c * c, a * a + b * b])
 
@@ -186,6 +220,21 @@ def paper_robot(density: float = 300.0, gravity: float = 9.81,
     ``gripper`` names the axes of the three gripper joints (:data:`GRIPPERS`): "zyx"
     (the reconstruction; φ3 rolls about n, so only φ1, φ2 point it) or "zyz" (every
     joint turns n). ``lengths`` = (shoulder height, upper arm, forearm, wrist, l).
+
+    Parameters
+    ----------
+    density : float
+        Of the box links [kg/m³].
+    gravity : float
+        g along −z [m/s²] (0 for a run without gravity).
+    lengths : 5 floats
+        Shoulder height, upper arm, forearm, wrist and l [m].
+    gripper : {"zyx", "zyz"}
+        The gripper joints' axes.
+
+    Returns
+    -------
+    ArmModel
     """
     if gripper not in GRIPPERS:
         raise ValueError(f"gripper must be one of {sorted(GRIPPERS)}, got {gripper!r}")
@@ -222,7 +271,21 @@ def paper_robot(density: float = 300.0, gravity: float = 9.81,
 def random_arm(n: int, seed: int = 0, gripper: str = "zyx") -> ArmModel:
     """A random serial chain of ``n`` revolute joints (for scaling studies and tests): unit
     axes, offsets of 0.1–0.4 m, tilted joint frames, masses 0.5–5 kg with their centres off
-    the axes and random positive definite inertias."""
+    the axes and random positive definite inertias.
+
+    Parameters
+    ----------
+    n : int
+        The number of joints.
+    seed : int
+        Of numpy's random generator.
+    gripper : {"zyx", "zyz"}
+        The gripper joints' axes.
+
+    Returns
+    -------
+    ArmModel
+    """
     if not isinstance(n, (int, np.integer)) or n < 1:
         raise ValueError(f"n must be a positive number of joints, got {n!r}")
     rng = np.random.default_rng(seed)
