@@ -4,8 +4,8 @@ Each explorer is an ``ipywidgets.interactive`` around a plain function of
 :mod:`paper_figures.explore`: moving a slider redraws the figure, and the widget's
 ``result`` holds what was computed (a :class:`theory.error_dynamics.SampledDesign`, or
 the run's :class:`robot.metrics.SweepPoint`), so the tests drive the sliders without a
-browser. In a static page (the rendered site) a widget shows nothing: the notebooks
-draw the default figure once as well.
+browser. On the rendered site (``notebooks/build_site.py``) a slider cannot move: the
+site shows the figure the widget drew at its starting values, marked "Live in Jupyter".
 """
 from __future__ import annotations
 
