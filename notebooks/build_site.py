@@ -25,7 +25,6 @@ A small script on every page records in the page's ``<body>`` what the browser d
 from __future__ import annotations
 
 import argparse
-import os
 import re
 import shutil
 import sys
@@ -402,5 +401,4 @@ def main(argv=None) -> int:
 
 
 if __name__ == "__main__":
-    os.environ.setdefault("PYDEVD_DISABLE_FILE_VALIDATION", "1")
     sys.exit(main())

@@ -116,14 +116,14 @@ def tracking_law_numerator(system, gains):
     r_phi = [[a[0] - b[0]] for a, b in zip(ref, phi)]
     if mechanical:
         # P = A and f = B here. det M · u = A Jᵀ adj(M)(r − φ) + det M · B, and the loop
-        # A x^(l) + B = u gives det A det M · x^(l) = adj(A)(det M · u − det M · B). N is
-        # linear in r − φ: N = C (r − φ) + J adj(A)(det M · B − det M · B), where the
+        # A x^(l) + B = u gives det A det M · x^(l) = adj(A)(det M · u − det M · B): the
+        # law's B and the plant's cancel term by term, and N = C (r − φ), where the
         # coefficient matrix C = J adj(A) A Jᵀ adj(M) − det A det M · I depends on the
         # angles alone. It is formed as det A · E_M + J E_A Jᵀ adj(M), E_A = adj(A) A −
         # det A · I, E_M = M adj(M) − det M · I: the two inverses are checked one at a
         # time, and the products with E_A and E_M cost nothing once these are zero (the
         # paper's arm to joint 3: 1 s, against 26 s for the products with r − φ)
-        A, B = P, f
+        A = P
         dA, aA = _det(A), _adj(A)
         E_A, E_M = _mul(aA, A), _mul(M, aM)
         for E, d in ((E_A, dA), (E_M, dM)):
@@ -131,10 +131,7 @@ def tracking_law_numerator(system, gains):
                 E[i][i] -= d
         C = _mul(_mul(J, _mul(E_A, Jt)), aM)
         C = [[C[i][k] + dA * E_M[i][k] for k in range(len(C))] for i in range(len(C))]
-        law_bias = [dM * b[0] for b in B]       # the law's + B, times det M
-        plant_bias = [dM * b[0] for b in B]     # the plant's − B in x^(l) = A⁻¹(u − B)
-        bias = _mul(J, _mul(aA, [[a - b] for a, b in zip(law_bias, plant_bias)]))
-        N = [sum((C[i][k] * r_phi[k][0] for k in range(len(C))), bias[i][0])
+        N = [sum((C[i][k] * r_phi[k][0] for k in range(len(C))), K.zero)
              for i in range(len(C))]
         return N, domain
     dP, aP = _det(P), _adj(P)

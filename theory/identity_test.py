@@ -32,6 +32,7 @@ import sympy as sp
 from .errors import SymbolicSystemError
 from .hurwitz import check_hurwitz
 from .laws import check_gain_count, tracking_law
+from .symbolic import opaque_atoms
 
 __all__ = ["IdentityTestResult", "identity_test", "degree_bound"]
 
@@ -73,16 +74,6 @@ class IdentityTestResult:
 
     def __bool__(self):
         return self.holds
-
-
-def _opaque(exprs):
-    """Every function application, derivative and non-integer power as a fresh symbol."""
-    atoms = set()
-    for e in exprs:
-        atoms |= e.atoms(sp.Function) | e.atoms(sp.Derivative)
-        atoms |= {p for p in e.atoms(sp.Pow) if not p.exp.is_Integer}
-    forward = {a: sp.Dummy(f"f{i}") for i, a in enumerate(sorted(atoms, key=sp.default_sort_key))}
-    return [e.xreplace(forward) for e in exprs], forward
 
 
 def degree_bound(expr) -> tuple[int, int]:
@@ -176,7 +167,8 @@ def identity_test(system, gains, law=None, points: int = 3, sample_size: int = 2
     if law.shape != (system.n, 1):
         raise SymbolicSystemError(f"law has shape {law.shape}; expected ({system.n}, 1)")
     residual = _closed_loop_residual(system, gains, law)
-    entries, forward = _opaque(list(residual))
+    forward, back = opaque_atoms(list(residual), all_functions=True, powers=True)
+    entries = [e.xreplace(forward) for e in residual]
     symbols = sorted(set().union(*(e.free_symbols for e in entries)), key=sp.default_sort_key)
     bound = max(degree_bound(e)[0] for e in entries)
     rng = random.Random(seed)
@@ -193,7 +185,6 @@ def identity_test(system, gains, law=None, points: int = 3, sample_size: int = 2
         if any(v.has(sp.zoo, sp.nan, sp.oo) or not v.is_Rational for v in values):
             continue
         if any(v != 0 for v in values):
-            back = {v: k for k, v in forward.items()}
             named = {str(back.get(s, s)): int(v) for s, v in point.items()}
             named["residual"] = [sp.Rational(v) for v in values]
             return IdentityTestResult(False, passed + 1, sample_size, bound,

@@ -13,7 +13,7 @@ import sympy as sp
 
 from .errors import SymbolicSystemError
 
-from .symbolic import opaque_atoms, solve_opaque
+from .symbolic import adjugate_inverse, solve_opaque
 
 __all__ = ["jet_symbols", "TrackingSystem"]
 
@@ -217,9 +217,9 @@ class TrackingSystem:
 
         allowed_state = set(self.x[0]) | set(self.parameters)
         allowed_drift = set().union(*self.x[:l]) | set(self.parameters)
-        self._check_symbols(self.drift, allowed_drift, "drift", f"x … x^({l - 1})")
-        self._check_symbols(self.P, allowed_state, "input_matrix", "x")
-        self._check_symbols(self.output, allowed_state, "output", "x")
+        _check_symbols(self.drift, allowed_drift, "drift", f"x … x^({l - 1})")
+        _check_symbols(self.P, allowed_state, "input_matrix", "x")
+        _check_symbols(self.output, allowed_state, "output", "x")
 
         # one exact-enough evaluation away from zero proves det P ≢ 0; only when every
         # random point gives ~0 is the determinant expanded symbolically (slow for P = A⁻¹)
@@ -240,9 +240,6 @@ class TrackingSystem:
         for _ in range(l):
             self.g.append(self.time_derivative(self.g[-1]))
         self.phi = self.g[l].subs({s: 0 for s in self.x[l]})
-
-    def _check_symbols(self, mat, allowed, label, what):
-        _check_symbols(mat, allowed, label, what)
 
     @classmethod
     def from_dynamics(cls, states, mass_matrix, bias, output, order=2, parameters=(),
@@ -301,14 +298,7 @@ class TrackingSystem:
         _check_symbols(B, set().union(*jet[:order]) | params, "bias", f"x … x^({order - 1})")
         if not _generically_nonzero(A, "det") and sp.expand(A.det(method="berkowitz")) == 0:
             raise SymbolicSystemError("mass_matrix A(x) is singular for every x (det A ≡ 0)")
-        # P = adj(A)/det A by cofactors of a matrix of plain symbols, substituted back
-        forward, backward = opaque_atoms([A])
-        Ao = A.xreplace(forward)
-        generic = {e: sp.Dummy(f"a{i}") for i, e in enumerate(Ao) if not e.is_number}
-        Ag = Ao.xreplace(generic)
-        back = {v: k for k, v in generic.items()}
-        P = (Ag.adjugate(method="berkowitz") / Ag.det(method="berkowitz")).xreplace(
-            back).xreplace(backward)
+        P = adjugate_inverse(A)
         system = cls.__new__(cls)
         # set before __init__: det P ≢ 0 then follows from det A ≢ 0, checked above
         system.input_inverse, system.bias = A, B
