@@ -1,5 +1,6 @@
-"""Build the course as a static site, offline: the notebooks executed, the README's
-concordance and an API reference, with Sphinx and myst-nb.
+"""Build the course as a static site, offline: the notebooks executed, the pages of
+``docs/`` (the guide: the long analysis the README links to, the concordance among them)
+and an API reference, with Sphinx and myst-nb.
 
     python notebooks/build_site.py --out site                     # the teacher version
     python notebooks/build_site.py --out site --version student   # no solutions on any page
@@ -42,6 +43,12 @@ WIDGET_STATE = "application/vnd.jupyter.widget-state+json"
 LIVE_NOTE = ('<p class="live-in-jupyter"><strong>Live in Jupyter:</strong> the sliders of '
              'this cell work only in a running notebook. Below, the figure they draw at '
              'their starting values.</p>')
+
+#: the guide: the pages of docs/, in reading order (a test checks that none is left out)
+GUIDE = ["theory", "open_world", "reproduction", "beyond_the_paper", "course", "performance",
+         "concordance", "status_and_layout"]
+DOCS = ROOT / "docs"
+GALLERY = ROOT / "paper_figures" / "gallery"
 
 #: the API reference: the public modules of the three packages
 API_MODULES = {
@@ -113,6 +120,7 @@ nav.course-nav { padding: 0.5em 1em; background: #f3f3f3; border-bottom: 1px sol
 nav.course-nav a { font-weight: bold; }
 p.live-in-jupyter { background: #fff6d5; border-left: 4px solid #e0a800; padding: 0.4em; }
 div.body img { max-width: 100%; height: auto; }
+div.body td, div.body p { text-align: left; }
 '''
 
 # What the browser did, written onto <body> for a test to read from the DOM.
@@ -238,11 +246,16 @@ def _alt_texts(nb) -> None:
                                                   html)
 
 
-def _concordance() -> str:
-    text = (ROOT / "README.md").read_text(encoding="utf-8")
-    section = text.split("## Concordance", 1)[1].split("\n## ", 1)[0]
-    return "# Paper ↔ code concordance\n\nFrom the README; each row names the code and the " \
-           "test that checks it.\n" + section
+def _guide(src: Path) -> None:
+    """Copy the pages of docs/ to ``src/guide`` and the gallery's images beside them, at the
+    same relative place as in the repository (``../paper_figures/gallery/``)."""
+    (src / "guide").mkdir()
+    for name in GUIDE:
+        shutil.copy2(DOCS / f"{name}.md", src / "guide" / f"{name}.md")
+    gallery = src / "paper_figures" / "gallery"
+    gallery.mkdir(parents=True)
+    for image in sorted(GALLERY.glob("*.png")) + sorted(GALLERY.glob("*.gif")):
+        shutil.copy2(image, gallery / image.name)
 
 
 def _api_page(package: str, modules: list[str]) -> str:
@@ -254,6 +267,7 @@ def _api_page(package: str, modules: list[str]) -> str:
 
 def _index(version: str, lessons: list[str]) -> str:
     toc = "\n".join(f"lessons/{name}" for name in lessons)
+    guide = "\n".join(f"guide/{name}" for name in GUIDE)
     label = "teacher version, with the worked solutions" if version == "teacher" else \
         "student version: the exercises have answer cells and checks, no solutions"
     return f"""# Zhang & Huang (1985): the course
@@ -272,9 +286,15 @@ repository's `notebooks/` folder; run it live with `pip install -e ".[notebooks]
 
 ```{{toctree}}
 :maxdepth: 1
-:caption: Reference
+:caption: Guide
 
-concordance
+{guide}
+```
+
+```{{toctree}}
+:maxdepth: 1
+:caption: API reference
+
 api_theory
 api_robot
 api_paper_figures
@@ -337,7 +357,7 @@ def write_sources(src: Path, version: str = "teacher", execute: bool = True,
     title = f"Zhang & Huang (1985), the course ({version})"
     (src / "conf.py").write_text(CONF.format(title=title), encoding="utf-8")
     (src / "index.md").write_text(_index(version, [p.stem for p in paths]), encoding="utf-8")
-    (src / "concordance.md").write_text(_concordance(), encoding="utf-8")
+    _guide(src)
     for package, modules in API_MODULES.items():
         (src / f"api_{package}.md").write_text(_api_page(package, modules), encoding="utf-8")
     return {"lessons": [p.name for p in paths], "widgets": widgets, "execute_s": t_exec}

@@ -76,13 +76,14 @@ def main(argv=None):
                         help="the run cache (default: $ZH_CACHE_DIR or "
                              "~/.cache/zhanghuang-tracking)")
     parser.add_argument("--update-readme", action="store_true",
-                        help="only rewrite README.md's marked blocks from "
-                             "paper_figures/gallery/claims.json, and exit")
+                        help="only rewrite the marked blocks of README.md and docs/*.md "
+                             "from paper_figures/gallery/claims.json, and exit")
     args = parser.parse_args(argv)
-    from .readme import GALLERY_JSON, update_readme
+    from .readme import GALLERY_JSON, update_documents
     if args.update_readme:
-        update_readme()
-        print(f"README.md blocks rewritten from {GALLERY_JSON}")
+        docs = update_documents()
+        print(f"the marked blocks of {len(docs)} documents (README.md, docs/*.md) "
+              f"rewritten from {GALLERY_JSON}")
         return 0
     matplotlib.use("Agg")
     from theory.claims import evaluate, to_json

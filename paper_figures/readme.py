@@ -1,8 +1,9 @@
-"""The README's marked blocks, rendered from claims.json.
+"""The marked blocks of the README and of the pages of ``docs/``, rendered from claims.json.
 
 A block is the text between ``<!-- claims:NAME -->`` and ``<!-- /claims:NAME -->``;
-``python -m paper_figures --update-readme`` rewrites every block from
-``paper_figures/gallery/claims.json`` and a test checks that the README equals that.
+``python -m paper_figures --update-readme`` rewrites every block of every document from
+``paper_figures/gallery/claims.json``, and a test checks that each document equals that.
+Each block name appears in exactly one document.
 """
 from __future__ import annotations
 
@@ -13,10 +14,12 @@ from theory.claims import from_json
 
 from .report import claims_table
 
-__all__ = ["BLOCKS", "render_block", "update_readme", "blocks_in", "GALLERY_JSON", "README"]
+__all__ = ["BLOCKS", "render_block", "update_readme", "update_documents", "blocks_in",
+           "documents", "GALLERY_JSON", "README", "DOCS"]
 
 ROOT = Path(__file__).resolve().parent.parent
 README = ROOT / "README.md"
+DOCS = ROOT / "docs"
 GALLERY_JSON = ROOT / "paper_figures" / "gallery" / "claims.json"
 
 _BLOCK = re.compile(r"(<!-- claims:([a-z0-9_]+) -->\n)(.*?)(<!-- /claims:\2 -->)", re.S)
@@ -27,6 +30,11 @@ def _prefix(ms, p):
 
 
 BLOCKS = {
+    "headline": (lambda ms: ["theorem33_corrected", "erratum2_reading_a", "theorem31_constant",
+                             "theorem31_feedforward", "theorem32_two_link", "fig2_end_torque",
+                             "fig3_continuous", "fig3_torque", "fig3_acceleration",
+                             "theorem32_robot"],
+                 ("claim", "measured", "reading", "verdict")),
     "theorems": (lambda ms: ["theorem33_corrected", "erratum2_reading_a", "erratum2_reading_b",
                              "theorem31_constant", "theorem31_feedforward",
                              "theorem32_two_link", "critical_period", "steady_lag"],
@@ -72,9 +80,28 @@ def blocks_in(text) -> dict:
     return {m.group(2): m.group(3) for m in _BLOCK.finditer(text)}
 
 
+def documents() -> list[Path]:
+    """The README and the pages of ``docs/``: every document with marked blocks."""
+    return [README] + sorted(DOCS.glob("*.md"))
+
+
 def update_readme(json_path=GALLERY_JSON, readme=README, write=True) -> str:
-    """Rewrite every marked block of ``readme`` from ``json_path``; returns the new text.
-    An unknown block name is an error."""
+    """Rewrite every marked block of one document from ``json_path``.
+
+    Parameters
+    ----------
+    json_path : path-like
+        The claims registry's values (``claims.json``).
+    readme : path-like
+        The Markdown document to rewrite (default ``README.md``).
+    write : bool
+        Write the new text back (only when it changed).
+
+    Returns
+    -------
+    str
+        The document's new text. An unknown block name is an error.
+    """
     ms = from_json(json_path)
     text = Path(readme).read_text(encoding="utf-8")
 
@@ -88,3 +115,21 @@ def update_readme(json_path=GALLERY_JSON, readme=README, write=True) -> str:
     if write and new != text:
         Path(readme).write_text(new, encoding="utf-8")
     return new
+
+
+def update_documents(json_path=GALLERY_JSON, write=True) -> dict:
+    """Rewrite the marked blocks of the README and of every page of ``docs/``.
+
+    Parameters
+    ----------
+    json_path : path-like
+        The claims registry's values (``claims.json``).
+    write : bool
+        Write each changed document back.
+
+    Returns
+    -------
+    dict
+        ``{path: new text}`` for every document of :func:`documents`.
+    """
+    return {path: update_readme(json_path, path, write) for path in documents()}

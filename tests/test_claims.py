@@ -7,7 +7,7 @@ from dataclasses import replace
 import pytest
 
 from paper_figures.claims import CLAIMS, Results, claim_ids
-from paper_figures.readme import (BLOCKS, GALLERY_JSON, README, blocks_in, render_block,
+from paper_figures.readme import (BLOCKS, GALLERY_JSON, blocks_in, documents, render_block,
                                   update_readme)
 from paper_figures.report import render_report
 from theory.claims import RULES, Claim, Measurement, evaluate, from_json, to_json, verdict
@@ -98,14 +98,21 @@ def test_json_round_trip(tmp_path):
 
 
 def test_readme_blocks_equal_the_committed_claims():
-    """The README's marked blocks are what --update-readme renders from claims.json."""
-    text = README.read_text(encoding="utf-8")
-    blocks = blocks_in(text)
-    assert set(blocks) == set(BLOCKS), "every block kind appears once in the README"
+    """The marked blocks of the README and of docs/ are what --update-readme renders from
+    claims.json, and each block kind appears in exactly one document, once."""
     ms = from_json(GALLERY_JSON)
-    for name, body in blocks.items():
-        assert body == render_block(name, ms), f"block {name} is stale: run --update-readme"
-    assert update_readme(write=False) == text
+    seen = []
+    for path in documents():
+        text = path.read_text(encoding="utf-8")
+        blocks = blocks_in(text)
+        opened = re.findall(r"^<!-- claims:(\w+) -->$", text, flags=re.M)
+        assert sorted(opened) == sorted(blocks), f"{path.name}: an unclosed or repeated block"
+        seen += list(blocks)
+        for name, body in blocks.items():
+            assert body == render_block(name, ms), \
+                f"{path.name}: block {name} is stale: run --update-readme"
+        assert update_readme(readme=path, write=False) == text
+    assert sorted(seen) == sorted(BLOCKS), "every block kind appears once in all documents"
 
 
 def test_gallery_json_holds_every_claim():
@@ -147,18 +154,31 @@ def _prose(text):
     return "\n".join(lines)
 
 
-def test_every_result_number_in_the_readme_is_in_the_registry():
-    """A number in the README's prose is a registry value (as printed), an input, a
-    structural number, or inside a ``<!-- one-off: COMMAND -->`` … ``<!-- /one-off -->``
-    span that names the command reproducing it."""
+@pytest.mark.parametrize("path", documents(), ids=lambda p: p.name)
+def test_every_result_number_in_the_readme_is_in_the_registry(path):
+    """A number in the prose of the README or of a page of docs/ is a registry value (as
+    printed), an input, a structural number, or inside a ``<!-- one-off: COMMAND -->`` …
+    ``<!-- /one-off -->`` span that names the command reproducing it."""
     ms = from_json(GALLERY_JSON)
     known = set(INPUTS)
     for m in ms.values():
         known.update(NUMBER.findall(m.text))
         known.update(NUMBER.findall(m.detail))
-    prose = STRUCTURAL.sub(" ", _prose(README.read_text(encoding="utf-8")))
+    prose = STRUCTURAL.sub(" ", _prose(path.read_text(encoding="utf-8")))
     unknown = sorted({n for n in NUMBER.findall(prose) if n not in known})
-    assert not unknown, f"README numbers not backed by claims.json: {unknown}"
+    assert not unknown, f"{path.name}: numbers not backed by claims.json: {unknown}"
+
+
+def test_the_number_check_catches_an_unbacked_number(tmp_path):
+    """The check above is not vacuous: a made-up result in prose is found, the same number
+    inside a one-off span is not."""
+    ms = from_json(GALLERY_JSON)
+    known = set(INPUTS) | {n for m in ms.values() for n in NUMBER.findall(m.text + m.detail)}
+    made_up = "The arm tracks to 0.0123457 m."
+    assert "0.0123457" not in known
+    assert "0.0123457" in NUMBER.findall(STRUCTURAL.sub(" ", _prose(made_up)))
+    spanned = "<!-- one-off: python x.py -->" + made_up + "<!-- /one-off -->"
+    assert "0.0123457" not in NUMBER.findall(STRUCTURAL.sub(" ", _prose(spanned)))
 
 
 @pytest.mark.slow

@@ -1,4 +1,4 @@
-"""Every code target and test named in the README's concordance exists."""
+"""Every code target and test named in the concordance (docs/concordance.md) exists."""
 import importlib
 import re
 from pathlib import Path
@@ -7,8 +7,7 @@ ROOT = Path(__file__).resolve().parents[1]
 
 
 def _rows():
-    text = (ROOT / "README.md").read_text(encoding="utf-8")
-    table = text.split("## Concordance", 1)[1].split("\n## ", 1)[0]
+    table = (ROOT / "docs" / "concordance.md").read_text(encoding="utf-8")
     return [line for line in table.splitlines() if line.startswith("| ") and "`" in line]
 
 

@@ -1,4 +1,5 @@
-"""Every python block of the README runs, and says what its comments say."""
+"""Every python block of the README and of the pages of docs/ runs, and says what its
+comments say."""
 
 import contextlib
 import io
@@ -7,9 +8,11 @@ import re
 import numpy as np
 import pytest
 
-from paper_figures.readme import README
+from paper_figures.readme import documents
 
-BLOCKS = re.findall(r"```python\n(.*?)```", README.read_text(encoding="utf-8"), flags=re.S)
+BLOCKS = [(path.name, code) for path in documents()
+          for code in re.findall(r"```python\n(.*?)```", path.read_text(encoding="utf-8"),
+                                 flags=re.S)]
 
 
 def run_block(code):
@@ -24,8 +27,9 @@ def test_the_readme_has_its_examples():
     assert len(BLOCKS) >= 4
 
 
-@pytest.mark.parametrize("code", BLOCKS, ids=[f"block{i}" for i in range(len(BLOCKS))])
-def test_readme_block(code):
+@pytest.mark.parametrize("doc, code", BLOCKS,
+                         ids=[f"{doc}-block{i}" for i, (doc, _) in enumerate(BLOCKS)])
+def test_readme_block(doc, code):
     ns, printed = run_block(code)
     if "untrackable_target" in ns:            # Using theory/
         assert printed.splitlines()[0] == "True"

@@ -30,7 +30,7 @@ import build_site  # noqa: E402  (notebooks/build_site.py)
 
 LESSONS = [p.stem for p in build.notebooks(FOLDER)]
 PAGES = ["index.html", f"lessons/{LESSONS[1]}.html", f"lessons/{LESSONS[4]}.html",
-         "api_theory.html", "concordance.html"]
+         "api_theory.html", "guide/concordance.html", "guide/reproduction.html"]
 
 
 def _chromium():
@@ -139,7 +139,8 @@ def test_the_browser_check_fails_on_a_broken_formula_and_a_missing_image(sites, 
 
 def test_every_page_has_previous_contents_next_and_every_image_alt_text(sites):
     order = ["index"] + [f"lessons/{name}" for name in LESSONS] + [
-        "concordance", "api_theory", "api_robot", "api_paper_figures"]
+        f"guide/{name}" for name in build_site.GUIDE] + [
+        "api_theory", "api_robot", "api_paper_figures"]
     for version in ("teacher", "student"):
         for i, doc in enumerate(order):
             page = _html(sites, version, doc + ".html")
