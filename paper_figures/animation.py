@@ -143,6 +143,11 @@ def write_gif(frames: ArmFrames, path, fps=10, colours=128, **figure):
         Palette size (≤ 256).
     **figure
         ``trail_seconds``, ``figsize``, ``dpi`` as in :func:`animate`.
+
+    Returns
+    -------
+    pathlib.Path
+        The GIF written.
     """
     import matplotlib.pyplot as plt
     from PIL import Image

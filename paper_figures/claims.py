@@ -377,4 +377,11 @@ CLAIMS = tuple(_theory_claims() + _robot_claims() + _study_claims())
 
 
 def claim_ids():
+    """The identifiers of :data:`CLAIMS`, in registry order.
+
+    Returns
+    -------
+    list of str
+        One id per claim (unique; tested).
+    """
     return [c.id for c in CLAIMS]

@@ -56,7 +56,22 @@ ARM_THEOREM32_T = 5.0
 
 def real_arm_study(name, t_final=10.0) -> dict:
     """The paper's scenario on a real arm (robot/arms.py's stated choices): both holds at
-    T = 0.05 s, joint limits, and the Theorem 3.2 demo. Plain data for the claims."""
+    T = 0.05 s, joint limits, and the Theorem 3.2 demo. Plain data for the claims.
+
+    Parameters
+    ----------
+    name : str
+        A key of :data:`robot.arms.ARMS` (``"ur5"``, ``"panda"``).
+    t_final : float
+        Horizon in seconds.
+
+    Returns
+    -------
+    dict
+        The circle's size, the reach check, per hold the run's status, end error,
+        late d_a and joint-limit violations, and the Theorem 3.2 demo's infimum and
+        bound.
+    """
     model = ARMS[name]()
     th0 = START_POSTURES[name]
     target = scaled_circle(model, th0)
@@ -97,7 +112,28 @@ def reconstruction_study(name, t_final=10.0) -> dict:
 def compute_studies(t_final=10.0, convergence_periods=CONVERGENCE_PERIODS, pairs=True,
                     progress=print, executor=None) -> dict:
     """Run the five studies on the paper's scenario; returns plain data for the claims.
-    Every run goes to ``executor`` (default the local process pool)."""
+    Every run goes to ``executor`` (default the local process pool).
+
+    Parameters
+    ----------
+    t_final : float
+        Horizon of every run, in seconds.
+    convergence_periods : sequence of float
+        The sampling periods of the convergence study (decreasing).
+    pairs : bool
+        Also run the pairs of remedies (one change per family).
+    progress : callable
+        Called with one line of text as each study starts.
+    executor : concurrent.futures.Executor, optional
+        Where the runs go (default :func:`robot.parallel.default_executor`, the
+        local process pool).
+
+    Returns
+    -------
+    dict
+        ``convergence``, ``remedies``, ``reconstructions``, ``real_arms`` and
+        ``degradation``: plain data (numbers, strings, lists) for the claims.
+    """
     ctrl = VelocityAccelerationController(paper_robot())
     out = {"convergence": {}, "remedies": {}, "reconstructions": {}, "real_arms": {},
            "degradation": {}}
@@ -250,6 +286,14 @@ def _delay_tc(results):
 
 
 def claims():
+    """The registry's claims on the studies of ``--all`` (remedies, convergence in T,
+    reconstructions, real arms, degradation), all in group ``"all"``.
+
+    Returns
+    -------
+    list of theory.claims.Claim
+        Their measures read the plain data of :func:`compute_studies`.
+    """
     out = []
     for remedy in [None] + remedy_list():
         name = "the paper's law" if remedy is None else remedy.name

@@ -43,14 +43,26 @@ CIRCLE_RATIO = 4.0 / 5.488674156337399
 
 
 def ur5() -> ArmModel:
-    """Universal Robots UR5 (6 revolute joints, base_link → tool0) with the paper's gripper."""
+    """Universal Robots UR5 (6 revolute joints, base_link → tool0) with the paper's gripper.
+
+    Returns
+    -------
+    ArmModel
+        From ``robot/arms/ur5.urdf``, p at 0.1 m from the last joint's axis.
+    """
     return from_urdf(ARMS_DIR / "ur5_robot.urdf", tip="tool0", tool_offset=TOOL_OFFSET,
                      name="UR5")
 
 
 def panda() -> ArmModel:
     """Franka Emika Panda (7 revolute joints, panda_link0 → panda_hand; the prismatic fingers
-    are left out) with the paper's gripper: a 4-dimensional self-motion for p."""
+    are left out) with the paper's gripper: a 4-dimensional self-motion for p.
+
+    Returns
+    -------
+    ArmModel
+        From ``robot/arms/panda.urdf``, p at 0.1 m from the last joint's axis.
+    """
     return from_urdf(ARMS_DIR / "panda.urdf", base="panda_link0", tip="panda_hand",
                      tool_offset=TOOL_OFFSET, name="Franka Panda")
 
@@ -64,7 +76,25 @@ START_POSTURES = {
 
 
 def scaled_circle(model: ArmModel, theta0, ratio=CIRCLE_RATIO, omega=np.pi / 2) -> CircleTarget:
-    """The paper's circle moved to ``model`` by the rule of the module docstring."""
+    """The paper's circle moved to ``model`` by the rule of the module docstring.
+
+    Parameters
+    ----------
+    model : ArmModel
+        The arm.
+    theta0 : array (N,)
+        The start posture; the circle lies in the plane of p(θ0).
+    ratio : float
+        Radius over the horizontal distance of p(θ0) from the first joint's axis
+        (default the paper's: 4 m over its arm's distance).
+    omega : float
+        Angular speed of the target on the circle (rad/s; the paper's π/2).
+
+    Returns
+    -------
+    CircleTarget
+        Centred on the first joint's axis, a quarter turn ahead of p(θ0).
+    """
     axis = np.asarray(model.joints[0].axis, dtype=float)
     if not np.allclose(np.abs(axis), (0.0, 0.0, 1.0)) or model.joints[0].rpy != (0.0, 0.0, 0.0):
         raise ValueError(f"scaled_circle: the first joint of {model.name!r} must turn about "
@@ -92,7 +122,21 @@ class LimitViolation:
 
 
 def joint_limit_violations(model: ArmModel, result) -> list:
-    """The joints whose logged angles leave [lower, upper] (URDF limits; none: never)."""
+    """The joints whose logged angles leave [lower, upper] (URDF limits; none: never).
+
+    Parameters
+    ----------
+    model : ArmModel
+        The arm, with its URDF joint limits.
+    result : SimulationResult
+        A run of that arm.
+
+    Returns
+    -------
+    list of LimitViolation
+        One per joint that left its limits: the joint's name, the first time and the
+        worst excess (rad); empty when none did or the model has no limits.
+    """
     out = []
     for i, jt in enumerate(model.joints):
         th = result.theta[:, i]

@@ -212,7 +212,22 @@ class PinocchioDynamics(_Base):
 
 def make_dynamics(model: ArmModel, backend="generated") -> Dynamics:
     """The :class:`Dynamics` of ``model`` named by ``backend`` (one of :data:`BACKENDS`),
-    or ``backend`` itself when it already is a :class:`Dynamics` of this model."""
+    or ``backend`` itself when it already is a :class:`Dynamics` of this model.
+
+    Parameters
+    ----------
+    model : ArmModel
+        The arm.
+    backend : str or Dynamics
+        ``"generated"``, ``"llvm"``, ``"numpy"`` or ``"pinocchio"``, or a ready
+        :class:`Dynamics` of ``model``.
+
+    Returns
+    -------
+    Dynamics
+        Mass matrix, bias, forward dynamics and the controller's kinematics of
+        ``model``.
+    """
     if isinstance(backend, str):
         if backend == "generated":
             return GeneratedDynamics(model, "python")

@@ -243,7 +243,22 @@ def _program_source(name, doc, N, prog, dq, returns) -> str:
 
 def generate_source(model: ArmModel, name="arm_dynamics", derived=None) -> str:
     """Python source of ``name(theta, dtheta) -> (A rows, B)`` for this arm
-    (``derived``: the output of :func:`_derive`, if already at hand)."""
+    (``derived``: the output of :func:`_derive`, if already at hand).
+
+    Parameters
+    ----------
+    model : ArmModel
+        The arm.
+    name : str
+        The generated function's name.
+    derived : optional
+        The output of :func:`_derive`, if already at hand.
+
+    Returns
+    -------
+    str
+        Python source of one straight-line function of floats.
+    """
     prog, s, c, dq, A, B = derived or _derive(model)
     rows = ", ".join("(" + ", ".join(map(str, row)) + ",)" for row in A)
     return _program_source(name, f"A(θ) and B(θ, θ̇) of {model.name!r}", model.dof, prog, dq,
@@ -252,7 +267,22 @@ def generate_source(model: ArmModel, name="arm_dynamics", derived=None) -> str:
 
 def generate_kinematics_source(model: ArmModel, name="arm_kinematics", derived=None) -> str:
     """Python source of ``name(theta, dtheta) -> flat tuple`` (the outputs of
-    :func:`_derive_kinematics`: frames, p, J, h1)."""
+    :func:`_derive_kinematics`: frames, p, J, h1).
+
+    Parameters
+    ----------
+    model : ArmModel
+        The arm.
+    name : str
+        The generated function's name.
+    derived : optional
+        The output of :func:`_derive_kinematics`, if already at hand.
+
+    Returns
+    -------
+    str
+        Python source of one straight-line function of floats.
+    """
     prog, s, c, dq, outs = derived or _derive_kinematics(model)
     return _program_source(name, f"Frames, p, J and h1 of {model.name!r}", model.dof, prog, dq,
                            lambda pr: f"({', '.join(pr.doprint(x) for x in outs)},)")
@@ -312,7 +342,20 @@ _KIN_CACHE: dict[tuple, CompiledKinematics] = {}
 
 
 def compiled_kinematics(model: ArmModel, backend: str = "python") -> CompiledKinematics:
-    """The generated kinematics of ``model`` (generated on first use, then cached)."""
+    """The generated kinematics of ``model`` (generated on first use, then cached).
+
+    Parameters
+    ----------
+    model : ArmModel
+        The arm.
+    backend : {"python", "llvm"}
+        As in :func:`compiled_dynamics`.
+
+    Returns
+    -------
+    CompiledKinematics
+        Frames, p, J and h1 = J̇θ̇ from one generated call.
+    """
     def build(t0):
         derived = _derive_kinematics(model)
         source = generate_kinematics_source(model, derived=derived)
@@ -434,7 +477,21 @@ def _llvm_function(model: ArmModel, derived):
 
 
 def compiled_dynamics(model: ArmModel, backend: str = "python") -> CompiledDynamics:
-    """The generated dynamics of ``model`` (generated on first use, then cached)."""
+    """The generated dynamics of ``model`` (generated on first use, then cached).
+
+    Parameters
+    ----------
+    model : ArmModel
+        The arm.
+    backend : {"python", "llvm"}
+        Pure Python (exec of the generated source) or LLVM through symengine (the
+        ``fast`` extra).
+
+    Returns
+    -------
+    CompiledDynamics
+        A(θ), B(θ, θ̇) and forward dynamics as generated code.
+    """
     def build(t0):
         derived = _derive(model)
         source = generate_source(model, derived=derived)

@@ -29,7 +29,20 @@ LOSS_FACTOR = 10.0
 
 def scaled_plant(model: ArmModel, factor: float) -> ArmModel:
     """``model`` with every link's mass and inertia multiplied by ``factor`` (> 0): A and B
-    scale by the same factor, the kinematics do not change."""
+    scale by the same factor, the kinematics do not change.
+
+    Parameters
+    ----------
+    model : ArmModel
+        The nominal arm.
+    factor : float
+        The scale of every mass and inertia (> 0).
+
+    Returns
+    -------
+    ArmModel
+        The scaled copy (name marked with the factor).
+    """
     if not (isinstance(factor, (int, float, np.floating)) and np.isfinite(factor)
             and factor > 0):
         raise ValueError(f"factor must be a positive number, got {factor!r}")
@@ -40,7 +53,20 @@ def scaled_plant(model: ArmModel, factor: float) -> ArmModel:
 
 
 def tracking_lost(point: SweepPoint, nominal: SweepPoint) -> bool:
-    """The run stopped, or its late error is above :data:`LOSS_FACTOR` × the nominal's."""
+    """The run stopped, or its late error is above :data:`LOSS_FACTOR` × the nominal's.
+
+    Parameters
+    ----------
+    point : SweepPoint
+        The degraded run.
+    nominal : SweepPoint
+        The nominal run of the same scenario.
+
+    Returns
+    -------
+    bool
+        True when tracking is lost by that definition.
+    """
     return (not point.finished) or point.final_error > LOSS_FACTOR * nominal.final_error
 
 

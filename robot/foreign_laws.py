@@ -46,7 +46,20 @@ __all__ = ["joint_space_system", "mr_computed_torque", "MRTheorem31", "mr_theore
 
 def joint_space_system(model: ArmModel, dynamics="generated") -> NumericSystem:
     """The arm as a system (3.1) with the joint angles as output: x = θ, u = Q, y = θ, l = 2
-    (f̃ = −A⁻¹B, P = A⁻¹, g = θ, J = 1, φ = 0)."""
+    (f̃ = −A⁻¹B, P = A⁻¹, g = θ, J = 1, φ = 0).
+
+    Parameters
+    ----------
+    model : ArmModel
+        The arm.
+    dynamics : str or Dynamics
+        The backend of A and B (:func:`robot.backends.make_dynamics`).
+
+    Returns
+    -------
+    NumericSystem
+        n = m = N, l = 2.
+    """
     last = _LastState(make_dynamics(model, dynamics))    # one A, B per state, as arm_system
     N = model.dof
 
@@ -219,6 +232,23 @@ def mr_pid_run(model: ArmModel, target, theta0, t_final, Kp=2.0, Ki=1.0, Kd=3.0,
                settings: SolverSettings | None = None, n_points=201):
     """The PID law driven by a given target ``target(t) -> (y*, ẏ*)`` from θ0 at rest, z = 0
     (Radau by default, a solve separate from any construction).
+
+    Parameters
+    ----------
+    model : ArmModel
+        The arm (in joint space, y = θ).
+    target : callable
+        ``target(t) -> (y*, ẏ*)``, two arrays (N,).
+    theta0 : array (N,)
+        The initial joint angles (the arm starts at rest).
+    t_final : float
+        Horizon in seconds.
+    Kp, Ki, Kd : float
+        The gains passed to Modern Robotics' ``ComputedTorque``.
+    settings : SolverSettings, optional
+        The solver (default Radau, rtol = atol = 1e-10).
+    n_points : int
+        Number of logged time points.
 
     Returns
     -------

@@ -65,7 +65,22 @@ def _refuse_memory(controller, what):
 def continuous_iosys(controller: VelocityAccelerationController, plant=None,
                      name: str | None = None) -> control.NonlinearIOSystem:
     """The continuous-time loop as a ``control.NonlinearIOSystem`` (no inputs; the target
-    is the controller's). ``plant``: as in :func:`robot.simulate.simulate`."""
+    is the controller's). ``plant``: as in :func:`robot.simulate.simulate`.
+
+    Parameters
+    ----------
+    controller : VelocityAccelerationController
+        The paper's controller (its model, gains and target).
+    plant : optional
+        What the arm really is, as in :func:`robot.simulate.simulate`.
+    name : str, optional
+        The system's name.
+
+    Returns
+    -------
+    control.NonlinearIOSystem
+        States θ, θ̇, φ; outputs p, e = p* − p and d_a.
+    """
     if not controller.is_papers_law:
         raise ValueError("continuous_iosys runs the paper's law only (the options "
                          "feedforward_at, gripper_at, D_on, dead_zone act on sampled runs)")
@@ -95,6 +110,26 @@ def sampled_iosys(controller: VelocityAccelerationController, period=0.05, hold=
     integrated with ``settings``: by default those of :func:`robot.simulate.simulate`) or θ̈
     (``hold="acceleration"``, exact) over the period, and moves φ by φ̇ T. A singular law or
     a failed period raises :class:`~theory.integrate.StopIntegration` with the time.
+
+    Parameters
+    ----------
+    controller : VelocityAccelerationController
+        The paper's controller (its model, gains and target).
+    period : float
+        The sampling period T (s).
+    hold : {"torque", "acceleration"}
+        What is held over a period: Q or θ̈.
+    settings : SolverSettings, optional
+        The integrator of a held-Q period.
+    plant : optional
+        As in :func:`robot.simulate.simulate`.
+    name : str, optional
+        The system's name.
+
+    Returns
+    -------
+    control.NonlinearIOSystem
+        Discrete-time, ``dt = period``; states θ, θ̇, φ.
     """
     check_seconds("period", period)
     if hold not in ("torque", "acceleration"):

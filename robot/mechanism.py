@@ -40,7 +40,24 @@ _TIGHT = SolverSettings(rtol=1e-12, atol=1e-12)
 def period_states(controller: VelocityAccelerationController, result, k, times):
     """(θ, θ̇, φ) at ``times`` (inside [t_k, t_k + T]) rebuilt from logged sample ``k`` and
     the controls held from it: Q (integrated by DOP853 at 1e-12 on the generated
-    dynamics) or θ̈ (exactly quadratic), and φ̇ (φ linear)."""
+    dynamics) or θ̈ (exactly quadratic), and φ̇ (φ linear).
+
+    Parameters
+    ----------
+    controller : VelocityAccelerationController
+        The paper's controller (its model, gains and target).
+    result : SimulationResult
+        The run.
+    k : int
+        The index of the sample that starts the period.
+    times : array
+        Times inside [t_k, t_k + T].
+
+    Returns
+    -------
+    (theta, dtheta, phi)
+        Arrays with one row per time.
+    """
     T = result.period
     t0 = result.t[k]
     times = np.asarray(times, dtype=float)
@@ -128,6 +145,20 @@ def direction_budget(controller: VelocityAccelerationController, result,
     ``nodes`` Gauss–Legendre nodes per period serve both the quadrature and the dense
     look at d_a (10 by default). Runs with a frozen n* (the grasp-radius option) are
     refused: their n* is not the paper's.
+
+    Parameters
+    ----------
+    controller : VelocityAccelerationController
+        The paper's controller (its model, gains and target).
+    result : SimulationResult
+        A sampled run of that controller.
+    nodes : int
+        Gauss–Legendre nodes per period.
+
+    Returns
+    -------
+    DirectionBudget
+        Per period: ΔD, the integral of each term, and d_a at the nodes.
     """
     if result.grasp_time is not None:
         raise ValueError("direction_budget needs the paper's n* (a run without grasp_radius)")
@@ -174,7 +205,23 @@ def dense_d_a(controller: VelocityAccelerationController, result, points: int = 
 
 
 def dense_direction_error(budget: DirectionBudget, result, t_from=2.5):
-    """(max d_a at the samples, max d_a at samples and between them) over t > ``t_from``."""
+    """(max d_a at the samples, max d_a at samples and between them) over t > ``t_from``.
+
+    Parameters
+    ----------
+    budget : DirectionBudget
+        The split of the run (:func:`direction_budget`), which holds d_a at its
+        nodes.
+    result : SimulationResult
+        The run.
+    t_from : float
+        Only t > ``t_from`` counts (the claim's 2.5 s).
+
+    Returns
+    -------
+    (float, float)
+        Max d_a at the samples, and at the samples and between them.
+    """
     at_samples = float(result.d_a[result.t > t_from].max())
     inner = budget.d_a_nodes[budget.t_nodes > t_from]
     return at_samples, max(at_samples, float(inner.max()) if inner.size else at_samples)

@@ -197,6 +197,32 @@ def sweep(controller, parameter: str, values, t_final=10.0, hold="acceleration",
     ``executor``: any ``concurrent.futures.Executor`` for the runs (default
     :func:`robot.parallel.default_executor`, the local process pool;
     :class:`robot.parallel.SerialExecutor` runs them here, in order).
+
+    Parameters
+    ----------
+    controller : VelocityAccelerationController
+        The controller whose copies run.
+    parameter : str
+        What to vary (see above).
+    values : sequence
+        Its values, one run each.
+    t_final : float
+        Horizon in seconds.
+    hold : {"acceleration", "torque"}
+        What is held over a period.
+    criterion : GraspCriterion
+        The definition of time-to-grasp (:func:`time_to_grasp`).
+    window : float
+        The accuracy window: the last ``window`` seconds of each run.
+    executor : concurrent.futures.Executor, optional
+        See above.
+    **simulate_kwargs
+        Passed on to :func:`robot.simulate.simulate` (``theta0``, ``phi0``, …).
+
+    Returns
+    -------
+    list of SweepPoint
+        In the order of ``values``.
     """
     fields = {f.name for f in dataclasses.fields(controller)}
     target_field = parameter[len("target."):] if parameter.startswith("target.") else None

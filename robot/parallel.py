@@ -72,13 +72,28 @@ def _mark_worker():
 
 def in_worker() -> bool:
     """True inside a worker of :func:`default_executor` (which then runs serially, so pools
-    never nest)."""
+    never nest).
+
+    Returns
+    -------
+    bool
+    """
     return _IN_WORKER
 
 
 def default_executor(jobs: int | None = None) -> cf.Executor:
     """The local process pool (``jobs`` workers, default one per core), shared by the calls
-    of this process; a :class:`SerialExecutor` for ``jobs=1`` or inside a worker."""
+    of this process; a :class:`SerialExecutor` for ``jobs=1`` or inside a worker.
+
+    Parameters
+    ----------
+    jobs : int, optional
+        Worker processes (default one per core; 1: serial).
+
+    Returns
+    -------
+    concurrent.futures.Executor
+    """
     global _POOL
     jobs = jobs or os.cpu_count() or 1
     if jobs == 1 or _IN_WORKER:
@@ -97,7 +112,20 @@ def _call(func, args, kwargs) -> bytes:
 
 def code_fingerprint(root: Path = ROOT, packages=PACKAGES) -> str:
     """sha256 of every source file of ``packages``, the URDFs they ship, and the versions
-    of Python and of :data:`DEPENDENCIES` (absent ones count as absent)."""
+    of Python and of :data:`DEPENDENCIES` (absent ones count as absent).
+
+    Parameters
+    ----------
+    root : pathlib.Path
+        The repository folder holding ``packages``.
+    packages : tuple of str
+        The packages whose source files count.
+
+    Returns
+    -------
+    str
+        A hex digest; any edit of a counted file or a version change changes it.
+    """
     h = hashlib.sha256()
     for pkg in packages:
         for path in sorted((root / pkg).rglob("*")):
@@ -146,7 +174,28 @@ def run_jobs(jobs, executor: cf.Executor | None = None, cache: RunCache | None =
     ``then(name, results)``, if given, is called as each job finishes (``results``: every
     result so far) and returns further jobs to schedule at once: a job that needs the
     results of others starts as soon as they are in, while the rest still run.
-    ``progress``: a tqdm bar (None: only when stderr is a terminal)."""
+    ``progress``: a tqdm bar (None: only when stderr is a terminal).
+
+    Parameters
+    ----------
+    jobs : iterable of Job
+        The jobs, each with a unique name.
+    executor : concurrent.futures.Executor, optional
+        Where they run.
+    cache : RunCache, optional
+        The on-disk cache (None: no cache).
+    progress : bool, optional
+        See above.
+    desc : str
+        The progress bar's label.
+    then : callable, optional
+        See above.
+
+    Returns
+    -------
+    dict
+        ``{job name: result}`` of every job run, the scheduled ones included.
+    """
     executor = executor or default_executor()
     results, pending, names, keys = {}, {}, [], {}
     bar = None
@@ -205,7 +254,26 @@ def pmap(func, items, executor: cf.Executor | None = None, progress: bool | None
          **kwargs) -> list:
     """``[func(item, **kwargs) for item in items]`` on ``executor`` (default
     :func:`default_executor`), in order; a progress bar on a terminal for more than one item
-    (``progress``: as :func:`run_jobs`)."""
+    (``progress``: as :func:`run_jobs`).
+
+    Parameters
+    ----------
+    func : callable
+        An importable, picklable function.
+    items : iterable
+        Its first arguments.
+    executor : concurrent.futures.Executor, optional
+        Where the calls go.
+    progress : bool, optional
+        Show a progress bar (None: only on a terminal).
+    **kwargs
+        The same keyword arguments for every call.
+
+    Returns
+    -------
+    list
+        The results, in the order of ``items``.
+    """
     jobs = [Job(str(i), func, (item,), kwargs) for i, item in enumerate(items)]
     if len(jobs) < 2:
         progress = False

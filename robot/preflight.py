@@ -33,7 +33,18 @@ REACH_MODES = ("refuse", "stop", "off")
 
 
 def reach_ball(model: ArmModel) -> tuple[np.ndarray, float]:
-    """(o₁, R): the ball around the first joint's origin that holds every reachable p."""
+    """(o₁, R): the ball around the first joint's origin that holds every reachable p.
+
+    Parameters
+    ----------
+    model : ArmModel
+        The arm.
+
+    Returns
+    -------
+    (ndarray (3,), float)
+        The centre o₁ and the radius R.
+    """
     centre = np.asarray(model.joints[0].xyz, dtype=float)
     radius = sum(float(np.linalg.norm(j.xyz)) for j in model.joints[1:])
     return centre, radius + float(np.linalg.norm(model.tool_xyz))
@@ -50,14 +61,43 @@ def _vector(name, value, size, what):
 
 
 def check_state(model: ArmModel, theta0, dtheta0=None, phi0=None):
-    """θ0, θ̇0 (default 0) and φ0 (default 0) as finite arrays of the model's sizes."""
+    """θ0, θ̇0 (default 0) and φ0 (default 0) as finite arrays of the model's sizes.
+
+    Parameters
+    ----------
+    model : ArmModel
+        The arm (its number of joints and gripper joints).
+    theta0 : array (N,)
+        Joint angles.
+    dtheta0 : array (N,), optional
+        Joint rates.
+    phi0 : array (3,), optional
+        Gripper angles.
+
+    Returns
+    -------
+    (theta0, dtheta0, phi0)
+        Float arrays; an error names the argument and the entries at fault.
+    """
     return (_vector("theta0", theta0, model.dof, "arm joint angles (rad)"),
             _vector("dtheta0", dtheta0, model.dof, "arm joint speeds (rad/s)"),
             _vector("phi0", phi0, model.gripper_dof, "gripper angles (rad)"))
 
 
 def check_seconds(name, value) -> float:
-    """``value`` as a positive finite number of seconds, or a ValueError naming ``name``."""
+    """``value`` as a positive finite number of seconds, or a ValueError naming ``name``.
+
+    Parameters
+    ----------
+    name : str
+        The argument's name, for the message.
+    value : float
+        The value to check.
+
+    Returns
+    -------
+    float
+    """
     if not (isinstance(value, (int, float, np.floating)) and not isinstance(value, bool)
             and np.isfinite(value) and value > 0):
         raise ValueError(f"{name} must be a positive number of seconds, got {value!r}")
@@ -66,7 +106,20 @@ def check_seconds(name, value) -> float:
 
 def check_horizon(t_final, period) -> int:
     """The number of periods in the horizon; refuses a horizon that is not a whole number
-    of periods (the run would end elsewhere than asked)."""
+    of periods (the run would end elsewhere than asked).
+
+    Parameters
+    ----------
+    t_final : float
+        The horizon (s).
+    period : float
+        The sampling period (s).
+
+    Returns
+    -------
+    int
+        The number of periods.
+    """
     check_seconds("t_final", t_final)
     check_seconds("period", period)
     steps = int(round(t_final / period))
@@ -81,7 +134,19 @@ def check_horizon(t_final, period) -> int:
 
 def whole_periods(t_final, period) -> float:
     """The last sample time kT ≤ ``t_final``: the horizon a sweep over T can honour
-    (simulate refuses a horizon that is not a whole number of periods)."""
+    (simulate refuses a horizon that is not a whole number of periods).
+
+    Parameters
+    ----------
+    t_final : float
+        The horizon asked for (s).
+    period : float
+        The sampling period (s).
+
+    Returns
+    -------
+    float
+    """
     check_seconds("period", period)
     k = int(np.floor(t_final / period + 1e-9))
     if k < 1:
@@ -90,7 +155,22 @@ def whole_periods(t_final, period) -> float:
 
 
 def target_distance(model: ArmModel, target, times) -> np.ndarray:
-    """‖p*(t) − o₁‖ at ``times`` (o₁ the first joint's origin)."""
+    """‖p*(t) − o₁‖ at ``times`` (o₁ the first joint's origin).
+
+    Parameters
+    ----------
+    model : ArmModel
+        The arm.
+    target : Target
+        The target (its ``jet``).
+    times : array
+        Times (s).
+
+    Returns
+    -------
+    ndarray
+        One distance per time.
+    """
     centre, _ = reach_ball(model)
     d = np.array([np.linalg.norm(np.asarray(target.jet(t)[0]) - centre) for t in times])
     if not np.all(np.isfinite(d)):
@@ -100,7 +180,31 @@ def target_distance(model: ArmModel, target, times) -> np.ndarray:
 
 
 def check_run(controller, t_final, period, theta0, dtheta0=None, phi0=None, reach="refuse"):
-    """The checks every run makes before its first sample; returns (steps, θ0, θ̇0, φ0)."""
+    """The checks every run makes before its first sample; returns (steps, θ0, θ̇0, φ0).
+
+    Parameters
+    ----------
+    controller : VelocityAccelerationController
+        The paper's controller (its model, gains and target).
+    t_final : float
+        Horizon in seconds.
+    period : float
+        The sampling period (s).
+    theta0 : array (N,)
+        Initial joint angles.
+    dtheta0 : array (N,), optional
+        Initial joint rates (default 0).
+    phi0 : array (3,), optional
+        Initial gripper angles (default 0).
+    reach : {"refuse", "stop"}
+        Refuse a target that leaves the reach, or let the run stop there.
+
+    Returns
+    -------
+    tuple
+        ``(steps, theta0, dtheta0, phi0)``: the number of periods and the checked
+        state.
+    """
     if reach not in REACH_MODES:
         raise ValueError(f"reach must be one of {REACH_MODES}, got {reach!r}")
     model = controller.model
@@ -122,7 +226,21 @@ def check_run(controller, t_final, period, theta0, dtheta0=None, phi0=None, reac
 
 
 def unreachable_message(model, t, p_star) -> str | None:
-    """The stop message when p*(t) is out of reach, else None (reach='stop')."""
+    """The stop message when p*(t) is out of reach, else None (reach='stop').
+
+    Parameters
+    ----------
+    model : ArmModel
+        The arm.
+    t : float
+        The time (s).
+    p_star : array (3,)
+        The target's position at ``t``.
+
+    Returns
+    -------
+    str or None
+    """
     centre, radius = reach_ball(model)
     dist = float(np.linalg.norm(np.asarray(p_star) - centre))
     if dist <= radius:
@@ -164,6 +282,29 @@ def preflight(controller, t_final=10.0, period=0.05, theta0=None, dtheta0=None, 
     sampled error dynamics of (4.4) under an exact θ̈ hold (the idealised loop of
     :class:`theory.ErrorDynamics`): a period beyond its critical value makes even that
     loop unstable.
+
+    Parameters
+    ----------
+    controller : VelocityAccelerationController
+        The paper's controller (its model, gains and target).
+    t_final : float
+        Horizon in seconds.
+    period : float
+        The sampling period (s).
+    theta0 : array (N,), optional
+        Initial joint angles (default the paper's).
+    dtheta0 : array (N,), optional
+        Initial joint rates.
+    phi0 : array (3,), optional
+        Initial gripper angles.
+    hold : {"torque", "acceleration"}
+        The hold of the planned run.
+
+    Returns
+    -------
+    Preflight
+        One :class:`Check` per check (``ok`` and a message); ``str()`` is a readable
+        report.
     """
     from .model import PHI0, THETA0
     model = controller.model

@@ -44,7 +44,20 @@ __all__ = ["SimulationResult", "simulate", "hold_period", "CSV_COLUMNS", "csv_co
 
 def csv_columns(dof: int, gripper_dof: int) -> list:
     """The columns of ``simulation.csv`` for an arm of ``dof`` joints and a gripper of
-    ``gripper_dof`` joints: t, θ, θ̇, φ, Q, φ̇, p, p*, ‖p* − p‖, d_a."""
+    ``gripper_dof`` joints: t, θ, θ̇, φ, Q, φ̇, p, p*, ‖p* − p‖, d_a.
+
+    Parameters
+    ----------
+    dof : int
+        Number of arm joints N.
+    gripper_dof : int
+        Number of gripper joints.
+
+    Returns
+    -------
+    list of str
+        The column names, in order.
+    """
     def num(name, k):
         return [f"{name}{i}" for i in range(1, k + 1)]
     return (["t"] + num("theta", dof) + num("dtheta", dof) + num("phi", gripper_dof)
@@ -131,7 +144,18 @@ class SimulationResult:
 
 def read_csv(path) -> dict:
     """Read a CSV written by :meth:`SimulationResult.write_csv` back into arrays:
-    ``{"t", "theta", "dtheta", "phi", "Q", "dphi", "p", "p_star", "err", "d_a"}``."""
+    ``{"t", "theta", "dtheta", "phi", "Q", "dphi", "p", "p_star", "err", "d_a"}``.
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        The CSV file.
+
+    Returns
+    -------
+    dict of ndarray
+        One array per quantity, one row per sample.
+    """
     with open(path, encoding="utf-8") as fh:
         header = fh.readline().strip().split(",")
     data = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
@@ -199,7 +223,29 @@ def _plant(controller, plant, hold) -> Dynamics:
 def hold_period(plant: Dynamics, hold, t, theta, dtheta, out, period, settings):
     """One period of the held loop from (θ, θ̇) at t_k with the controls ``out`` of t_k:
     the plant's integration under held Q (an :class:`~theory.integrate.Integration`), or
-    None for the held θ̈ (then θ is exactly quadratic over the period)."""
+    None for the held θ̈ (then θ is exactly quadratic over the period).
+
+    Parameters
+    ----------
+    plant : Dynamics
+        What the arm really is.
+    hold : {"torque", "acceleration"}
+        What is held.
+    t : float
+        The sample time t_k.
+    theta, dtheta : array (N,)
+        The state at t_k.
+    out : ControlOutput
+        The controls computed at t_k (its ``Q``).
+    period : float
+        The sampling period T.
+    settings : SolverSettings
+        The integrator of a held-Q period.
+
+    Returns
+    -------
+    Integration or None
+    """
     if hold == "acceleration":
         return None
     N, Q, fd = len(theta), out.Q, plant.forward_dynamics_unchecked
@@ -237,6 +283,46 @@ def simulate(controller: VelocityAccelerationController, t_final=10.0, period=0.
     :data:`robot.backends.BACKENDS` for the controller's model; an
     :class:`~robot.model.ArmModel` (a payload, other masses) with the controller's
     backend kind; or any :class:`~robot.backends.Dynamics` object.
+
+    Parameters
+    ----------
+    controller : VelocityAccelerationController
+        The paper's controller (its model, gains and target).
+    t_final : float
+        The horizon (s), a whole number of periods.
+    period : float
+        The sampling period T (s; the paper's 0.05).
+    hold : {"torque", "acceleration"}
+        Hold Q (the plant integrated over each period) or θ̈ (exact) between
+        samples.
+    theta0 : array (N,)
+        Initial joint angles (default the paper's scenario's).
+    dtheta0 : array (N,), optional
+        Initial joint rates (default 0).
+    phi0 : array (3,)
+        Initial gripper angles.
+    settings : SolverSettings, optional
+        The integrator of a held-Q period (default DOP853, rtol = atol = 1e-10).
+    max_speed : float
+        A joint speed above this (rad/s) stops the run as diverged.
+    plant : optional
+        See above.
+    grasp_radius : float, optional
+        See above.
+    dphi0 : array (3,), optional
+        The gripper rates of the first period (the paper's φ̇(0) = 0 when given
+        zeros; default the law's).
+    reach : {"refuse", "stop"}
+        Refuse a target that leaves the arm's reach before the run, or stop the run
+        there with status ``unreachable``.
+    delay : {0, 1}
+        See above.
+
+    Returns
+    -------
+    SimulationResult
+        The log, one row per sample, with ``status`` and ``message`` (a stopped run
+        says when and why).
     """
     if hold not in ("torque", "acceleration"):
         raise ValueError(f"hold must be 'torque' or 'acceleration', got {hold!r}")

@@ -29,7 +29,20 @@ __all__ = ["observed_orders", "period_convergence", "Remedy", "REMEDIES", "remed
 
 def observed_orders(periods, errors):
     """Successive observed orders log(e_i/e_{i+1}) / log(T_i/T_{i+1}) and the slope of a
-    least-squares fit of log e against log T."""
+    least-squares fit of log e against log T.
+
+    Parameters
+    ----------
+    periods : sequence of float
+        The periods T_i (≥ 2, positive).
+    errors : sequence of float
+        The errors e_i at those periods (positive).
+
+    Returns
+    -------
+    (ndarray, float)
+        The successive orders and the fitted slope.
+    """
     T = np.asarray(periods, dtype=float)
     e = np.asarray(errors, dtype=float)
     if T.shape != e.shape or T.size < 2 or np.any(T <= 0) or np.any(e <= 0):
@@ -51,7 +64,30 @@ def period_convergence(controller, periods, t_final=10.0, hold="torque", theta0=
     distance at ``t_final`` between the sampled error e_T = p* − p and the continuous-time
     error e_c of (4.5) (exact, from :class:`theory.ErrorDynamics`; a run that stops gives
     NaN), and the observed orders of that distance. The runs go to ``executor`` (default
-    the local process pool)."""
+    the local process pool).
+
+    Parameters
+    ----------
+    controller : VelocityAccelerationController
+        The paper's controller (its model, gains and target).
+    periods : sequence of float
+        The sampling periods, one run each.
+    t_final : float
+        Horizon in seconds.
+    hold : {"torque", "acceleration"}
+        What is held over a period.
+    theta0 : array (N,)
+        The arm's initial joint angles θ0 (default the paper's scenario's).
+    executor : concurrent.futures.Executor, optional
+        Where the runs go (default :func:`robot.parallel.default_executor`, the
+        local process pool).
+
+    Returns
+    -------
+    dict
+        ``periods``, ``errors``, ``continuous`` (‖e_c(t_final)‖), ``status``,
+        ``successive`` and ``slope``.
+    """
     ed = ErrorDynamics((controller.lam1, controller.mu1), dim=3)
     jet0 = controller.target.jet(0.0)
     e0 = np.vstack([jet0[0] - kinematics.gripper_root(controller.model, theta0), jet0[1]])
@@ -130,7 +166,27 @@ def remedy_run(controller: VelocityAccelerationController, remedy: Remedy, hold,
 def remedy_runs(controller, holds=("acceleration", "torque"), pairs=True, executor=None,
                 **kw):
     """:func:`remedy_run` for the paper's law and every remedy of :func:`remedy_list`, on
-    ``executor`` (default the local process pool, :func:`robot.parallel.default_executor`)."""
+    ``executor`` (default the local process pool, :func:`robot.parallel.default_executor`).
+
+    Parameters
+    ----------
+    controller : VelocityAccelerationController
+        The paper's controller (its model, gains and target).
+    holds : tuple of str
+        The holds to run each case in.
+    pairs : bool
+        Also the pairs of remedies of :func:`remedy_list`.
+    executor : concurrent.futures.Executor, optional
+        Where the runs go (default :func:`robot.parallel.default_executor`, the
+        local process pool).
+    **kw
+        Passed on to :func:`remedy_run` (``t_final``, ``period``, ``dense_points``).
+
+    Returns
+    -------
+    list of dict
+        One row per case and hold, as :func:`remedy_run` returns it.
+    """
     cases = [(Remedy("the paper's law"), h) for h in holds]
     for remedy in remedy_list(pairs):
         cases += [(remedy, h) for h in holds]
@@ -160,7 +216,25 @@ def path_reach(model: ArmModel, controller: VelocityAccelerationController, t_fi
                theta0=THETA0) -> ReachCheck:
     """In continuous time e obeys (4.5) whatever the robot, so the path p = p* − e is known
     from p(θ0) alone; measure how far it goes from the shoulder (joint 2's origin) against
-    the reach (the chain's length from the shoulder to p)."""
+    the reach (the chain's length from the shoulder to p).
+
+    Parameters
+    ----------
+    model : ArmModel
+        The arm.
+    controller : VelocityAccelerationController
+        The paper's controller (its model, gains and target).
+    t_final : float
+        Horizon in seconds.
+    theta0 : array (N,)
+        The arm's initial joint angles θ0 (default the paper's scenario's).
+
+    Returns
+    -------
+    ReachCheck
+        The path's largest distance from the shoulder (``needed``) and the
+        ``reach``; ``margin`` = reach / needed − 1.
+    """
     ed = ErrorDynamics((controller.lam1, controller.mu1), dim=3)
     jet0 = controller.target.jet(0.0)
     e0 = np.vstack([jet0[0] - kinematics.gripper_root(model, theta0), jet0[1]])

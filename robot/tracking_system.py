@@ -56,7 +56,19 @@ class _LastState:
 def arm_system(model: ArmModel, dynamics="generated") -> NumericSystem:
     """The arm as a :class:`theory.NumericSystem` (n = N joints, m = 3, l = 2), with A, B and
     the kinematics from ``dynamics`` (a backend name or a :class:`~robot.backends.Dynamics`);
-    one forward pass and one A, B per state however many of its terms are asked for."""
+    one forward pass and one A, B per state however many of its terms are asked for.
+
+    Parameters
+    ----------
+    model : ArmModel
+        The arm.
+    dynamics : str or Dynamics
+        The backend (:func:`robot.backends.make_dynamics`).
+
+    Returns
+    -------
+    NumericSystem
+    """
     gen = make_dynamics(model, dynamics)
     last = _LastState(gen)
 
@@ -147,7 +159,25 @@ class Theorem32Demo:
 
 def theorem32_demo(model: ArmModel, t_final, gains=(3.0, 2.0), theta0=THETA0) -> Theorem32Demo:
     """The law (4.4) without p̈* against p*(t) = p(θ̃(t) + Δ), Δ = (0, …, 0, π), and the
-    full law on the same target (a separate Radau solve)."""
+    full law on the same target (a separate Radau solve).
+
+    Parameters
+    ----------
+    model : ArmModel
+        The arm; its last link gives a = 2l.
+    t_final : float
+        Horizon in seconds.
+    gains : (float, float)
+        λ1, μ1 of (4.4).
+    theta0 : array (N,)
+        The arm's initial joint angles θ0 (default the paper's scenario's).
+
+    Returns
+    -------
+    Theorem32Demo
+        The counter-example (its infimum of ‖p* − p‖), its separate confirmation
+        with the full law on the same target, and the bound a = 2l.
+    """
     ns = arm_system(model)
     delta = np.zeros(model.dof)
     delta[-1] = np.pi

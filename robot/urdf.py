@@ -64,7 +64,20 @@ def _joint(name, parent, child, xyz, rpy, axis):
 
 
 def to_urdf(model: ArmModel, gripper: bool = True) -> str:
-    """The URDF text of the arm and (``gripper=True``) its massless gripper."""
+    """The URDF text of the arm and (``gripper=True``) its massless gripper.
+
+    Parameters
+    ----------
+    model : ArmModel
+        The arm.
+    gripper : bool
+        Append the massless gripper (joints ``phi1`` … ``phi3``, link ``gripper``).
+
+    Returns
+    -------
+    str
+        The URDF text.
+    """
     out = [f'<?xml version="1.0"?>\n<robot name="{model.name.replace(" ", "_")}">\n',
            '  <link name="base_link"/>\n']
     parent = "base_link"
@@ -260,6 +273,14 @@ def from_urdf(source, base: str | None = None, tip: str | None = None, gripper: 
         p in the tip frame (the paper's l when perpendicular to the last joint's axis).
     gravity : 3 numbers
         The gravity vector in the base frame (m/s²).
+    name : str, optional
+        The model's name (default the URDF's ``<robot name>``).
+
+    Returns
+    -------
+    ArmModel
+        The chain from ``base`` to ``tip``; what was left out is listed in
+        ``notes``.
 
     Raises
     ------

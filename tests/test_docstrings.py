@@ -1,11 +1,13 @@
-"""Numpydoc docstrings of the public functions (the modules of the site's API reference).
+"""Numpydoc docstrings of the public functions and of the public methods of the public
+classes (the modules of the site's API reference).
 
 As python-control's docstring test does: every parameter in a function's signature must be
-documented in its Parameters section (not merely a heading), and a function that returns
-something has a Returns (or Yields) section. ``tests/docstring_backlog.txt`` lists the
-functions that do not meet this yet; the test fails for any function not on the list that
-falls short (new functions join the rule as they land), and for any function on the list
-that now meets it (so the list can only shrink).
+documented in its Parameters section (not merely a heading; ``self`` excepted), and a
+function that returns something has a Returns (or Yields) section. A method without a
+docstring of its own inherits the one of the class it overrides (as Sphinx shows it).
+``tests/docstring_backlog.txt`` lists what does not meet this yet; the test fails for
+anything not on the list that falls short (new functions join the rule as they land), and
+for anything on the list that now meets it (so the list can only shrink).
 """
 import importlib
 import inspect
@@ -33,18 +35,22 @@ def _public_functions():
                 obj = getattr(module, attr, None)
                 if inspect.isfunction(obj) and obj.__module__ == name:
                     yield f"{name}.{attr}", obj
+                if inspect.isclass(obj) and obj.__module__ == name:
+                    for method, func in vars(obj).items():
+                        if not method.startswith("_") and inspect.isfunction(func):
+                            yield f"{name}.{attr}.{method}", getattr(obj, method)
 
 
 def problems(func) -> list[str]:
     """What the numpydoc docstring of ``func`` lacks (empty when complete)."""
-    doc = numpydoc.FunctionDoc(func)
+    doc = numpydoc.FunctionDoc(func, doc=inspect.getdoc(func) or "")
     documented = set()
     for param in doc["Parameters"]:
         for part in param.name.split(","):
             documented.add(part.strip().lstrip("*"))
     out = []
     for p in inspect.signature(func).parameters.values():
-        if p.name not in documented:
+        if p.name not in documented and p.name != "self":
             out.append(f"parameter {p.name!r} not documented")
     returns_none = inspect.signature(func).return_annotation in (None, "None")
     if not returns_none and not doc["Returns"] and not doc["Yields"]:

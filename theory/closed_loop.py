@@ -25,6 +25,24 @@ def closed_loop_acceleration(system: NumericSystem, law: FeedbackLaw, t, x_jet, 
     Raises :class:`StopIntegration` (status ``"singular"`` or ``"nonfinite"``) where
     P or J Jᵀ is numerically singular (condition number above
     ``system.max_condition``) or the law returns non-finite values.
+
+    Parameters
+    ----------
+    system : NumericSystem
+        The system (3.1).
+    law : FeedbackLaw
+        The feedback law.
+    t : float
+        The time.
+    x_jet : array (l, n)
+        x, ẋ, …, x^(l-1).
+    y_jet : array (k, m)
+        The target's jet, as many derivatives as the law uses.
+
+    Returns
+    -------
+    ndarray (n,)
+        x^(l).
     """
     x = x_jet[0]
     J = system.jacobian(x)
@@ -99,6 +117,20 @@ def simulate_closed_loop(system, law, target, x0, t_final, parameter_values=None
         dense target of a counter-example.
     x0 : array (l, n)
         Initial jet of x.
+    t_final : float
+        Horizon.
+    parameter_values : dict, optional
+        Values of the system's symbolic parameters (symbol or name → number).
+    settings : SolverSettings, optional
+        Default DOP853, rtol = atol = 1e-12.
+    n_points : int
+        Number of logged time points.
+
+    Returns
+    -------
+    ClosedLoopResponse
+        Times, the jet of x, y, the target, the error e = y − y*, and the
+        integration (status, settings).
     """
     ns = to_numeric_system(system, parameter_values)
     fl = to_numeric_law(system, law, parameter_values)
@@ -156,6 +188,28 @@ def confirm_untrackable(system, counterexample, law_without, law_with=None, pert
     law without y*^(l) keeps the error the counter-example predicts; from a
     perturbed start it stays near it; the Theorem 3.3 law (``law_with``) drives the
     error to zero.
+
+    Parameters
+    ----------
+    system : TrackingSystem or NumericSystem
+        The system of the counter-example.
+    counterexample : UntrackableTarget or WorkspaceUntrackableTarget
+        Its target (``target_signal``) drives the new solves.
+    law_without : sympy Matrix, callable or FeedbackLaw
+        The law without y*^(l) that built it.
+    law_with : optional
+        The Theorem 3.3 law (None: that run is skipped).
+    perturbation : float
+        Size of the perturbation of the initial state.
+    parameter_values : dict, optional
+        Values of the system's symbolic parameters (symbol or name → number).
+    settings : SolverSettings, optional
+        The integrator and its tolerances (default as stated above).
+
+    Returns
+    -------
+    Confirmation
+        The runs and how far each error stays from the prediction.
     """
     settings = settings or SolverSettings(method="Radau", rtol=1e-10, atol=1e-10)
     cx = counterexample

@@ -215,8 +215,12 @@ def untrackable_target(system, law, x0, y0, t_final, parameter_values=None,
         y*(0), with y0 ≠ g(x0). The other initial target derivatives are put in Γ:
         y*^(i)(0) = g_i(x0, …, x_i).
     t_final : float
+    parameter_values : dict, optional
+        Values of the system's symbolic parameters (symbol or name → number).
     settings : SolverSettings
         Default DOP853, rtol = atol = 1e-12.
+    n_points : int
+        Number of logged time points.
 
     Returns
     -------
@@ -257,12 +261,24 @@ def workspace_untrackable_target(system, law, shift, x0, t_final, parameter_valu
 
     Parameters
     ----------
+    system : TrackingSystem or NumericSystem
+    law : sympy Matrix, callable or FeedbackLaw
+        A law of the form (3.2).
     shift : array (n,)
         Δ, with ‖g(x + Δ) − g(x)‖ ≥ a for all x (e.g. (0, π) for the two-link
         arm, a = 2·l2).
+    x0 : array (l, n)
+        x̃(0), …, x̃^(l-1)(0).
+    t_final : float
+    parameter_values : dict, optional
+        Values of the system's symbolic parameters (symbol or name → number).
     known_bound : float, optional
         The global a, when known; else the system's ``workspace_bound(shift)``
         if it has one.
+    settings : SolverSettings
+        Default DOP853, rtol = atol = 1e-12.
+    n_points : int
+        Number of logged time points.
 
     Returns
     -------

@@ -54,6 +54,14 @@ def closed_loop_iosys(system, law, target=None, parameter_values=None,
     A step where J Jᵀ or P is singular, or the law returns non-finite values, raises
     :class:`~theory.integrate.StopIntegration` with the time and the reason
     (python-control's solver cannot stop a run by itself).
+    parameter_values : dict, optional
+        Values of the system's symbolic parameters (symbol or name → number).
+    name : str, optional
+        The system's name.
+
+    Returns
+    -------
+    control.NonlinearIOSystem
     """
     ns = to_numeric_system(system, parameter_values)
     fl = to_numeric_law(system, law, parameter_values)
@@ -100,6 +108,22 @@ def sampled_error_iosys(error_dynamics, T, settings: SolverSettings | None = Non
     output: y. The update integrates y^(l) = v_k = r_k − Σ λ_i y^(l−i)(t_k), held over the
     period, with :func:`theory.integrate.integrate` (DOP853, rtol = atol = 1e-12 by
     default; ``settings`` recorded in the system's ``params``).
+
+    Parameters
+    ----------
+    error_dynamics : ErrorDynamics
+        The gains and the order.
+    T : float
+        The sampling period.
+    settings : SolverSettings, optional
+        See above.
+    name : str, optional
+        The system's name.
+
+    Returns
+    -------
+    control.NonlinearIOSystem
+        Discrete-time, ``dt = T``.
     """
     ed = error_dynamics
     ed._check_period(T)

@@ -63,6 +63,18 @@ def compile_expr(args: Sequence[sp.Symbol], expr) -> Callable:
     twice with the same expression costs one compilation. Raises
     :class:`~theory.errors.SymbolicSystemError` if the expression holds undefined
     functions or symbols not in ``args``.
+
+    Parameters
+    ----------
+    args : sequence of sympy.Symbol
+        The function's arguments, in order.
+    expr : sympy expression or Matrix
+        What to compile.
+
+    Returns
+    -------
+    callable
+        ``f(*values) -> float or ndarray``.
     """
     return _compile_frozen(tuple(args), _freeze(expr))
 
@@ -72,6 +84,22 @@ def jet_array(values, order: int, width: int, name: str) -> np.ndarray:
 
     A flat array of length ``order * width`` is accepted too, and for ``order == 1``
     a vector of length ``width``.
+
+    Parameters
+    ----------
+    values : array_like
+        The jet.
+    order : int
+        Number of rows (derivatives 0 … order − 1).
+    width : int
+        Number of columns.
+    name : str
+        The argument's name, for the error message.
+
+    Returns
+    -------
+    ndarray (order, width)
+        Float, finite; otherwise an ``InputShapeError`` naming ``name``.
     """
     arr = np.asarray(values, dtype=float)
     if arr.shape == (order, width):
@@ -108,7 +136,20 @@ class FeedbackLaw:
 
 
 def as_feedback_law(law, order: int) -> FeedbackLaw:
-    """Wrap a plain callable as a law of the form (3.2) (target derivatives up to l-1)."""
+    """Wrap a plain callable as a law of the form (3.2) (target derivatives up to l-1).
+
+    Parameters
+    ----------
+    law : callable
+        ``law(t, x_jet, y_star_jet) -> u``.
+    order : int
+        l, the system's order.
+
+    Returns
+    -------
+    FeedbackLaw
+        With ``target_order = l − 1``.
+    """
     if isinstance(law, FeedbackLaw):
         return law
     if not callable(law):
@@ -212,7 +253,19 @@ def _values(system, parameter_values):
 
 
 def to_numeric(system, parameter_values=None) -> NumericSystem:
-    """The symbolic system as a :class:`NumericSystem` (lambdified with cse, cached)."""
+    """The symbolic system as a :class:`NumericSystem` (lambdified with cse, cached).
+
+    Parameters
+    ----------
+    system : TrackingSystem
+        The symbolic system.
+    parameter_values : dict, optional
+        Values of the system's symbolic parameters (symbol or name → number).
+
+    Returns
+    -------
+    NumericSystem
+    """
     values = _values(system, parameter_values)
     l, n, m = system.order, system.n, system.m
     x0 = list(system.x[0])
@@ -247,6 +300,21 @@ def numeric_law(system, law, parameter_values=None, name="law") -> FeedbackLaw:
     """A sympy law u(x(0, l-1), y*(0, k)) as a numeric :class:`FeedbackLaw`.
 
     The law's ``target_order`` is the highest target derivative it contains.
+
+    Parameters
+    ----------
+    system : TrackingSystem
+        The law's system.
+    law : sympy Matrix
+        u in the jet symbols of the system.
+    parameter_values : dict, optional
+        Values of the system's symbolic parameters (symbol or name → number).
+    name : str
+        The law's name (in messages).
+
+    Returns
+    -------
+    FeedbackLaw
     """
     law = sp.Matrix(law)
     if law.shape != (system.n, 1):
@@ -271,7 +339,20 @@ def numeric_law(system, law, parameter_values=None, name="law") -> FeedbackLaw:
 
 
 def to_numeric_system(system, parameter_values=None) -> NumericSystem:
-    """A :class:`NumericSystem` from a symbolic or numeric system."""
+    """A :class:`NumericSystem` from a symbolic or numeric system.
+
+    Parameters
+    ----------
+    system : TrackingSystem or NumericSystem
+        The system.
+    parameter_values : dict, optional
+        Values of the system's symbolic parameters (symbol or name → number).
+
+    Returns
+    -------
+    NumericSystem
+        The same object when already numeric.
+    """
     if isinstance(system, NumericSystem):
         return system
     numeric = getattr(system, "numeric", None)
@@ -282,7 +363,21 @@ def to_numeric_system(system, parameter_values=None) -> NumericSystem:
 
 
 def to_numeric_law(system, law, parameter_values=None) -> FeedbackLaw:
-    """A :class:`FeedbackLaw` from a sympy matrix (symbolic systems) or a callable."""
+    """A :class:`FeedbackLaw` from a sympy matrix (symbolic systems) or a callable.
+
+    Parameters
+    ----------
+    system : TrackingSystem or NumericSystem
+        The law's system.
+    law : sympy Matrix, callable or FeedbackLaw
+        The law.
+    parameter_values : dict, optional
+        Values of the system's symbolic parameters (symbol or name → number).
+
+    Returns
+    -------
+    FeedbackLaw
+    """
     if isinstance(law, FeedbackLaw) or callable(law):
         return as_feedback_law(law, system.order)
     if hasattr(system, "numeric_law"):

@@ -42,14 +42,36 @@ class UnsafeExpressionError(SymbolicSystemError):
 
 def state_jet_names(jet) -> dict:
     """The file spelling of the state jet (:func:`theory.system.jet_symbols`): ``q``,
-    ``q__1``, … for q, q^(1), …"""
+    ``q__1``, … for q, q^(1), …
+
+    Parameters
+    ----------
+    jet : list of lists of sympy.Symbol
+        The state jet, row k the k-th derivatives.
+
+    Returns
+    -------
+    dict
+        File spelling → sympy symbol.
+    """
     return {(sym.name.split("^")[0] if k == 0 else f"{sym.name.split('^')[0]}__{k}"): sym
             for k, row in enumerate(jet) for sym in row}
 
 
 def jet_names(system) -> dict:
     """The file spelling of every jet symbol of a :class:`TrackingSystem`: ``q``, ``q__1``, …
-    and ``ystar1``, ``ystar1__1``, …"""
+    and ``ystar1``, ``ystar1__1``, …
+
+    Parameters
+    ----------
+    system : TrackingSystem
+        The system.
+
+    Returns
+    -------
+    dict
+        File spelling → sympy symbol.
+    """
     out = state_jet_names(system.x)
     for k, row in enumerate(system.y_star):
         for i, sym in enumerate(row):
@@ -143,6 +165,19 @@ def _build(node, names, text):
 def parse_expression(text, names: dict, field: str = "expression") -> sp.Expr:
     """A sympy expression from ``text`` (a string or a number), using only ``names``
     (file spelling → sympy object), :data:`FUNCTIONS` and pi, E.
+
+    Parameters
+    ----------
+    text : str or number
+        The expression as written in the file.
+    names : dict
+        The names the expression may use (file spelling → sympy object).
+    field : str
+        The field of the file, for the message.
+
+    Returns
+    -------
+    sympy.Expr
 
     Raises
     ------

@@ -97,7 +97,18 @@ def _list(value, field_):
 
 def load_system_file(path) -> SystemFile:
     """Read and check a system file; every refusal is a :class:`SystemFileError` naming
-    the field. Nothing in the file is executed."""
+    the field. Nothing in the file is executed.
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        The system file (TOML).
+
+    Returns
+    -------
+    SystemFile
+        The system, its parameters and its ``[run]`` table.
+    """
     raw = _read(path)
     unknown = set(raw) - TOP_LEVEL
     if unknown:
@@ -166,7 +177,19 @@ def load_system_file(path) -> SystemFile:
 
 
 def load_law_file(path, sf: SystemFile) -> sp.Matrix:
-    """The law of a law file, in the names of ``sf``'s system."""
+    """The law of a law file, in the names of ``sf``'s system.
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        The law file (TOML, ``law = ["…"]``, n expressions).
+    sf : SystemFile
+        The loaded system whose names the law uses.
+
+    Returns
+    -------
+    sympy.Matrix (n, 1)
+    """
     raw = _read(path)
     if set(raw) != {"law"}:
         raise SystemFileError(f"law file: expected exactly one field, law = [...]; got "
