@@ -381,7 +381,8 @@ def build_site(out: Path, version: str = "teacher", execute: bool = True,
     -------
     dict
         What :func:`write_sources` returns, with ``sphinx_s``, ``warnings`` (the number of
-        Sphinx warnings, listed in ``out/sphinx-warnings.txt``) and ``html`` (the folder).
+        Sphinx warnings and errors, listed in ``out/sphinx-warnings.txt``) and ``html``
+        (the folder).
     """
     from sphinx.cmd.build import build_main
     out = Path(out)
@@ -397,7 +398,7 @@ def build_site(out: Path, version: str = "teacher", execute: bool = True,
     if status != 0:
         raise SystemExit(f"sphinx-build failed with status {status}; see {log}")
     info["warnings"] = sum(1 for line in log.read_text(encoding="utf-8").splitlines()
-                           if "WARNING" in line)
+                           if "WARNING" in line or "ERROR" in line)
     info["html"] = html
     return info
 
@@ -415,7 +416,7 @@ def main(argv=None) -> int:
     print(f"{len(info['lessons'])} lessons ({args.version}), {info['widgets']} sliders made "
           f"static; notebooks run in {info['execute_s']:.1f} s, sphinx in "
           f"{info['sphinx_s']:.1f} s, {time.perf_counter() - t0:.1f} s in all; "
-          f"{info['warnings']} Sphinx warnings ({args.out / 'sphinx-warnings.txt'})")
+          f"{info['warnings']} Sphinx warnings or errors ({args.out / 'sphinx-warnings.txt'})")
     print(f"open {info['html'] / 'index.html'}")
     return 0
 

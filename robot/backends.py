@@ -40,23 +40,166 @@ BACKENDS = ("generated", "llvm", "numpy", "pinocchio")
 
 @runtime_checkable
 class Dynamics(Protocol):
-    """What the controller and the simulation need of an arm: (4.1) and its kinematics."""
+    """What the controller and the simulation need of an arm: (4.1) and its kinematics.
+
+    Every backend of :data:`BACKENDS` implements it (:func:`make_dynamics`); so can a
+    user's own object, passed as ``dynamics=`` to the controller or ``plant=`` to
+    :func:`robot.simulate.simulate`. N is the number of arm joints.
+    """
 
     model: ArmModel
     name: str
 
-    def mass_and_bias(self, theta, dtheta) -> tuple[np.ndarray, np.ndarray]: ...
-    def mass_matrix(self, theta) -> np.ndarray: ...
-    def bias_forces(self, theta, dtheta) -> np.ndarray: ...
-    def forward_dynamics(self, theta, dtheta, Q) -> np.ndarray: ...
-    def forward_dynamics_unchecked(self, theta, dtheta, Q) -> np.ndarray: ...
-    def frames(self, theta, dtheta=None) -> kinematics.Frames: ...
-    def jacobian(self, theta, frames=None) -> np.ndarray: ...
-    def h1(self, theta, dtheta, frames=None) -> np.ndarray: ...
-    def pointing(self, theta, phi, frames=None): ...
+    def mass_and_bias(self, theta, dtheta) -> tuple[np.ndarray, np.ndarray]:
+        """A(θ) and B(θ, θ̇) of (4.1), A(θ)θ̈ + B(θ, θ̇) = Q, in one call.
+
+        Parameters
+        ----------
+        theta : array (N,)
+            Joint angles θ (rad).
+        dtheta : array (N,)
+            Joint speeds θ̇ (rad/s).
+
+        Returns
+        -------
+        (ndarray (N, N), ndarray (N,))
+            The mass matrix A and the bias B (Coriolis, centrifugal and gravity torques).
+        """
+        raise NotImplementedError(f"{type(self).__name__} must implement mass_and_bias")
+
+    def mass_matrix(self, theta) -> np.ndarray:
+        """A(θ) of (4.1).
+
+        Parameters
+        ----------
+        theta : array (N,)
+            Joint angles θ (rad).
+
+        Returns
+        -------
+        ndarray (N, N)
+            Symmetric, positive definite.
+        """
+
+    def bias_forces(self, theta, dtheta) -> np.ndarray:
+        """B(θ, θ̇) of (4.1): the torques that hold the arm at θ̈ = 0.
+
+        Parameters
+        ----------
+        theta : array (N,)
+            Joint angles θ (rad).
+        dtheta : array (N,)
+            Joint speeds θ̇ (rad/s).
+
+        Returns
+        -------
+        ndarray (N,)
+        """
+
+    def forward_dynamics(self, theta, dtheta, Q) -> np.ndarray:
+        """θ̈ = A⁻¹(θ)(Q − B(θ, θ̇)), (4.1), with the inputs checked.
+
+        Parameters
+        ----------
+        theta : array (N,)
+            Joint angles θ (rad).
+        dtheta : array (N,)
+            Joint speeds θ̇ (rad/s).
+        Q : array (N,)
+            Joint torques.
+
+        Returns
+        -------
+        ndarray (N,)
+            θ̈; a wrong shape or a non-finite entry raises a ValueError naming the input.
+        """
+
+    def forward_dynamics_unchecked(self, theta, dtheta, Q) -> np.ndarray:
+        """:meth:`forward_dynamics` without the input checks (integrator right-hand sides).
+
+        Parameters
+        ----------
+        theta : array (N,)
+            Joint angles θ (rad).
+        dtheta : array (N,)
+            Joint speeds θ̇ (rad/s).
+        Q : array (N,)
+            Joint torques.
+
+        Returns
+        -------
+        ndarray (N,)
+            θ̈.
+        """
+
+    def frames(self, theta, dtheta=None) -> kinematics.Frames:
+        """The forward pass at θ: every joint's frame and p.
+
+        Parameters
+        ----------
+        theta : array (N,)
+            Joint angles θ (rad).
+        dtheta : array (N,), optional
+            The speeds :meth:`h1` will be asked for (a generated backend computes J and h1
+            in the same call).
+
+        Returns
+        -------
+        robot.kinematics.Frames
+        """
+
+    def jacobian(self, theta, frames=None) -> np.ndarray:
+        """J = ∂p/∂θ of (4.2).
+
+        Parameters
+        ----------
+        theta : array (N,)
+            Joint angles θ (rad).
+        frames : Frames, optional
+            The forward pass at θ, if already at hand.
+
+        Returns
+        -------
+        ndarray (3, N)
+        """
+
+    def h1(self, theta, dtheta, frames=None) -> np.ndarray:
+        """h1 = J̇θ̇, the part of p̈ that θ̈ does not multiply: p̈ = Jθ̈ + h1.
+
+        Parameters
+        ----------
+        theta : array (N,)
+            Joint angles θ (rad).
+        dtheta : array (N,)
+            Joint speeds θ̇ (rad/s).
+        frames : Frames, optional
+            The forward pass at θ, if already at hand.
+
+        Returns
+        -------
+        ndarray (3,)
+        """
+
+    def pointing(self, theta, phi, frames=None):
+        """The gripper direction n(θ, φ) of (4.3) and its derivatives.
+
+        Parameters
+        ----------
+        theta : array (N,)
+            Joint angles θ (rad).
+        phi : array (3,)
+            Gripper angles φ (rad).
+        frames : Frames, optional
+            The forward pass at θ, if already at hand.
+
+        Returns
+        -------
+        (n, dn_dtheta, dn_dphi)
+            Arrays (3,), (3, N) and (3, gripper_dof).
+        """
 
 
-class _Base:
+class _Base(Dynamics):
     """The package's kinematics and the checked entry points, shared by every backend."""
 
     name = "base"
@@ -125,7 +268,20 @@ class GeneratedDynamics(_Base):
 
     def frames(self, theta, dtheta=None):
         """Frames, J and h1 (at ``dtheta``, default 0) from one call of the generated
-        kinematics (:func:`robot.codegen.compiled_kinematics`)."""
+        kinematics (:func:`robot.codegen.compiled_kinematics`).
+
+        Parameters
+        ----------
+        theta : array (N,)
+            Joint angles θ (rad).
+        dtheta : array (N,), optional
+            Joint speeds (default 0).
+
+        Returns
+        -------
+        Frames
+            With J and h1 attached.
+        """
         theta = self._vector("theta", theta)
         dtheta = self._zeros if dtheta is None else np.asarray(dtheta, dtype=float)
         return self.kinematics_code.frames(theta, dtheta)
@@ -179,7 +335,20 @@ class PinocchioDynamics(_Base):
 
     def frames(self, theta, dtheta=None):
         """Frames, p, J and h1 from Pinocchio (forward kinematics, the frame Jacobian at p
-        and p's classical acceleration at θ̈ = 0): the whole loop on Pinocchio."""
+        and p's classical acceleration at θ̈ = 0): the whole loop on Pinocchio.
+
+        Parameters
+        ----------
+        theta : array (N,)
+            Joint angles θ (rad).
+        dtheta : array (N,), optional
+            Joint speeds (default 0).
+
+        Returns
+        -------
+        Frames
+            With J and h1 attached.
+        """
         pin, pm, pd = self._pin, self._model, self._data
         q = np.asarray(theta, dtype=float)
         v = self._zeros if dtheta is None else np.asarray(dtheta, dtype=float)

@@ -325,7 +325,19 @@ class CompiledKinematics:
     dof: int
 
     def frames(self, theta, dtheta):
-        """:class:`robot.kinematics.Frames` at θ, carrying J and h1 at (θ, θ̇)."""
+        """:class:`robot.kinematics.Frames` at θ, carrying J and h1 at (θ, θ̇).
+
+        Parameters
+        ----------
+        theta : array (N,)
+            Joint angles θ (rad).
+        dtheta : array (N,)
+            Joint speeds θ̇ (rad/s).
+
+        Returns
+        -------
+        Frames
+        """
         from .kinematics import Frames
         N = self.dof
         a = np.asarray(self._func(theta, dtheta), dtype=float)
@@ -408,22 +420,91 @@ class CompiledDynamics:
         return v
 
     def mass_and_bias(self, theta, dtheta):
+        """A(θ) and B(θ, θ̇) of (4.1) from one call of the generated program, inputs checked.
+
+        Parameters
+        ----------
+        theta : array (N,)
+            Joint angles θ (rad).
+        dtheta : array (N,)
+            Joint speeds θ̇ (rad/s).
+
+        Returns
+        -------
+        (ndarray (N, N), ndarray (N,))
+            A and B.
+        """
         A, B = self._func(self._check("theta", theta), self._check("dtheta", dtheta))
         return np.asarray(A), np.asarray(B)
 
     def mass_matrix(self, theta):
+        """A(θ) of (4.1).
+
+        Parameters
+        ----------
+        theta : array (N,)
+            Joint angles θ (rad).
+
+        Returns
+        -------
+        ndarray (N, N)
+        """
         return self.mass_and_bias(theta, np.zeros(len(theta)))[0]
 
     def bias_forces(self, theta, dtheta):
+        """B(θ, θ̇) of (4.1): Coriolis, centrifugal and gravity torques.
+
+        Parameters
+        ----------
+        theta : array (N,)
+            Joint angles θ (rad).
+        dtheta : array (N,)
+            Joint speeds θ̇ (rad/s).
+
+        Returns
+        -------
+        ndarray (N,)
+        """
         return self.mass_and_bias(theta, dtheta)[1]
 
     def forward_dynamics(self, theta, dtheta, Q):
+        """θ̈ = A⁻¹(θ)(Q − B(θ, θ̇)), (4.1), with the inputs checked.
+
+        Parameters
+        ----------
+        theta : array (N,)
+            Joint angles θ (rad).
+        dtheta : array (N,)
+            Joint speeds θ̇ (rad/s).
+        Q : array (N,)
+            Joint torques.
+
+        Returns
+        -------
+        ndarray (N,)
+            θ̈.
+        """
         A, B = self.mass_and_bias(theta, dtheta)
         return np.linalg.solve(A, self._check("Q", Q) - B)
 
     def forward_dynamics_unchecked(self, theta, dtheta, Q):
         """:meth:`forward_dynamics` without the input checks, for integrator right-hand
-        sides whose states the integrator already checks (saves ~10 µs a call)."""
+        sides whose states the integrator already checks (saves ~10 µs a call).
+
+        Parameters
+        ----------
+        theta : array (N,)
+            Joint angles θ (rad).
+        dtheta : array (N,)
+            Joint speeds θ̇ (rad/s).
+        Q : array (N,)
+            Joint torques.
+
+        Returns
+        -------
+        ndarray (N,)
+            θ̈.
+        """
         if self._forward is not None:
             return self._forward(theta, dtheta, Q)
         A, B = self._func(theta, dtheta)

@@ -133,7 +133,28 @@ class VelocityAccelerationController:
 
     def commanded_acceleration(self, t, theta, dtheta, frames=None, period=None):
         """θ̈ of (4.4): J⁺(p̈* + λ1(ṗ* − Jθ̇) + μ1(p* − p) − h1), J⁺ = Jᵀ(JJᵀ)⁻¹
-        (p̈* taken at t + T/2 with ``feedforward_at="mid"``)."""
+        (p̈* taken at t + T/2 with ``feedforward_at="mid"``).
+
+        Parameters
+        ----------
+        t : float
+            The time (s).
+        theta : array (N,)
+            Joint angles θ (rad).
+        dtheta : array (N,)
+            Joint speeds θ̇ (rad/s).
+        frames : Frames, optional
+            The forward pass at θ, if already at hand.
+        period : float, optional
+            The sampling period (needed with ``feedforward_at="mid"``).
+
+        Returns
+        -------
+        (dd, J, frames, cond)
+            θ̈_cmd (N,), J (3, N), the forward pass and cond J. A J with cond J
+            above ``max_cond`` raises :class:`ControllerSingularity` with the time
+            and θ.
+        """
         f = frames or self._backend.frames(theta, dtheta)
         J = self._backend.jacobian(theta, f)
         cond = np.linalg.cond(J)
@@ -158,6 +179,22 @@ class VelocityAccelerationController:
 
         A and B come from :attr:`backend` (by default the generated code of
         :mod:`robot.codegen`; every backend agrees with :mod:`robot.dynamics` to rounding).
+
+        Parameters
+        ----------
+        t : float
+            The time (s).
+        theta : array (N,)
+            Joint angles θ (rad).
+        dtheta : array (N,)
+            Joint speeds θ̇ (rad/s).
+        period : float, optional
+            As in :meth:`commanded_acceleration`.
+
+        Returns
+        -------
+        (Q, dd, J, frames, cond)
+            The torques, then what :meth:`commanded_acceleration` returns.
         """
         dd, J, f, cond = self.commanded_acceleration(t, theta, dtheta, period=period)
         A, B = self._backend.mass_and_bias(theta, dtheta)
@@ -168,6 +205,29 @@ class VelocityAccelerationController:
 
         ``n_star`` (a unit vector) replaces the paper's n* = (p* − p)/‖p* − p‖ by a fixed
         direction (ṅ* = 0): the grasp-radius option of :func:`robot.simulate.simulate`.
+
+        Parameters
+        ----------
+        t : float
+            The time (s).
+        theta : array (N,)
+            Joint angles θ (rad).
+        dtheta : array (N,)
+            Joint speeds θ̇ (rad/s).
+        phi : array (3,)
+            Gripper angles φ.
+        J : array (3, N), optional
+            The Jacobian at θ, if already at hand.
+        frames : Frames, optional
+            The forward pass at θ, if already at hand.
+        n_star : array (3,), optional
+            A fixed orientation target (the grasp-radius option); default n* = (p* −
+            p)/‖p* − p‖.
+
+        Returns
+        -------
+        (n_star, dn_star, n, dn_dtheta, dn_dphi, D)
+            Arrays (3,), (3,), (3,), (3, N), (3, 3) and the float D = ½‖n* − n‖².
         """
         f = frames or self._backend.frames(theta)
         if J is None:
@@ -195,6 +255,32 @@ class VelocityAccelerationController:
                       was_active=True):
         """φ̇ of (4.9) with the dead zone: returns (φ̇, D, active).
 
+        Parameters
+        ----------
+        t : float
+            The time (s).
+        theta : array (N,)
+            Joint angles θ (rad).
+        dtheta : array (N,)
+            Joint speeds θ̇ (rad/s).
+        phi : array (3,)
+            Gripper angles φ.
+        J : array (3, N), optional
+            The Jacobian at θ, if already at hand.
+        frames : Frames, optional
+            The forward pass at θ, if already at hand.
+        n_star : array (3,), optional
+            A fixed orientation target (the grasp-radius option); default n* = (p* −
+            p)/‖p* − p‖.
+        was_active : bool
+            Whether the orientation law was active at the previous sample (used by
+            the hysteresis option ``D_on``).
+
+        Returns
+        -------
+        (dphi, D, active)
+            φ̇ (3,), D, and whether the law (not the dead zone) set φ̇.
+
         Notes
         -----
         .. math::
@@ -215,7 +301,31 @@ class VelocityAccelerationController:
 
     def drift_and_gain(self, t, theta, dtheta, phi, J=None, frames=None, n_star=None):
         """D, its rate with φ̇ = 0, Ḋ₀ = −nᵀṅ* − n*ᵀ(∂n/∂θ)θ̇, and b = (∂n/∂φ)ᵀ n*, so that
-        (4.6) reads Ḋ = Ḋ₀ − bᵀφ̇."""
+        (4.6) reads Ḋ = Ḋ₀ − bᵀφ̇.
+
+        Parameters
+        ----------
+        t : float
+            The time (s).
+        theta : array (N,)
+            Joint angles θ (rad).
+        dtheta : array (N,)
+            Joint speeds θ̇ (rad/s).
+        phi : array (3,)
+            Gripper angles φ.
+        J : array (3, N), optional
+            The Jacobian at θ, if already at hand.
+        frames : Frames, optional
+            The forward pass at θ, if already at hand.
+        n_star : array (3,), optional
+            A fixed orientation target (the grasp-radius option); default n* = (p* −
+            p)/‖p* − p‖.
+
+        Returns
+        -------
+        (D, drift, b)
+            D, Ḋ₀ and b (3,).
+        """
         ns, dns, n, dn_dth, dn_dphi, D = self.orientation_terms(t, theta, dtheta, phi, J, frames,
                                                                 n_star)
         drift = -float(n @ dns) - float(ns @ (dn_dth @ dtheta))
@@ -223,7 +333,27 @@ class VelocityAccelerationController:
 
     def least_norm_rate(self, t, b, rate, D, phi):
         """The least-norm φ̇ with bᵀφ̇ = ``rate``; stops where b vanishes (n* = −n, or a
-        gimbal configuration of the gripper) instead of dividing by zero."""
+        gimbal configuration of the gripper) instead of dividing by zero.
+
+        Parameters
+        ----------
+        t : float
+            The time (s).
+        b : array (3,)
+            (∂n/∂φ)ᵀ n*.
+        rate : float
+            The wanted bᵀφ̇.
+        D : float
+            D at t (in the message).
+        phi : array (3,)
+            Gripper angles φ.
+
+        Returns
+        -------
+        ndarray (3,)
+            φ̇ = b · rate / ‖b‖²; :class:`ControllerSingularity` where ‖b‖ falls
+            below ``min_gain``.
+        """
         nb = float(b @ b)
         if not nb > self.min_gain**2:
             what = "n* = −n" if D > 1.9 else "a gimbal configuration of the gripper"

@@ -127,11 +127,35 @@ class DirectionBudget:
         return self.terms.sum(axis=1) - self.dD
 
     def term(self, name) -> np.ndarray:
+        """The integrals of one term of (4.6) over every period.
+
+        Parameters
+        ----------
+        name : str
+            One of :data:`TERMS`.
+
+        Returns
+        -------
+        ndarray (K,)
+        """
         return self.terms[:, TERMS.index(name)]
 
     def exceeding(self, level=0.1, t_from=2.5) -> np.ndarray:
         """Periods after ``t_from`` in which d_a rises to or above ``level`` (at the end
-        sample or between samples) from below it at t_k."""
+        sample or between samples) from below it at t_k.
+
+        Parameters
+        ----------
+        level : float
+            The d_a level (the claim's 0.1).
+        t_from : float
+            Only periods starting after this time (s).
+
+        Returns
+        -------
+        ndarray of int
+            The indices of those periods.
+        """
         d_a_start = np.sqrt(2.0 * np.maximum(self.D_start, 0.0))
         top = np.maximum(self.d_a_nodes.max(axis=1), np.sqrt(2.0 * np.maximum(
             self.D_start + self.dD, 0.0)))

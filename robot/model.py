@@ -178,7 +178,18 @@ class ArmModel:
         return float(np.linalg.norm(p - axis * (axis @ p)))
 
     def workspace_bound(self, shift) -> float | None:
-        """a of Theorem 3.2 for Δ = (0, …, 0, π): 2l (p turns by π about the last axis)."""
+        """a of Theorem 3.2 for Δ = (0, …, 0, π): 2l (p turns by π about the last axis).
+
+        Parameters
+        ----------
+        shift : array (N,)
+            Δ.
+
+        Returns
+        -------
+        float or None
+            2l (``last_link_length``) for Δ = (0, …, 0, π); None for any other Δ.
+        """
         delta = np.asarray(shift, dtype=float)
         e = np.zeros(self.dof)
         e[-1] = np.pi

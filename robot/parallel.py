@@ -56,7 +56,22 @@ class SerialExecutor(cf.Executor):
 
     def submit(self, fn, /, *args, **kwargs):
         """Run ``fn(*args, **kwargs)`` now and return a finished future holding its result
-        (or the exception it raised)."""
+        (or the exception it raised).
+
+        Parameters
+        ----------
+        fn : callable
+            The function.
+        *args
+            Its positional arguments.
+        **kwargs
+            Its keyword arguments.
+
+        Returns
+        -------
+        concurrent.futures.Future
+            Already done.
+        """
         future = cf.Future()
         try:
             future.set_result(fn(*args, **kwargs))
@@ -151,16 +166,50 @@ class RunCache:
         self.fingerprint = fingerprint or code_fingerprint()
 
     def key(self, job: Job) -> str:
+        """The cache key of ``job``: sha256 of the fingerprint, the function's import name
+        and its arguments.
+
+        Parameters
+        ----------
+        job : Job
+            The job.
+
+        Returns
+        -------
+        str
+            A hex digest.
+        """
         func = f"{job.func.__module__}.{job.func.__qualname__}"
         payload = pickle.dumps((self.fingerprint, func, job.args, sorted(job.kwargs.items())),
                                protocol=4)
         return hashlib.sha256(payload).hexdigest()
 
     def get(self, key) -> bytes | None:
+        """The stored result under ``key``, or None.
+
+        Parameters
+        ----------
+        key : str
+            A key of :meth:`key`.
+
+        Returns
+        -------
+        bytes or None
+            The pickled result.
+        """
         path = self.directory / f"{key}.pkl"
         return path.read_bytes() if path.exists() else None
 
-    def put(self, key, blob: bytes):
+    def put(self, key, blob: bytes) -> None:
+        """Store ``blob`` under ``key``, atomically (no half-written entry).
+
+        Parameters
+        ----------
+        key : str
+            A key of :meth:`key`.
+        blob : bytes
+            The pickled result.
+        """
         tmp = self.directory / f"{key}.tmp{os.getpid()}"
         tmp.write_bytes(blob)
         tmp.replace(self.directory / f"{key}.pkl")     # atomic: no half-written entry

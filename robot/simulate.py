@@ -113,14 +113,25 @@ class SimulationResult:
         return csv_columns(self.theta.shape[1], self.phi.shape[1])
 
     def table(self) -> np.ndarray:
-        """The rows of ``simulation.csv`` (columns :attr:`columns`)."""
+        """The rows of ``simulation.csv`` (columns :attr:`columns`).
+
+        Returns
+        -------
+        ndarray (K, columns)
+            One row per sample.
+        """
         return np.column_stack([self.t, self.theta, self.dtheta, self.phi, self.Q, self.dphi,
                                 self.p, self.p_star, self.err, self.d_a])
 
     def to_time_response(self):
         """This run as ``control.TimeResponseData``: states θ, θ̇, φ; input p*; outputs p,
         e = p* − p, ‖e‖, d_a, Q, φ̇ (labels as the CSV columns); ``success`` and
-        ``message`` from the run's status."""
+        ``message`` from the run's status.
+
+        Returns
+        -------
+        control.TimeResponseData
+        """
         N, m = self.theta.shape[1], self.phi.shape[1]
         cols = self.columns
         state_labels = cols[1:1 + 2 * N + m]
@@ -136,7 +147,20 @@ class SimulationResult:
 
     def write_csv(self, path, fmt="%.17g"):
         """Write :meth:`table` as CSV. The default ``%.17g`` round-trips every float64
-        exactly, so an outside check can recompute the law from the logged state."""
+        exactly, so an outside check can recompute the law from the logged state.
+
+        Parameters
+        ----------
+        path : str or pathlib.Path
+            The file to write.
+        fmt : str
+            The number format of :func:`numpy.savetxt`.
+
+        Returns
+        -------
+        pathlib.Path
+            The file written.
+        """
         np.savetxt(path, self.table(), delimiter=",", header=",".join(self.columns),
                    comments="", fmt=fmt)
         return path

@@ -33,6 +33,18 @@ class CircleTarget:
                              f"{self.centre!r}")
 
     def jet(self, t) -> np.ndarray:
+        """p*, ṗ* and p̈* at ``t``: the point on the horizontal circle and its derivatives.
+
+        Parameters
+        ----------
+        t : float
+            The time (s).
+
+        Returns
+        -------
+        ndarray (3, 3)
+            Rows p*, ṗ*, p̈*.
+        """
         R, w = self.radius, self.omega
         s, c = np.sin(w * t - self.phase), np.cos(w * t - self.phase)
         cx, cy = self.centre

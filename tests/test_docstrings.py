@@ -5,9 +5,7 @@ As python-control's docstring test does: every parameter in a function's signatu
 documented in its Parameters section (not merely a heading; ``self`` excepted), and a
 function that returns something has a Returns (or Yields) section. A method without a
 docstring of its own inherits the one of the class it overrides (as Sphinx shows it).
-``tests/docstring_backlog.txt`` lists what does not meet this yet; the test fails for
-anything not on the list that falls short (new functions join the rule as they land), and
-for anything on the list that now meets it (so the list can only shrink).
+Every public function and method meets this; a new one joins the rule as it lands.
 """
 import importlib
 import inspect
@@ -21,9 +19,6 @@ numpydoc = pytest.importorskip("numpydoc.docscrape")
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "notebooks"))
 import build_site  # noqa: E402  (notebooks/build_site.py: the API reference's modules)
-
-BACKLOG = ROOT / "tests" / "docstring_backlog.txt"
-
 
 def _public_functions():
     for modules in build_site.API_MODULES.values():
@@ -58,25 +53,16 @@ def problems(func) -> list[str]:
     return out
 
 
-def _backlog():
-    lines = BACKLOG.read_text(encoding="utf-8").splitlines()
-    return {ln.strip() for ln in lines if ln.strip() and not ln.startswith("#")}
-
-
-def test_public_functions_are_documented_or_on_the_shrinking_backlog():
-    backlog = _backlog()
-    seen, undocumented, done = set(), [], []
+def test_public_functions_and_methods_are_documented():
+    seen, undocumented = 0, []
     for name, func in _public_functions():
-        seen.add(name)
+        seen += 1
         missing = problems(func)
-        if missing and name not in backlog:
+        if missing:
             undocumented.append(f"{name}: {'; '.join(missing)}")
-        if not missing and name in backlog:
-            done.append(name)
+    assert seen > 150
     assert not undocumented, "document these (numpydoc Parameters/Returns):\n" + "\n".join(
         undocumented)
-    assert not done, "now complete, remove from tests/docstring_backlog.txt:\n" + "\n".join(done)
-    assert backlog <= seen, f"not public functions any more: {sorted(backlog - seen)}"
 
 
 def test_the_rule_catches_a_missing_parameter_and_a_missing_returns():

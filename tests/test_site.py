@@ -184,6 +184,14 @@ def test_the_student_site_shows_no_solution(sites):
     assert student.count("NO ANSWER · Exercise") >= 15
 
 
+def test_the_sites_build_without_a_warning(sites):
+    """Sphinx's log is empty: every docstring parses, every cross-reference and image of the
+    lessons and of the guide resolves."""
+    for version, info in sites.items():
+        log = (info["html"].parent / "sphinx-warnings.txt").read_text(encoding="utf-8")
+        assert info["warnings"] == 0 and not log.strip(), (version, log[:2000])
+
+
 def test_the_site_needs_no_network(sites):
     html = sites["teacher"]["html"]
     assert (html / "_static" / "mathjax" / "MathJax.js").exists()

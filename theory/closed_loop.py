@@ -88,7 +88,17 @@ class ClosedLoopResponse:
 
     def to_time_response(self, state_names=None):
         """This run as ``control.TimeResponseData``: states the jet of x, inputs the
-        target's jet, outputs y and e; ``success``/``message`` from the integration."""
+        target's jet, outputs y and e; ``success``/``message`` from the integration.
+
+        Parameters
+        ----------
+        state_names : list of str, optional
+            Labels of x's components (default ``x1``, …).
+
+        Returns
+        -------
+        control.TimeResponseData
+        """
         N, l, n = self.x.shape
         m = self.output.shape[1]
         names = state_names or [f"x{i + 1}" for i in range(n)]

@@ -99,13 +99,32 @@ class ErrorDynamics:
         return control.ss(self.A, self.B, self.C, np.zeros((self.dim, self.dim)))
 
     def characteristic_polynomial(self) -> np.ndarray:
+        """Coefficients of s^l + λ1 s^(l-1) + … + λl, highest power first.
+
+        Returns
+        -------
+        ndarray (l + 1,)
+        """
         return np.array((1.0,) + self.gains)
 
     def poles(self) -> np.ndarray:
+        """The roots of :meth:`characteristic_polynomial`: the continuous error equation's poles.
+
+        Returns
+        -------
+        ndarray of complex
+            Sorted.
+        """
         return np.sort_complex(np.roots(self.characteristic_polynomial()))
 
     def damping(self):
-        """(natural frequencies, damping ratios, poles) of one axis, as ``control.damp``."""
+        """(natural frequencies, damping ratios, poles) of one axis, as ``control.damp``.
+
+        Returns
+        -------
+        (wn, zeta, poles)
+            Arrays of the continuous error equation's poles.
+        """
         wn, zeta, poles = control.damp(control.ss(*self._block, 0), doprint=False)
         return wn, zeta, poles
 
@@ -113,6 +132,19 @@ class ErrorDynamics:
         """Free response from the initial error jet, as ``control.TimeResponseData``.
 
         ``initial_error`` has shape (l, dim) (rows e, ė, …) or (l,) for dim = 1.
+
+        Parameters
+        ----------
+        initial_error : array (l, dim) or (l,)
+            The error jet at t = 0.
+        t_final : float, optional
+            Horizon (default 8 divided by the smallest absolute real part of the poles).
+        n_points : int
+            Number of time points.
+
+        Returns
+        -------
+        control.TimeResponseData
         """
         e0 = np.asarray(initial_error, dtype=float)
         if e0.shape == (self.order,) and self.dim == 1:
@@ -127,7 +159,20 @@ class ErrorDynamics:
         return control.initial_response(self.model, T=t, X0=x0)
 
     def free_error(self, initial_error, t):
-        """Closed form e(t) = C exp(A t) x0 of the free system, shape (len(t), dim)."""
+        """Closed form e(t) = C exp(A t) x0 of the free system, shape (len(t), dim).
+
+        Parameters
+        ----------
+        initial_error : array (l, dim) or (l,)
+            The error jet e(0), ė(0), …
+        t : array
+            Times.
+
+        Returns
+        -------
+        ndarray (len(t), dim)
+            e(t).
+        """
         e0 = np.asarray(initial_error, dtype=float).reshape(self.order, self.dim)
         x0 = e0.T.reshape(-1)
         return np.array([self.C @ linalg.expm(self.A * ti) @ x0 for ti in np.atleast_1d(t)])
@@ -153,6 +198,16 @@ class ErrorDynamics:
         degree < l + 1 over a period; in general the target adds a forcing term. With
         ``delay=1`` the state per axis is (x_k, u_k), u_k the command held on
         [t_k, t_{k+1}), computed at t_{k-1}: x_{k+1} = Ad x_k + Bd u_k, u_{k+1} = r_k − K x_k.
+
+        Parameters
+        ----------
+        T : float
+            The sampling period.
+
+        Returns
+        -------
+        control.StateSpace
+            Discrete-time, ``dt = T``.
         """
         self._check_period(T)
         Acl, Bcl, Ccl = self._loop(T)
@@ -175,12 +230,45 @@ class ErrorDynamics:
         return A, B, np.hstack([C, np.zeros((1, 1))])
 
     def sampled_poles(self, T) -> np.ndarray:
+        """Eigenvalues of the sampled loop's matrix at period ``T`` (:meth:`sampled_closed_loop`).
+
+        Parameters
+        ----------
+        T : float
+            The sampling period.
+
+        Returns
+        -------
+        ndarray of complex
+        """
         return np.linalg.eigvals(self._loop(T)[0])
 
     def spectral_radius(self, T) -> float:
+        """The largest modulus of :meth:`sampled_poles`: below 1 the sampled loop is stable.
+
+        Parameters
+        ----------
+        T : float
+            The sampling period.
+
+        Returns
+        -------
+        float
+        """
         return float(np.max(np.abs(self.sampled_poles(T))))
 
     def is_stable(self, T) -> bool:
+        """Whether the idealised sampled loop is stable at period ``T`` (spectral radius below 1).
+
+        Parameters
+        ----------
+        T : float
+            The sampling period.
+
+        Returns
+        -------
+        bool
+        """
         self._check_period(T)
         return self.spectral_radius(T) < 1.0
 
@@ -190,6 +278,16 @@ class ErrorDynamics:
         For small T the poles are ≈ exp(s_i T) inside the unit circle; the first
         crossing of the spectral radius through 1 is bracketed on a log grid and
         located with Brent's method.
+
+        Parameters
+        ----------
+        t_max : float
+            The largest period searched.
+
+        Returns
+        -------
+        float
+            T_c, or inf.
         """
         grid = np.geomspace(1e-4 / max(1.0, max(abs(self.poles()))), t_max, 4000)
         rho = np.array([self.spectral_radius(T) for T in grid]) - 1.0
@@ -208,6 +306,22 @@ class ErrorDynamics:
         the error vector rotates with the target and its length ‖E(τ)‖ repeats every
         period. Exact (no simulation): x_k = X e^{jω k T} with
         X = (zI − Ad + Bd K)⁻¹ Bd ρ, z = e^{jωT}, ρ = R[(jω)^l + Σ λ_i (jω)^(l-i)].
+
+        Parameters
+        ----------
+        T : float
+            The sampling period.
+        radius : float
+            R (the paper's 4 m).
+        omega : float
+            ω (the paper's π/2 rad/s).
+        n_points : int
+            Points τ over one period.
+
+        Returns
+        -------
+        SteadyStateCircle
+            τ over one period and ‖E(τ)‖.
         """
         if not self.is_stable(T):
             raise ValueError(f"the sampled loop is unstable at T = {T} "

@@ -210,7 +210,17 @@ class NumericSystem:
             )
 
     def output_derivatives(self, x_jet: np.ndarray) -> np.ndarray:
-        """(l, m) array g_0 … g_{l-1} at the jet ``x_jet``."""
+        """(l, m) array g_0 … g_{l-1} at the jet ``x_jet``.
+
+        Parameters
+        ----------
+        x_jet : array (l, n)
+            x, ẋ, …, x^(l-1).
+
+        Returns
+        -------
+        ndarray (l, m)
+        """
         if self.output_jet is not None:
             return np.asarray(self.output_jet(x_jet), dtype=float).reshape(self.order, self.m)
         rows = [np.asarray(self.output(x_jet[0]), dtype=float)]
@@ -219,7 +229,17 @@ class NumericSystem:
         return np.array(rows)
 
     def shifted(self, shift) -> "NumericSystem":
-        """The system with output g̃(x) = g(x + Δ) (Theorem 3.2), same dynamics."""
+        """The system with output g̃(x) = g(x + Δ) (Theorem 3.2), same dynamics.
+
+        Parameters
+        ----------
+        shift : array (n,)
+            Δ.
+
+        Returns
+        -------
+        NumericSystem
+        """
         delta = np.asarray(shift, dtype=float)
         if delta.shape != (self.n,):
             raise InputShapeError(f"shift has shape {delta.shape}; expected ({self.n},)")

@@ -310,6 +310,16 @@ class TrackingSystem:
         """Total time derivative over the jet: d/dt = Σ_k Σ_i x^(k+1)_i ∂/∂x^(k)_i (2.1).
 
         Also differentiates target symbols y*^(k) → y*^(k+1) where they appear.
+
+        Parameters
+        ----------
+        expr : sympy expression or Matrix
+            In the jet symbols.
+
+        Returns
+        -------
+        sympy expression or Matrix
+            d expr / dt.
         """
         expr = sp.Matrix(expr) if isinstance(expr, sp.MatrixBase) else sp.sympify(expr)
         present = expr.free_symbols
@@ -329,7 +339,12 @@ class TrackingSystem:
 
     def singular_condition(self):
         """det(J Jᵀ), factored: J loses rank exactly where it vanishes (e.g. q2 = 0, π
-        for the two-link arm). Numeric runs stop where cond(J Jᵀ) exceeds a bound."""
+        for the two-link arm). Numeric runs stop where cond(J Jᵀ) exceeds a bound.
+
+        Returns
+        -------
+        sympy.Expr
+        """
         return sp.factor(sp.simplify((self.J * self.J.T).det()))
 
     @property
@@ -343,40 +358,143 @@ class TrackingSystem:
 
     # -- laws, proofs, counter-examples (delegated to their modules) ----------------
     def tracking_law(self, gains):
-        """The Theorem 3.3 law (3.8), corrected; see :func:`theory.laws.tracking_law`."""
+        """The Theorem 3.3 law (3.8), corrected; see :func:`theory.laws.tracking_law`.
+
+        Parameters
+        ----------
+        gains : sequence of float
+            λ1, …, λl, a Hurwitz polynomial's coefficients.
+
+        Returns
+        -------
+        sympy.Matrix (n, 1)
+            u, in the jet symbols of x and y*.
+        """
         from .laws import tracking_law
         return tracking_law(self, gains)
 
     def printed_tracking_law(self, gains, reading="A"):
         """(3.8) as printed, under reading "A" (f = φ: lacks −f̃) or "B" (f = J f̃ + φ:
-        exact); see :func:`theory.laws.printed_tracking_law`."""
+        exact); see :func:`theory.laws.printed_tracking_law`.
+
+        Parameters
+        ----------
+        gains : sequence of float
+            λ1, …, λl, a Hurwitz polynomial's coefficients.
+        reading : {"A", "B"}
+            How the print's f is read.
+
+        Returns
+        -------
+        sympy.Matrix (n, 1)
+            u.
+        """
         from .laws import printed_tracking_law
         return printed_tracking_law(self, gains, reading)
 
     def verify_tracking_law(self, gains, law=None, method="auto"):
-        """Symbolic check of Theorem 3.3; see :func:`theory.proofs.verify_tracking_law`."""
+        """Symbolic check of Theorem 3.3; see :func:`theory.proofs.verify_tracking_law`.
+
+        Parameters
+        ----------
+        gains : sequence of float
+            λ1, …, λl, a Hurwitz polynomial's coefficients.
+        law : sympy Matrix, optional
+            The law to check (default the corrected (3.8)).
+        method : {"auto", "fraction_free", "substitution"}
+            See :func:`theory.proofs.verify_tracking_law`.
+
+        Returns
+        -------
+        VerificationResult
+            ``holds`` and the ``residual``.
+        """
         from .proofs import verify_tracking_law
         return verify_tracking_law(self, gains, law, method)
 
     def numeric(self, parameter_values=None):
-        """This system as a ``NumericSystem`` (see :func:`theory.numeric.to_numeric`)."""
+        """This system as a ``NumericSystem`` (see :func:`theory.numeric.to_numeric`).
+
+        Parameters
+        ----------
+        parameter_values : dict, optional
+            Values of the system's symbolic parameters.
+
+        Returns
+        -------
+        NumericSystem
+        """
         from .numeric import to_numeric
         return to_numeric(self, parameter_values)
 
     def numeric_law(self, law, parameter_values=None):
-        """A sympy law as a ``FeedbackLaw`` (see :func:`theory.numeric.numeric_law`)."""
+        """A sympy law as a ``FeedbackLaw`` (see :func:`theory.numeric.numeric_law`).
+
+        Parameters
+        ----------
+        law : sympy Matrix
+            The law in this system's jet symbols.
+        parameter_values : dict, optional
+            Values of the system's symbolic parameters.
+
+        Returns
+        -------
+        FeedbackLaw
+        """
         from .numeric import numeric_law
         return numeric_law(self, law, parameter_values)
 
     def untrackable_target(self, law, x0, y0, t_final, parameter_values=None, **solver):
-        """Theorem 3.1; see :func:`theory.counterexamples.untrackable_target`."""
+        """Theorem 3.1; see :func:`theory.counterexamples.untrackable_target`.
+
+        Parameters
+        ----------
+        law : sympy Matrix, callable or FeedbackLaw
+            A law of the form (3.2).
+        x0 : array (l, n)
+            x(0), …, x^(l-1)(0).
+        y0 : array (m,)
+            y*(0) ≠ g(x0).
+        t_final : float
+            Horizon.
+        parameter_values : dict, optional
+            Values of the system's symbolic parameters.
+        **solver
+            ``settings``, ``n_points``.
+
+        Returns
+        -------
+        UntrackableTarget
+        """
         from .counterexamples import untrackable_target
         return untrackable_target(self, law, x0, y0, t_final,
                                   parameter_values=parameter_values, **solver)
 
     def workspace_untrackable_target(self, law, shift, x0, t_final, parameter_values=None,
                                      known_bound=None, **solver):
-        """Theorem 3.2; see :func:`theory.counterexamples.workspace_untrackable_target`."""
+        """Theorem 3.2; see :func:`theory.counterexamples.workspace_untrackable_target`.
+
+        Parameters
+        ----------
+        law : sympy Matrix, callable or FeedbackLaw
+            A law of the form (3.2).
+        shift : array (n,)
+            Δ.
+        x0 : array (l, n)
+            x̃(0), …, x̃^(l-1)(0).
+        t_final : float
+            Horizon.
+        parameter_values : dict, optional
+            Values of the system's symbolic parameters.
+        known_bound : float, optional
+            The global a, when known.
+        **solver
+            ``settings``, ``n_points``.
+
+        Returns
+        -------
+        WorkspaceUntrackableTarget
+        """
         from .counterexamples import workspace_untrackable_target
         return workspace_untrackable_target(self, law, shift, x0, t_final,
                                             parameter_values=parameter_values,
