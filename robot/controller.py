@@ -67,9 +67,11 @@ class VelocityAccelerationController:
     T = 0.05 s; the defaults are the paper's law). They act on the sampled runs of
     :func:`robot.simulate.simulate`, which passes the period:
 
-    feedforward_at : {"sample", "mid"}
+    feedforward_at : {"sample", "mid", "none"}
         Evaluate p̈* of (4.4) at t_k ("sample") or at t_k + T/2 ("mid": the held
-        command then carries the feedforward of the middle of the period).
+        command then carries the feedforward of the middle of the period), or leave it
+        out ("none": a law of the form (3.2), which Theorem 3.1 says cannot track every
+        target; the comparison of :mod:`robot.alternatives`).
     gripper_at : {"sample", "mid"}
         Compute (4.9) from the state at t_k, or from the state the controller's own
         model predicts at t_k + T/2 (θ̈ as commanded, φ̇ from t_k): still causal.
@@ -105,7 +107,7 @@ class VelocityAccelerationController:
             raise ValueError(f"D_s must be > 0 (the dead zone), got {self.D_s}")
         if self.null_damping < 0:
             raise ValueError(f"null_damping must be >= 0, got {self.null_damping}")
-        for name, allowed in (("feedforward_at", ("sample", "mid")),
+        for name, allowed in (("feedforward_at", ("sample", "mid", "none")),
                               ("gripper_at", ("sample", "mid")), ("dead_zone", ("hold", "drift"))):
             if getattr(self, name) not in allowed:
                 raise ValueError(f"{name} must be one of {allowed}, got {getattr(self, name)!r}")
@@ -131,9 +133,38 @@ class VelocityAccelerationController:
         return (self.feedforward_at, self.gripper_at, self.D_on, self.dead_zone) == \
             ("sample", "sample", None, "hold")
 
+    def task_jacobian(self, t, theta, dtheta, frames=None):
+        """The forward pass and J at θ, with the singularity check every law here makes.
+
+        Parameters
+        ----------
+        t : float
+            The time (s), for the message.
+        theta : array (N,)
+            Joint angles θ (rad).
+        dtheta : array (N,)
+            Joint speeds θ̇ (the generated backends compute h1 in the same call).
+        frames : Frames, optional
+            The forward pass at θ, if already at hand.
+
+        Returns
+        -------
+        (frames, J, cond)
+            The forward pass, J (3, N) and cond J. A J with cond J above ``max_cond``
+            raises :class:`ControllerSingularity` with the time and θ.
+        """
+        f = frames or self._backend.frames(theta, dtheta)
+        J = self._backend.jacobian(theta, f)
+        cond = np.linalg.cond(J)
+        if not cond < self.max_cond:
+            raise ControllerSingularity(
+                f"J is singular at t = {t:.4f} s (cond J = {cond:.3g} > {self.max_cond:.3g}), "
+                f"θ = {np.round(theta, 4).tolist()}")
+        return f, J, cond
+
     def commanded_acceleration(self, t, theta, dtheta, frames=None, period=None):
         """θ̈ of (4.4): J⁺(p̈* + λ1(ṗ* − Jθ̇) + μ1(p* − p) − h1), J⁺ = Jᵀ(JJᵀ)⁻¹
-        (p̈* taken at t + T/2 with ``feedforward_at="mid"``).
+        (p̈* taken at t + T/2 with ``feedforward_at="mid"``, left out with ``"none"``).
 
         Parameters
         ----------
@@ -155,16 +186,12 @@ class VelocityAccelerationController:
             above ``max_cond`` raises :class:`ControllerSingularity` with the time
             and θ.
         """
-        f = frames or self._backend.frames(theta, dtheta)
-        J = self._backend.jacobian(theta, f)
-        cond = np.linalg.cond(J)
-        if not cond < self.max_cond:
-            raise ControllerSingularity(
-                f"J is singular at t = {t:.4f} s (cond J = {cond:.3g} > {self.max_cond:.3g}), "
-                f"θ = {np.round(theta, 4).tolist()}")
+        f, J, cond = self.task_jacobian(t, theta, dtheta, frames)
         ps, dps, ddps = self.target.jet(t)
         if self.feedforward_at == "mid":
             ddps = self.target.jet(t + 0.5 * _need_period(period, "feedforward_at"))[2]
+        elif self.feedforward_at == "none":
+            ddps = np.zeros(3)
         h = self._backend.h1(theta, dtheta, f)
         r = ddps + self.lam1 * (dps - J @ dtheta) + self.mu1 * (ps - f.p) - h
         JJt = J @ J.T
