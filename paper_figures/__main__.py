@@ -162,7 +162,11 @@ def main(argv=None):
         t1 = time.perf_counter()
         print("studies (--all):")
         studies = compute_studies(executor=executor)
-        print(f"studies done ({time.perf_counter() - t1:.1f} s)")
+        from . import comparison
+        comparison.make(studies["comparison"], out)
+        comparison.write_table(studies["comparison"], out / "comparison.md")
+        print(f"studies done ({time.perf_counter() - t1:.1f} s); comparison.png and "
+              f"comparison.md written")
     groups = {g for g, d in (("theory", theory_data), ("robot", robot_data), ("all", studies))
               if d is not None}
     if groups:

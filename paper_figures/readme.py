@@ -65,6 +65,8 @@ BLOCKS = {
                                                     "verdict")),
     "degradation": (lambda ms: _prefix(ms, "degr_"), ("reading", "measured", "value",
                                                       "verdict")),
+    "comparison": (lambda ms: _prefix(ms, "compare_"), ("claim", "reading", "measured",
+                                                        "verdict")),
     "robot_extras": (lambda ms: _prefix(ms, "speed_") + _prefix(ms, "long_")
                      + ["density_invariance", "no_gravity_end"], ("measured", "reading", "value")),
 }

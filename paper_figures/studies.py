@@ -1,8 +1,9 @@
 """The studies behind ``python -m paper_figures --all`` (issue: claims held to numbers):
 convergence in T, the remedies for the Fig. 3 claim, other reconstructions, the paper's
 scenario on two real arms (UR5, Franka Panda), and how the law degrades (model mismatch, a
-computation delay). The computing is in :mod:`robot.studies`, :mod:`robot.arms` and
-:mod:`robot.degradation`; this module runs it and declares the claims."""
+computation delay), and the paper's law against its alternatives. The computing is in
+:mod:`robot.studies`, :mod:`robot.arms`, :mod:`robot.degradation` and
+:mod:`robot.comparison`; this module runs it and declares the claims."""
 from __future__ import annotations
 
 import re
@@ -22,6 +23,9 @@ from robot.studies import path_reach, period_convergence, remedy_list, remedy_ru
 from robot.tracking_system import theorem32_demo
 from theory.claims import Claim
 from theory.error_dynamics import ErrorDynamics
+
+from .comparison import claims as comparison_claims
+from .comparison import comparison_study
 
 __all__ = ["compute_studies", "claims", "CONVERGENCE_PERIODS", "RECONSTRUCTIONS",
            "real_arm_study", "ARM_TEXT"]
@@ -131,8 +135,9 @@ def compute_studies(t_final=10.0, convergence_periods=CONVERGENCE_PERIODS, pairs
     Returns
     -------
     dict
-        ``convergence``, ``remedies``, ``reconstructions``, ``real_arms`` and
-        ``degradation``: plain data (numbers, strings, lists) for the claims.
+        ``convergence``, ``remedies``, ``reconstructions``, ``real_arms``,
+        ``degradation`` and ``comparison``: plain data (numbers, strings, lists) for the
+        claims.
     """
     ctrl = VelocityAccelerationController(paper_robot())
     out = {"convergence": {}, "remedies": {}, "reconstructions": {}, "real_arms": {},
@@ -153,6 +158,8 @@ def compute_studies(t_final=10.0, convergence_periods=CONVERGENCE_PERIODS, pairs
     progress("  real arms: done")
     out["degradation"] = degradation_study(ctrl, t_final, executor)
     progress("  degradation: done")
+    out["comparison"] = comparison_study(t_final, executor)
+    progress("  the paper's law against its alternatives: done")
     return out
 
 
@@ -287,7 +294,7 @@ def _delay_tc(results):
 
 def claims():
     """The registry's claims on the studies of ``--all`` (remedies, convergence in T,
-    reconstructions, real arms, degradation), all in group ``"all"``.
+    reconstructions, real arms, degradation, the comparison), all in group ``"all"``.
 
     Returns
     -------
@@ -370,4 +377,4 @@ def claims():
                      "T_c of the idealised loop with a one-period delay / without",
                      _delay_tc, rule="new", reading={"gains": "(3, 2)"}, fmt=".3f",
                      group="all"))
-    return out
+    return out + comparison_claims()

@@ -175,3 +175,22 @@ def test_compare_runs_every_law_and_a_stopped_run_keeps_its_status():
     with pytest.raises(ValueError, match="name must be one of"):
         make_alternative("lqr", CTRL, THETA0, 1.0)
     assert len(ALTERNATIVES) == 5
+
+
+def test_the_table_and_the_figure_show_a_stopped_run_as_an_outcome(tmp_path):
+    import matplotlib
+    matplotlib.use("Agg")
+    from paper_figures import comparison
+    rows = compare(CTRL, 3.0, names=("paper", "no_feedforward"), executor=SerialExecutor())
+    data = {r.name: {**{k: v for k, v in vars(r).items() if k not in ("t", "err", "d_a")},
+                     "t": r.t.tolist(), "err": r.err.tolist(), "d_a": r.d_a.tolist()}
+            for r in rows}
+    lines = comparison.table(data)
+    assert len(lines) == 4 and all(ln.count("|") == lines[0].count("|") for ln in lines)
+    stopped = lines[3]
+    assert stopped.startswith("| (b)") and stopped.count("diverged at 1.1 s") == 2
+    assert "never" in stopped and f"{data['paper']['steady_error']:.4g}" in lines[2]
+    fig = comparison.plot(data)
+    legend = [t.get_text() for t in fig.axes[0].get_legend().get_texts()]
+    assert legend[1].endswith("(diverged at 1.1 s)") and "diverged" not in legend[0]
+    assert comparison.write_table(data, tmp_path / "c.md").read_text().count("\n| (") == 2

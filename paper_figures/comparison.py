@@ -1,0 +1,195 @@
+"""The comparison of ``python -m paper_figures --all``: the paper's law against its
+alternatives on the paper's scenario (Q held, T = 0.05 s, 10 s; :mod:`robot.comparison`),
+as plain data, the registry's claims on it, a Markdown table and a figure."""
+from __future__ import annotations
+
+from functools import partial
+
+import numpy as np
+
+from robot.alternatives import ALTERNATIVES
+from robot.comparison import LABELS, compare
+from robot.metrics import CLAIM_LEVEL
+from theory.claims import Claim
+
+from .style import make_figure
+
+__all__ = ["comparison_study", "claims", "table", "plot", "make", "write_table"]
+
+#: the measures of the table: key → (column heading, format)
+COLUMNS = {
+    "steady_error": ("steady ‖p* − p‖, last 2 s [m]", ".4g"),
+    "late_d_a": ("max d_a, t > 2.5 s", ".3g"),
+    "peak_torque": ("peak ‖Q‖∞ [N·m]", ".4g"),
+    "rms_torque": ("RMS torque [N·m]", ".4g"),
+    "peak_speed": ("peak ‖θ̇‖∞ [rad/s]", ".3g"),
+    "peak_self_motion": ("peak self-motion [rad/s]", ".3g"),
+    "grasp_time": ("time-to-grasp [s]", ".3g"),
+}
+
+
+def comparison_study(t_final=10.0, executor=None) -> dict:
+    """Run the five laws (:func:`robot.comparison.compare`) and keep plain data.
+
+    Parameters
+    ----------
+    t_final : float
+        The horizon (s).
+    executor : concurrent.futures.Executor, optional
+        Where the runs go (default the local process pool).
+
+    Returns
+    -------
+    dict
+        ``{law: {measure: value, "t", "err", "d_a": lists}}`` in the order of
+        :data:`robot.alternatives.ALTERNATIVES`.
+    """
+    out = {}
+    for run in compare(t_final=t_final, executor=executor):
+        row = {k: v for k, v in vars(run).items() if k not in ("t", "err", "d_a")}
+        row.update(t=run.t.tolist(), err=run.err.tolist(), d_a=run.d_a.tolist())
+        out[run.name] = row
+    return out
+
+
+def _cell(row, key):
+    value = row[key]
+    if value is None:
+        return "never" if key == "grasp_time" else "–"
+    if key == "steady_error" and not np.isfinite(value):
+        return f"{row['status']} at {row['t_end']:g} s"
+    return format(value, COLUMNS[key][1])
+
+
+def table(data) -> list:
+    """The comparison as Markdown lines, one row per law.
+
+    Parameters
+    ----------
+    data : dict
+        What :func:`comparison_study` returns.
+
+    Returns
+    -------
+    list of str
+    """
+    head = ["law", "outcome"] + [COLUMNS[k][0] for k in COLUMNS]
+    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    for name, row in data.items():
+        outcome = "ok" if row["status"] == "ok" else f"{row['status']} at {row['t_end']:g} s"
+        lines.append("| " + " | ".join([row["label"], outcome]
+                                       + [_cell(row, k) for k in COLUMNS]) + " |")
+    return lines
+
+
+def write_table(data, path):
+    """Write :func:`table` to ``path`` with a line on the scenario.
+
+    Parameters
+    ----------
+    data : dict
+        What :func:`comparison_study` returns.
+    path : pathlib.Path
+        The Markdown file.
+
+    Returns
+    -------
+    pathlib.Path
+        The file written.
+    """
+    text = ["# The paper's law against its alternatives", "",
+            "The paper's scenario: the reconstructed arm from θ0 at rest, the circle, "
+            "T = 0.05 s with Q held, 10 s; every law tuned to the poles of (4.5) and (4.9) "
+            "for the gripper (robot/alternatives.py).", ""] + table(data)
+    path.write_text("\n".join(text) + "\n", encoding="utf-8")
+    return path
+
+
+def plot(data, axes=None):
+    """‖p* − p‖ (log scale) and d_a against t, one curve per law; a run that stopped ends
+    with a cross and says so in the legend.
+
+    Parameters
+    ----------
+    data : dict
+        What :func:`comparison_study` returns.
+    axes : pair of matplotlib Axes, optional
+        Where to draw (default a new figure).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    import matplotlib.pyplot as plt
+    if axes is None:
+        _, axes = plt.subplots(2, 1, figsize=(6.4, 6.4), sharex=True)
+    for name, style in zip(data, ("-", "--", "-.", ":", (0, (5, 1, 1, 1)))):
+        row = data[name]
+        t, err, d_a = (np.asarray(row[k]) for k in ("t", "err", "d_a"))
+        end = "" if row["status"] == "ok" else f" ({row['status']} at {row['t_end']:g} s)"
+        line, = axes[0].semilogy(t, err, linestyle=style, label=row["label"] + end)
+        axes[1].plot(t, d_a, linestyle=style, color=line.get_color())
+        if row["status"] != "ok":
+            axes[0].plot(t[-1], err[-1], "x", color=line.get_color(), markersize=8)
+    axes[1].axhline(CLAIM_LEVEL, color="k", linewidth=0.8)
+    axes[1].axvline(2.5, color="k", linewidth=0.8, linestyle=":")
+    axes[0].axhline(0.1, color="k", linewidth=0.8)
+    axes[0].set(ylabel="‖p* − p‖ [m]",
+                title="The paper's law and its alternatives (Q held, T = 0.05 s)")
+    axes[0].legend(fontsize=7)
+    axes[1].set(xlabel="t [s]", ylabel="d_a = ‖n* − n‖", ylim=(0, 1.0))
+    return axes[0].figure
+
+
+def make(data, out_dir):
+    """Draw :func:`plot` into ``out_dir`` as ``comparison.png`` and ``.pdf``.
+
+    Parameters
+    ----------
+    data : dict
+        What :func:`comparison_study` returns.
+    out_dir : pathlib.Path
+        The output folder.
+
+    Returns
+    -------
+    list of pathlib.Path
+    """
+    return make_figure(plot, data, out_dir, "comparison")
+
+
+def _measure(results, name, key):
+    studies = getattr(results, "studies", None)
+    row = (studies or {}).get("comparison", {}).get(name)
+    if row is None:
+        return None, "run python -m paper_figures --all"
+    detail = (f"peak ‖Q‖∞ {row['peak_torque']:.4g} N·m, RMS {row['rms_torque']:.4g} N·m, "
+              f"peak ‖θ̇‖∞ {row['peak_speed']:.3g} rad/s, peak self-motion "
+              f"{row['peak_self_motion']:.3g} rad/s, time-to-grasp "
+              + (f"{row['grasp_time']:.3g} s" if row["grasp_time"] is not None else "never"))
+    if row["status"] != "ok":
+        return float("inf"), f"the run stopped ({row['status']}) at {row['t_end']:g} s"
+    return row[key], detail
+
+
+def claims():
+    """Two claims per law: Fig. 2's error and Fig. 3's d_a, with Q held at T = 0.05 s.
+
+    Returns
+    -------
+    list of theory.claims.Claim
+        In group ``"all"``; their measures read :func:`comparison_study`'s data.
+    """
+    out = []
+    for name in ALTERNATIVES:
+        reading = {"law": LABELS[name], "hold": "Q held", "period": 0.05}
+        out.append(Claim(f"compare_{name}_fig2", "p approaches p*", "Fig. 2",
+                         "max ‖p* − p‖ over the last 2 s of 10 s",
+                         partial(_measure, name=name, key="steady_error"), unit="m",
+                         rule="below", threshold=0.1, reading=reading, fmt=".4g",
+                         group="all"))
+        out.append(Claim(f"compare_{name}_fig3", "d_a < 0.1 for t > 2.5 s", "Fig. 3",
+                         "max d_a for t > 2.5 s, at the samples",
+                         partial(_measure, name=name, key="late_d_a"), rule="below",
+                         threshold=CLAIM_LEVEL, reading=reading, fmt=".3g", group="all"))
+    return out
