@@ -165,8 +165,13 @@ def main(argv=None):
         from . import comparison
         comparison.make(studies["comparison"], out)
         comparison.write_table(studies["comparison"], out / "comparison.md")
-        print(f"studies done ({time.perf_counter() - t1:.1f} s); comparison.png and "
-              f"comparison.md written")
+        from .studies import imperfection_table
+        (out / "imperfections.md").write_text(
+            "# The paper's law under imperfections (Q held, T = 0.05 s, 10 s)\n\n"
+            + "\n".join(imperfection_table(studies["degradation"]["imperfections"])) + "\n",
+            encoding="utf-8")
+        print(f"studies done ({time.perf_counter() - t1:.1f} s); comparison.png, "
+              f"comparison.md and imperfections.md written")
     groups = {g for g, d in (("theory", theory_data), ("robot", robot_data), ("all", studies))
               if d is not None}
     if groups:

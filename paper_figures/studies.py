@@ -13,7 +13,8 @@ import numpy as np
 
 from robot.arms import ARMS, START_POSTURES, joint_limit_violations, scaled_circle
 from robot.controller import VelocityAccelerationController
-from robot.degradation import LOSS_FACTOR, mismatch_sweep
+from robot.degradation import (IMPERFECTIONS, LOSS_FACTOR, imperfection_cases,
+                                imperfection_study, mismatch_sweep)
 from robot.metrics import CLAIM_LEVEL, late_direction_error
 from robot.model import paper_robot
 from robot.simulate import simulate
@@ -171,7 +172,8 @@ def _delay_run(case, ctrl):
 
 
 def degradation_study(ctrl, t_final=10.0, executor=None) -> dict:
-    """The paper's law on a plant of other masses (Q held), and with a one-period delay."""
+    """The paper's law on a plant of other masses (Q held), with a one-period delay, and
+    under the imperfections of :func:`robot.degradation.imperfection_study`."""
     mismatch = mismatch_sweep(ctrl, MASS_FACTORS, t_final, executor=executor)
     cases = [(h, d) for h in HOLDS for d in (0, 1)]
     runs = pmap(_delay_run, cases, executor, ctrl=ctrl)
@@ -183,7 +185,8 @@ def degradation_study(ctrl, t_final=10.0, executor=None) -> dict:
             "delay": {f"{h}_{d}": r for (h, d), r in zip(cases, runs)},
             "theory": {"Tc": (ed0.critical_sampling_period(), ed1.critical_sampling_period()),
                        "lag": (ed0.steady_state_circle(0.05).at_samples,
-                               ed1.steady_state_circle(0.05).at_samples)}}
+                               ed1.steady_state_circle(0.05).at_samples)},
+            "imperfections": imperfection_study(ctrl, t_final, executor)}
 
 
 def _get(results, *keys):
@@ -284,6 +287,53 @@ def _delay(results, hold):
                           f"predicts {lag[1]:.4g} m with the delay, {lag[0]:.4g} m without")
 
 
+def _imperfection(results, family, variant, level):
+    rec = _get(results, "degradation", "imperfections")
+    if rec is None:
+        return None, "run python -m paper_figures --all"
+    nominal = rec["nominal"]["steady_error"]
+    rows = [m for (f, v, lv, _), m, _ in rec["cases"] if (f, v, lv) == (family, variant, level)]
+    stopped = [m for m in rows if m["status"] != "ok"]
+    done = [m["steady_error"] for m in rows if m["status"] == "ok"]
+    seeds = f"{len(rows)} seeds: " if len(rows) > 1 else ""
+    parts = []
+    if done:
+        span = f"{min(done):.4g}" if len(done) == 1 else f"{min(done):.4g}–{max(done):.4g}"
+        parts.append(f"max ‖p* − p‖ over the last 2 s {span} m against {nominal:.4g} m nominal")
+    if stopped:
+        times = ", ".join(f"{m['t_end']:g} s" for m in stopped)
+        parts.append(f"{len(stopped)} of {len(rows)} stopped ({stopped[0]['status']} at "
+                     f"{times})")
+    value = float("inf") if stopped else max(done) / nominal
+    return value, seeds + "; ".join(parts)
+
+
+def imperfection_table(rec) -> list:
+    """The imperfection study as Markdown lines, one row per run (every seed), with the
+    measures of the comparison (:func:`paper_figures.comparison.table`).
+
+    Parameters
+    ----------
+    rec : dict
+        ``compute_studies()["degradation"]["imperfections"]``.
+
+    Returns
+    -------
+    list of str
+    """
+    from .comparison import table
+    rows = {"nominal": dict(rec["nominal"], label="nominal (exact θ, θ̇, p*, no limit)")}
+    for (family, variant, level, seed), m, _ in rec["cases"]:
+        what = {"joint": f"θ̇ differenced{' + filter' if variant == 'filtered' else ''}, "
+                         f"σ(θ) = {level:g} rad, seed {seed}",
+                "target": f"p* sampled{' + filter' if variant == 'filtered' else ''}, "
+                          f"σ(p*) = {level:g} m, seed {seed}",
+                "torque": f"each Q_i saturated at {level:g} × its nominal peak",
+                "payload": f"payload {level:g} × arm mass"}[family]
+        rows[f"{family}_{variant}_{level}_{seed}"] = dict(m, label=what)
+    return table(rows)
+
+
 def _delay_tc(results):
     rec = _get(results, "degradation", "theory")
     if rec is None:
@@ -377,4 +427,34 @@ def claims():
                      "T_c of the idealised loop with a one-period delay / without",
                      _delay_tc, rule="new", reading={"gains": "(3, 2)"}, fmt=".3f",
                      group="all"))
+    out += _imperfection_claims()
     return out + comparison_claims()
+
+
+def _imperfection_claims():
+    tau = IMPERFECTIONS["filter_tau"]
+    seen, out = set(), []
+    for family, variant, level, _ in imperfection_cases():
+        if (family, variant, level) in seen:
+            continue
+        seen.add((family, variant, level))
+        if family == "joint":
+            reading = {"θ̇": "backward difference of the measured θ"
+                       + (f", filtered (τ = {tau:g} s)" if variant == "filtered" else ""),
+                       "noise on θ": f"σ = {level:g} rad"}
+        elif family == "target":
+            reading = {"target": "known by its samples; ṗ*, p̈* differenced"
+                       + (f", filtered (τ = {tau:g} s)" if variant == "filtered" else ""),
+                       "noise on p*": f"σ = {level:g} m"}
+        elif family == "torque":
+            reading = {"torque limit": f"{level:g} × each joint's nominal peak"}
+        else:
+            reading = {"payload at p": f"{level:g} × the arm's mass"}
+        key = "_".join(x for x in (family, variant, slug(f"{level:g}")) if x)
+        out.append(Claim(f"degr_{key}", "not in the paper", "robustness",
+                         "late error / the nominal run's (∞: a run stopped)",
+                         partial(_imperfection, family=family, variant=variant, level=level),
+                         rule="below", threshold=LOSS_FACTOR,
+                         reading=dict(reading, hold="Q held", period=0.05), fmt=".3g",
+                         group="all"))
+    return out

@@ -120,7 +120,7 @@ def simulate_continuous(controller: VelocityAccelerationController, t_final=10.0
             status, message = "singular", str(exc)
             break
         out = dataclasses.replace(out, dphi=dphi, D=D, active=mode != "dead")
-        _log_row(log, controller, t, th, dth, ph, out)
+        _log_row(log, controller.target, t, th, dth, ph, out)
         if k == steps:
             break
         t_now, t_end = t, t + period

@@ -1,13 +1,22 @@
-"""How the paper's law degrades on an imperfect arm (not in the paper): first studies.
+"""How the paper's law degrades on an imperfect arm (not in the paper).
 
 * **Model mismatch** (:func:`scaled_plant`, :func:`mismatch_sweep`): the law keeps the
-  nominal masses and inertias while the plant's are all scaled by one factor.
+  nominal masses and inertias while the plant's are all scaled by one factor; and
+  (:func:`payload_plant`) a payload at p that the law does not know.
+* **Estimates** (:mod:`robot.sensing`): θ measured with noise and θ̇ from its backward
+  differences, raw or filtered; the target known only by its samples, ṗ* and p̈* from
+  their differences, raw or filtered.
+* **Torque limits**: every |Q_i| saturated at a fraction of the nominal run's peak of
+  that joint (``simulate(..., torque_limit=)``).
 * **Computation delay**: ``robot.simulate.simulate(..., delay=1)`` applies each period's
   controls one period late; ``theory.ErrorDynamics(gains, delay=1)`` is the idealised
   sampled loop with the same delay.
 
 Tracking is **lost** (:func:`tracking_lost`) when the run stops (diverged, singular, …) or
 its worst ‖p* − p‖ over the last 2 s exceeds ten times the nominal run's.
+:func:`imperfection_study` runs the payloads, the estimates (fixed seeds, several noise
+levels) and the torque limits on the paper's scenario (Q held), each measured as the
+comparison measures a law (:func:`robot.comparison.measure`).
 """
 from __future__ import annotations
 
@@ -21,7 +30,9 @@ from .model import ArmModel
 from .parallel import pmap
 from .simulate import simulate
 
-__all__ = ["scaled_plant", "tracking_lost", "MismatchPoint", "mismatch_sweep", "LOSS_FACTOR"]
+__all__ = ["scaled_plant", "tracking_lost", "MismatchPoint", "mismatch_sweep", "LOSS_FACTOR",
+           "payload_plant", "IMPERFECTIONS", "imperfection_cases", "imperfection_run",
+           "imperfection_study"]
 
 #: tracking is lost when the late error exceeds this multiple of the nominal run's
 LOSS_FACTOR = 10.0
@@ -121,3 +132,137 @@ def mismatch_sweep(controller, factors, t_final=10.0, hold="torque",
                   criterion=criterion, window=window)
     nominal = points[factors.index(1.0)]
     return [MismatchPoint(f, p, tracking_lost(p, nominal)) for f, p in zip(factors, points)]
+
+
+#: the imperfection study's grid: noise σ on θ (rad) and on p* (m), the seeds, the filter's
+#: τ (s, twice the paper's period), the torque limits (fractions of the nominal peak of
+#: each joint) and the payloads at p (fractions of the arm's mass)
+IMPERFECTIONS = {"noise": (0.0, 1e-3), "seeds": (0, 1, 2), "filter_tau": 0.1,
+                 "torque": (0.99, 0.95, 0.9), "payload": (1e-4, 1e-3, 1e-2)}
+
+
+def payload_plant(model: ArmModel, mass: float) -> ArmModel:
+    """``model`` with a point mass at p, lumped into the last link (its mass, centre of
+    mass and inertia about the new centre by the parallel-axis theorem).
+
+    Parameters
+    ----------
+    model : ArmModel
+        The nominal arm.
+    mass : float
+        The payload (kg, > 0).
+
+    Returns
+    -------
+    ArmModel
+        The arm with the payload; its mass matrix is the nominal one plus m JᵀJ (J of p).
+    """
+    if not (isinstance(mass, (int, float, np.floating)) and np.isfinite(mass) and mass > 0):
+        raise ValueError(f"mass must be a positive number of kilograms, got {mass!r}")
+    last = model.links[-1]
+    c_link, c_load = np.asarray(last.com, dtype=float), np.asarray(model.tool_xyz, float)
+    total = last.mass + mass
+    com = (last.mass * c_link + mass * c_load) / total
+
+    def shift(m, d):
+        return m * (float(d @ d) * np.eye(3) - np.outer(d, d))
+
+    inertia = np.asarray(last.inertia, float) + shift(last.mass, c_link - com) + \
+        shift(mass, c_load - com)
+    link = dataclasses.replace(last, mass=total, com=tuple(com), inertia=inertia)
+    return dataclasses.replace(model, links=model.links[:-1] + (link,),
+                               name=f"{model.name} + {mass:.3g} kg at p")
+
+
+def imperfection_cases() -> list:
+    """The cases of :func:`imperfection_study`, as ``(family, variant, level, seed)``.
+
+    Returns
+    -------
+    list of tuple
+        ``("joint" | "target", "raw" | "filtered", σ, seed)`` (one seed where σ = 0),
+        ``("torque", "", fraction, 0)`` and ``("payload", "", fraction, 0)``.
+    """
+    g = IMPERFECTIONS
+    cases = [(family, variant, level, seed) for family in ("joint", "target")
+             for variant in ("raw", "filtered") for level in g["noise"]
+             for seed in (g["seeds"] if level else g["seeds"][:1])]
+    return cases + [("torque", "", f, 0) for f in g["torque"]] + \
+        [("payload", "", f, 0) for f in g["payload"]]
+
+
+def imperfection_run(case, controller, t_final=10.0, peak=None):
+    """One run of :func:`imperfection_study` (Q held at T = 0.05 s), measured.
+
+    Parameters
+    ----------
+    case : tuple
+        One of :func:`imperfection_cases`.
+    controller : VelocityAccelerationController
+        The paper's controller (nominal model).
+    t_final : float
+        The horizon (s).
+    peak : array (N,), optional
+        The nominal run's peak |Q_i| per joint (needed by the torque limits).
+
+    Returns
+    -------
+    robot.comparison.ComparisonRun
+    """
+    from .comparison import measure
+    from .sensing import JointSensor, SampledTarget
+    family, variant, level, seed = case
+    tau = IMPERFECTIONS["filter_tau"] if variant == "filtered" else None
+    ctrl, kw = controller, {}
+    if family == "joint":
+        kw["sensor"] = JointSensor(noise=level, filter_tau=tau, seed=seed)
+    elif family == "target":
+        ctrl = dataclasses.replace(controller, target=SampledTarget(
+            controller.target, 0.05, noise=level, filter_tau=tau, seed=seed))
+    elif family == "torque":
+        if peak is None:
+            raise ValueError("peak: the torque limits need the nominal run's peak torques")
+        kw["torque_limit"] = level * np.asarray(peak, dtype=float)
+    elif family == "payload":
+        total = sum(link.mass for link in controller.model.links)
+        kw["plant"] = payload_plant(controller.model, level * total)
+    else:
+        raise ValueError(f"case: unknown family {family!r}")
+    run = simulate(ctrl, t_final, period=0.05, hold="torque", **kw)
+    return measure("paper", run, controller.model)
+
+
+def imperfection_study(controller, t_final=10.0, executor=None) -> dict:
+    """The paper's law under every case of :func:`imperfection_cases`.
+
+    Parameters
+    ----------
+    controller : VelocityAccelerationController
+        The paper's controller.
+    t_final : float
+        The horizon (s).
+    executor : concurrent.futures.Executor, optional
+        Where the runs go (default the local process pool).
+
+    Returns
+    -------
+    dict
+        ``nominal``: the unperturbed run's measures; ``cases``: a list of
+        ``(case, measures, lost)`` with measures a dict of the scalar fields of
+        :class:`robot.comparison.ComparisonRun` and ``lost`` by :data:`LOSS_FACTOR`.
+    """
+    from .comparison import measure
+    nominal_run = simulate(controller, t_final, period=0.05, hold="torque")
+    nominal = measure("paper", nominal_run, controller.model)
+    peak = np.abs(nominal_run.Q).max(axis=0)
+    cases = imperfection_cases()
+    runs = pmap(imperfection_run, cases, executor, controller=controller, t_final=t_final,
+                peak=peak)
+
+    def scalars(r):
+        return {k: v for k, v in vars(r).items() if k not in ("t", "err", "d_a")}
+
+    return {"nominal": scalars(nominal),
+            "cases": [(case, scalars(r), (not r.finished)
+                       or r.steady_error > LOSS_FACTOR * nominal.steady_error)
+                      for case, r in zip(cases, runs)]}

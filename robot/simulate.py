@@ -205,11 +205,11 @@ def _new_log():
     return {k: [] for k in _LOG_KEYS}
 
 
-def _log_row(log, controller, t, theta, dtheta, phi, out):
-    """Append the state at t and the controls ``out`` computed there."""
+def _log_row(log, target, t, theta, dtheta, phi, out):
+    """Append the state at t and the controls ``out`` computed there (p*, from ``target``)."""
     J = out.J
     Jp = J.T @ np.linalg.solve(J @ J.T, J)
-    ps = controller.target.jet(t)[0]
+    ps = target.jet(t)[0]
     for key, val in (("t", t), ("theta", theta), ("dtheta", dtheta), ("phi", phi),
                      ("Q", out.Q), ("dphi", out.dphi), ("ddtheta", out.ddtheta), ("p", out.p),
                      ("p_star", ps),
@@ -217,6 +217,34 @@ def _log_row(log, controller, t, theta, dtheta, phi, out):
                      ("active", out.active), ("cond_J", out.cond_J),
                      ("null_speed", np.linalg.norm(dtheta - Jp @ dtheta))):
         log[key].append(np.array(val, dtype=float) if key != "active" else val)
+
+
+def _as_true(controller, target, out, t, theta, phi, n_star):
+    """``out`` with p, J and D of the true state and target, for the log (the controller
+    computed from measurements or estimates)."""
+    backend = controller.backend
+    f = backend.frames(theta)
+    J = backend.jacobian(theta, f)
+    n = backend.pointing(theta, phi, f)[0]
+    if n_star is None:
+        d = np.asarray(target.jet(t)[0]) - f.p
+        n_star = d / np.linalg.norm(d)
+    D = 0.5 * float((n_star - n) @ (n_star - n))
+    return dataclasses.replace(out, p=f.p, J=J, D=D)
+
+
+def _torque_limit(torque_limit, dof, hold):
+    if torque_limit is None:
+        return None
+    if hold != "torque":
+        raise ValueError("torque_limit: the held-θ̈ run (hold='acceleration') applies no "
+                         "torque; pass torque_limit only with hold='torque'")
+    lim = np.broadcast_to(np.asarray(torque_limit, dtype=float), (dof,)) \
+        if np.ndim(torque_limit) == 0 else np.asarray(torque_limit, dtype=float)
+    if lim.shape != (dof,) or not np.all(np.isfinite(lim)) or not np.all(lim > 0):
+        raise ValueError(f"torque_limit must be a positive number or {dof} positive numbers "
+                         f"(N·m), got {torque_limit!r}")
+    return lim
 
 
 def _result(log, **kw):
@@ -289,7 +317,8 @@ def hold_period(plant: Dynamics, hold, t, theta, dtheta, out, period, settings):
 def simulate(controller: VelocityAccelerationController, t_final=10.0, period=0.05,
              hold="torque", theta0=THETA0, dtheta0=None, phi0=PHI0,
              settings: SolverSettings | None = None, max_speed=1e3, plant=None,
-             grasp_radius=None, dphi0=None, reach="refuse", delay=0):
+             grasp_radius=None, dphi0=None, reach="refuse", delay=0, sensor=None,
+             torque_limit=None):
     """Run the sampled closed loop from (θ0, θ̇0, φ0) for ``t_final`` seconds.
 
     ``delay`` (0 or 1 periods, not in the paper): a computation delay. With 1 the controls
@@ -301,6 +330,15 @@ def simulate(controller: VelocityAccelerationController, t_final=10.0, period=0.
     ‖p* − p‖ < r the orientation target is frozen at the n* of that sample, so the
     gripper keeps its approach direction instead of following the direction of a
     small, turning lag vector; d_a is then measured against the frozen n*.
+
+    ``sensor`` (not in the paper): a :class:`robot.sensing.JointSensor`; the controller
+    then computes from the measured θ and the estimated θ̇, while the log keeps the true
+    state, p, p*, ‖p* − p‖ and d_a. A target that estimates another
+    (:class:`robot.sensing.SampledTarget`, whose ``truth`` is the true target) is logged
+    against its truth too.
+
+    ``torque_limit`` (held-torque runs only, not in the paper): |Q_i| ≤ limit_i, a number or
+    one per joint; the applied, saturated Q is what the log holds.
 
     ``plant`` (held-torque runs only): what the arm really is, when it differs from what
     the law assumes. None: the controller's backend; a backend name of
@@ -341,6 +379,10 @@ def simulate(controller: VelocityAccelerationController, t_final=10.0, period=0.
         there with status ``unreachable``.
     delay : {0, 1}
         See above.
+    sensor : JointSensor, optional
+        See above.
+    torque_limit : float or array (N,), optional
+        See above.
 
     Returns
     -------
@@ -360,8 +402,14 @@ def simulate(controller: VelocityAccelerationController, t_final=10.0, period=0.
                              f"gripper rates, got {dphi0!r}")
     if delay not in (0, 1):
         raise ValueError(f"delay must be 0 or 1 (periods), got {delay!r}")
+    limit = _torque_limit(torque_limit, controller.model.dof, hold)
+    if sensor is not None and not hasattr(sensor, "stream"):
+        raise ValueError(f"sensor must be a robot.sensing.JointSensor, got "
+                         f"{type(sensor).__name__}")
     steps, theta, dtheta, phi = check_run(controller, t_final, period, theta0, dtheta0, phi0,
                                           reach)
+    measure = None if sensor is None else sensor.stream(period, theta, dtheta)
+    truth = getattr(controller.target, "truth", None)
     pending = None
     model = controller.model
     N = model.dof
@@ -384,7 +432,8 @@ def simulate(controller: VelocityAccelerationController, t_final=10.0, period=0.
                 d = controller.target.jet(t)[0] - kinematics.gripper_root(model, theta)
                 if np.linalg.norm(d) < grasp_radius:
                     n_star, grasp_time = d / np.linalg.norm(d), t
-            out = controller(t, theta, dtheta, phi, n_star=n_star, period=period,
+            th_c, dth_c = (theta, dtheta) if measure is None else measure(k, theta, dtheta)
+            out = controller(t, th_c, dth_c, phi, n_star=n_star, period=period,
                              was_active=was_active)
             was_active = out.active
             if k == 0 and dphi0 is not None:
@@ -395,9 +444,14 @@ def simulate(controller: VelocityAccelerationController, t_final=10.0, period=0.
                                             f"(t = 0, nothing was simulated): {exc}") from None
             status, message = "singular", str(exc)
             break
+        if limit is not None:
+            out = dataclasses.replace(out, Q=np.clip(out.Q, -limit, limit))
         if delay:                   # act with the previous period's controls
             out, pending = (out if pending is None else pending), out
-        _log_row(log, controller, t, theta, dtheta, phi, out)
+        target = truth or controller.target
+        logged = out if measure is None and truth is None else \
+            _as_true(controller, target, out, t, theta, phi, n_star)
+        _log_row(log, target, t, theta, dtheta, phi, logged)
         if k == steps:
             break
         run = hold_period(plant, hold, t, theta, dtheta, out, period, settings)
