@@ -272,7 +272,7 @@ def _index(version: str, lessons: list[str]) -> str:
         "student version: the exercises have answer cells and checks, no solutions"
     return f"""# Zhang & Huang (1985): the course
 
-The five lessons of the course on *A Feedback Tracking System for Robot* (Zhang Hongtao and
+The six lessons of the course on *A Feedback Tracking System for Robot* (Zhang Hongtao and
 Huang Lin, 1985), executed, in the {label}. Each lesson is a Jupyter notebook of the
 repository's `notebooks/` folder; run it live with `pip install -e ".[notebooks]"` and
 `jupyter lab notebooks/`.

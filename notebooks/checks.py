@@ -577,3 +577,94 @@ def _ex_05_3():
 
 _exercise("05.3", "design: grasp within the deadline", context=("controller",),
           placeholder="set `answer = dict(lam1=…, mu1=…, lam2=…, T=…)`")(_ex_05_3())
+
+
+# --- notebook 06 ----------------------------------------------------------------------------
+
+def _ex_06_1():
+    def expected(poles, x0, y0):
+        import control
+        K = control.place(np.array([[0.0, 1.0], [0.0, 0.0]]), np.array([[0.0], [1.0]]),
+                          list(poles))
+        return float(K[0, 0] * (y0 - x0))
+
+    def grade(answer, poles, x0, y0):
+        import control
+        e = expected(poles, x0, y0)
+        K = control.place(np.array([[0.0, 1.0], [0.0, 0.0]]), np.array([[0.0], [1.0]]),
+                          list(poles))
+        return compare_number("06.1", answer, e, rtol=1e-9, unit="m/s²",
+                              hints=[(float(K[0, 1] * (y0 - x0)), "that uses K₂, the "
+                                      "velocity gain; on the target ė = 0, so only the "
+                                      "position gain K₁ acts"),
+                                     (float(K[0, 0]), "K₁ alone: multiply by the constant "
+                                      "error the target keeps, y0 − x0")],
+                              explain="the law commands ẍ = −K₁(x − y*) with the error "
+                                      "frozen: the target must accelerate at that rate.")
+    return expected, grade
+
+
+_exercise("06.1", "the acceleration of python-control's untrackable target",
+          context=("poles", "x0", "y0"))(_ex_06_1())
+
+
+def _ex_06_2():
+    def _amp(lam1, mu1, radius, omega, sign=-1.0, power=2):
+        return radius * omega**power / abs(mu1 + sign * omega**2 + 1j * lam1 * omega)
+
+    def expected(lam1, mu1, radius, omega):
+        return float(_amp(lam1, mu1, radius, omega))
+
+    def grade(answer, lam1, mu1, radius, omega):
+        e = expected(lam1, mu1, radius, omega)
+        return compare_number("06.2", answer, e, rtol=1e-3, unit="m",
+                              hints=[(_amp(lam1, mu1, 1.0, omega), "that is the lag per metre "
+                                      "of radius: multiply by R"),
+                                     (_amp(lam1, mu1, radius, omega, sign=+1.0),
+                                      "(jω)² = −ω²: the real part is μ1 − ω²"),
+                                     (_amp(lam1, mu1, radius, omega, power=1),
+                                      "the forcing is p̈*, of amplitude Rω², not Rω")],
+                              explain="without p̈* the error equation is forced by p̈*, "
+                                      "and the lag never decays (Theorem 3.1).")
+    return expected, grade
+
+
+_exercise("06.2", "the steady lag of (4.4) without p̈*",
+          context=("lam1", "mu1", "radius", "omega"))(_ex_06_2())
+
+
+def _ex_06_3():
+    def _lost(controller, fractions, t_final):
+        from robot.degradation import LOSS_FACTOR
+        from robot.simulate import simulate
+        nominal = simulate(controller, t_final)
+        peak = np.abs(nominal.Q).max(axis=0)
+        ref = nominal.err[nominal.t >= t_final - 2.0].max()
+        lost = {}
+        for f in fractions:
+            r = simulate(controller, t_final, torque_limit=f * peak)
+            late = r.err[r.t >= r.t[-1] - 2.0].max()
+            lost[f] = r.status != "ok" or late > LOSS_FACTOR * ref
+        return lost
+
+    def expected(controller, fractions, t_final=10.0):
+        lost = [f for f, gone in _lost(controller, fractions, t_final).items() if gone]
+        return max(lost) if lost else math.inf
+
+    def grade(answer, controller, fractions, t_final=10.0):
+        lost = _lost(controller, fractions, t_final)
+        gone = [f for f, g in lost.items() if g]
+        e = max(gone) if gone else math.inf
+        kept = [f for f, g in lost.items() if not g]
+        hints = ([(min(gone), "that is the smallest fraction at which tracking is lost; the "
+                   "question asks for the largest")] if gone and min(gone) != e else [])
+        hints += [(f, "tracking is kept there (late error within ten times the nominal "
+                   "run's)") for f in kept]
+        return compare_number("06.3", answer, e, rtol=1e-9, hints=hints,
+                              explain="on this reconstruction the held-Q loop has almost "
+                                      "no torque to spare.")
+    return expected, grade
+
+
+_exercise("06.3", "the largest torque limit at which tracking is lost",
+          context=("controller", "fractions"))(_ex_06_3())

@@ -164,7 +164,9 @@ def main(argv=None):
         studies = compute_studies(executor=executor)
         from . import comparison
         comparison.make(studies["comparison"], out)
-        comparison.write_table(studies["comparison"], out / "comparison.md")
+        imported = studies[f"comparison_{comparison.IMPORTED_ARM}"]
+        comparison.make(imported, out, f"comparison_{comparison.IMPORTED_ARM}")
+        comparison.write_table(studies["comparison"], out / "comparison.md", imported)
         from .studies import imperfection_table
         (out / "imperfections.md").write_text(
             "# The paper's law under imperfections (Q held, T = 0.05 s, 10 s)\n\n"

@@ -14,7 +14,7 @@ from theory.claims import Claim
 
 from .style import make_figure
 
-__all__ = ["comparison_study", "claims", "table", "plot", "make", "write_table"]
+__all__ = ["comparison_study", "as_data", "claims", "table", "plot", "make", "write_table"]
 
 #: the measures of the table: key → (column heading, format)
 COLUMNS = {
@@ -28,7 +28,11 @@ COLUMNS = {
 }
 
 
-def comparison_study(t_final=10.0, executor=None) -> dict:
+#: the imported arm the comparison also runs on (robot.arms's stated choices)
+IMPORTED_ARM = "ur5"
+
+
+def comparison_study(t_final=10.0, executor=None, arm=None) -> dict:
     """Run the five laws (:func:`robot.comparison.compare`) and keep plain data.
 
     Parameters
@@ -37,15 +41,46 @@ def comparison_study(t_final=10.0, executor=None) -> dict:
         The horizon (s).
     executor : concurrent.futures.Executor, optional
         Where the runs go (default the local process pool).
+    arm : str, optional
+        None: the paper's arm and scenario. A key of :data:`robot.arms.ARMS`: that arm from
+        its start posture on the paper's circle moved to it (:func:`robot.arms.scaled_circle`).
 
     Returns
     -------
     dict
         ``{law: {measure: value, "t", "err", "d_a": lists}}`` in the order of
-        :data:`robot.alternatives.ALTERNATIVES`.
+        :data:`robot.alternatives.ALTERNATIVES`; with ``arm``, each row also has the
+        circle's ``radius``.
+    """
+    if arm is None:
+        return as_data(compare(t_final=t_final, executor=executor))
+    from robot.arms import ARMS, START_POSTURES, scaled_circle
+    from robot.controller import VelocityAccelerationController
+    if arm not in ARMS:
+        raise ValueError(f"arm must be None or one of {sorted(ARMS)}, got {arm!r}")
+    model, theta0 = ARMS[arm](), START_POSTURES[arm]
+    target = scaled_circle(model, theta0)
+    ctrl = VelocityAccelerationController(model, target=target)
+    data = as_data(compare(ctrl, t_final=t_final, executor=executor, theta0=theta0))
+    for row in data.values():
+        row["radius"] = float(target.radius)
+    return data
+
+
+def as_data(runs) -> dict:
+    """Runs of :func:`robot.comparison.compare` as the plain data of the table and figure.
+
+    Parameters
+    ----------
+    runs : list of robot.comparison.ComparisonRun
+
+    Returns
+    -------
+    dict
+        ``{law: {measure: value, "t", "err", "d_a": lists}}``, in the order of ``runs``.
     """
     out = {}
-    for run in compare(t_final=t_final, executor=executor):
+    for run in runs:
         row = {k: v for k, v in vars(run).items() if k not in ("t", "err", "d_a")}
         row.update(t=run.t.tolist(), err=run.err.tolist(), d_a=run.d_a.tolist())
         out[run.name] = row
@@ -82,15 +117,17 @@ def table(data) -> list:
     return lines
 
 
-def write_table(data, path):
+def write_table(data, path, imported=None):
     """Write :func:`table` to ``path`` with a line on the scenario.
 
     Parameters
     ----------
     data : dict
-        What :func:`comparison_study` returns.
+        What :func:`comparison_study` returns for the paper's arm.
     path : pathlib.Path
         The Markdown file.
+    imported : dict, optional
+        What it returns for :data:`IMPORTED_ARM`: a second table.
 
     Returns
     -------
@@ -101,11 +138,16 @@ def write_table(data, path):
             "The paper's scenario: the reconstructed arm from θ0 at rest, the circle, "
             "T = 0.05 s with Q held, 10 s; every law tuned to the poles of (4.5) and (4.9) "
             "for the gripper (robot/alternatives.py).", ""] + table(data)
+    if imported:
+        text += ["", f"## On {IMPORTED_ARM.upper()} (robot.arms.{IMPORTED_ARM}())", "",
+                 "The same laws from the arm's start posture on the paper's circle moved to "
+                 "it (robot.arms.scaled_circle).", ""] + table(imported)
     path.write_text("\n".join(text) + "\n", encoding="utf-8")
     return path
 
 
-def plot(data, axes=None):
+def plot(data, axes=None, title="The paper's law and its alternatives (Q held, T = 0.05 s)",
+         bound=0.1):
     """‖p* − p‖ (log scale) and d_a against t, one curve per law; a run that stopped ends
     with a cross and says so in the legend.
 
@@ -115,6 +157,10 @@ def plot(data, axes=None):
         What :func:`comparison_study` returns.
     axes : pair of matplotlib Axes, optional
         Where to draw (default a new figure).
+    title : str
+        The upper panel's title.
+    bound : float
+        Fig. 2's bound on ‖p* − p‖ (m), drawn as a line.
 
     Returns
     -------
@@ -133,34 +179,40 @@ def plot(data, axes=None):
             axes[0].plot(t[-1], err[-1], "x", color=line.get_color(), markersize=8)
     axes[1].axhline(CLAIM_LEVEL, color="k", linewidth=0.8)
     axes[1].axvline(2.5, color="k", linewidth=0.8, linestyle=":")
-    axes[0].axhline(0.1, color="k", linewidth=0.8)
-    axes[0].set(ylabel="‖p* − p‖ [m]",
-                title="The paper's law and its alternatives (Q held, T = 0.05 s)")
+    axes[0].axhline(bound, color="k", linewidth=0.8)
+    axes[0].set(ylabel="‖p* − p‖ [m]", title=title)
     axes[0].legend(fontsize=7)
     axes[1].set(xlabel="t [s]", ylabel="d_a = ‖n* − n‖", ylim=(0, 1.0))
     return axes[0].figure
 
 
-def make(data, out_dir):
-    """Draw :func:`plot` into ``out_dir`` as ``comparison.png`` and ``.pdf``.
+def make(data, out_dir, name="comparison"):
+    """Draw :func:`plot` into ``out_dir`` as ``name``.png and .pdf.
 
     Parameters
     ----------
     data : dict
-        What :func:`comparison_study` returns.
+        What :func:`comparison_study` returns (with ``radius`` in its rows: an imported
+        arm, whose bound of Fig. 2 is 2.5 % of its circle's radius).
     out_dir : pathlib.Path
         The output folder.
+    name : str
+        The file name without extension.
 
     Returns
     -------
     list of pathlib.Path
     """
-    return make_figure(plot, data, out_dir, "comparison")
+    radius = next(iter(data.values())).get("radius")
+    if radius is None:
+        return make_figure(plot, data, out_dir, name)
+    title = f"The same laws on {IMPORTED_ARM.upper()} (Q held, T = 0.05 s)"
+    return make_figure(partial(plot, title=title, bound=0.025 * radius), data, out_dir, name)
 
 
-def _measure(results, name, key):
+def _measure(results, name, key, study="comparison"):
     studies = getattr(results, "studies", None)
-    row = (studies or {}).get("comparison", {}).get(name)
+    row = (studies or {}).get(study, {}).get(name)
     if row is None:
         return None, "run python -m paper_figures --all"
     detail = (f"peak ‖Q‖∞ {row['peak_torque']:.4g} N·m, RMS {row['rms_torque']:.4g} N·m, "
@@ -169,11 +221,16 @@ def _measure(results, name, key):
               + (f"{row['grasp_time']:.3g} s" if row["grasp_time"] is not None else "never"))
     if row["status"] != "ok":
         return float("inf"), f"the run stopped ({row['status']}) at {row['t_end']:g} s"
+    if key == "steady_ratio":
+        return row["steady_error"] / row["radius"], (
+            f"{row['steady_error']:.4g} m on a circle of radius {row['radius']:.3f} m; "
+            + detail)
     return row[key], detail
 
 
 def claims():
-    """Two claims per law: Fig. 2's error and Fig. 3's d_a, with Q held at T = 0.05 s.
+    """Two claims per law and arm (the paper's, and :data:`IMPORTED_ARM`): Fig. 2's error
+    and Fig. 3's d_a, with Q held at T = 0.05 s.
 
     Returns
     -------
@@ -191,5 +248,22 @@ def claims():
         out.append(Claim(f"compare_{name}_fig3", "d_a < 0.1 for t > 2.5 s", "Fig. 3",
                          "max d_a for t > 2.5 s, at the samples",
                          partial(_measure, name=name, key="late_d_a"), rule="below",
+                         threshold=CLAIM_LEVEL, reading=reading, fmt=".3g", group="all"))
+    from robot.arms import ARMS
+    arm_text = f"{IMPORTED_ARM.upper()} (robot.arms.{IMPORTED_ARM}())"
+    assert IMPORTED_ARM in ARMS
+    for name in ALTERNATIVES:
+        reading = {"law": LABELS[name], "arm": arm_text, "hold": "Q held", "period": 0.05}
+        out.append(Claim(f"compare_{IMPORTED_ARM}_{name}_fig2", "p approaches p* (Fig. 2's "
+                         "0.1 m on a 4 m circle, scaled: 2.5 % of the radius)", "Fig. 2",
+                         "max ‖p* − p‖ over the last 2 s / circle radius",
+                         partial(_measure, name=name, key="steady_ratio",
+                                 study=f"comparison_{IMPORTED_ARM}"),
+                         rule="below", threshold=0.025, reading=reading, fmt=".4g",
+                         group="all"))
+        out.append(Claim(f"compare_{IMPORTED_ARM}_{name}_fig3", "d_a < 0.1 for t > 2.5 s",
+                         "Fig. 3", "max d_a for t > 2.5 s, at the samples",
+                         partial(_measure, name=name, key="late_d_a",
+                                 study=f"comparison_{IMPORTED_ARM}"), rule="below",
                          threshold=CLAIM_LEVEL, reading=reading, fmt=".3g", group="all"))
     return out

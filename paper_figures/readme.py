@@ -65,8 +65,11 @@ BLOCKS = {
                                                     "verdict")),
     "degradation": (lambda ms: _prefix(ms, "degr_"), ("reading", "measured", "value",
                                                       "verdict")),
-    "comparison": (lambda ms: _prefix(ms, "compare_"), ("claim", "reading", "measured",
-                                                        "verdict")),
+    "comparison": (lambda ms: [k for k in _prefix(ms, "compare_")
+                               if not k.startswith("compare_ur5_")],
+                   ("claim", "reading", "measured", "verdict")),
+    "comparison_ur5": (lambda ms: _prefix(ms, "compare_ur5_"), ("claim", "reading", "measured",
+                                                                 "verdict")),
     "robot_extras": (lambda ms: _prefix(ms, "speed_") + _prefix(ms, "long_")
                      + ["density_invariance", "no_gravity_end"], ("measured", "reading", "value")),
 }

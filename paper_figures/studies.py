@@ -26,7 +26,7 @@ from theory.claims import Claim
 from theory.error_dynamics import ErrorDynamics
 
 from .comparison import claims as comparison_claims
-from .comparison import comparison_study
+from .comparison import IMPORTED_ARM, comparison_study
 
 __all__ = ["compute_studies", "claims", "CONVERGENCE_PERIODS", "RECONSTRUCTIONS",
            "real_arm_study", "ARM_TEXT"]
@@ -137,8 +137,8 @@ def compute_studies(t_final=10.0, convergence_periods=CONVERGENCE_PERIODS, pairs
     -------
     dict
         ``convergence``, ``remedies``, ``reconstructions``, ``real_arms``,
-        ``degradation`` and ``comparison``: plain data (numbers, strings, lists) for the
-        claims.
+        ``degradation``, ``comparison`` and ``comparison_ur5``: plain data (numbers,
+        strings, lists) for the claims.
     """
     ctrl = VelocityAccelerationController(paper_robot())
     out = {"convergence": {}, "remedies": {}, "reconstructions": {}, "real_arms": {},
@@ -160,7 +160,9 @@ def compute_studies(t_final=10.0, convergence_periods=CONVERGENCE_PERIODS, pairs
     out["degradation"] = degradation_study(ctrl, t_final, executor)
     progress("  degradation: done")
     out["comparison"] = comparison_study(t_final, executor)
-    progress("  the paper's law against its alternatives: done")
+    out[f"comparison_{IMPORTED_ARM}"] = comparison_study(t_final, executor, arm=IMPORTED_ARM)
+    progress("  the paper's law against its alternatives (the paper's arm and "
+             f"{IMPORTED_ARM.upper()}): done")
     return out
 
 

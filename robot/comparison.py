@@ -51,9 +51,9 @@ class ComparisonRun:
     late_d_a : float or None
         Max d_a at the samples for t > 2.5 s (None: the run ended before).
     peak_torque, rms_torque : float
-        max |Q_i| over the samples, and the RMS over the samples of ‖Q‖/√N (N·m).
+        max ``|Q_i|`` over the samples, and the RMS over the samples of ‖Q‖/√N (N·m).
     peak_speed : float
-        max |θ̇_i| (rad/s).
+        max ``|θ̇_i|`` (rad/s).
     peak_self_motion, end_self_motion : float
         max and final ‖(I − J⁺J)θ̇‖ (rad/s).
     grasp_time : float or None

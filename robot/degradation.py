@@ -6,7 +6,7 @@
 * **Estimates** (:mod:`robot.sensing`): θ measured with noise and θ̇ from its backward
   differences, raw or filtered; the target known only by its samples, ṗ* and p̈* from
   their differences, raw or filtered.
-* **Torque limits**: every |Q_i| saturated at a fraction of the nominal run's peak of
+* **Torque limits**: every ``|Q_i|`` saturated at a fraction of the nominal run's peak of
   that joint (``simulate(..., torque_limit=)``).
 * **Computation delay**: ``robot.simulate.simulate(..., delay=1)`` applies each period's
   controls one period late; ``theory.ErrorDynamics(gains, delay=1)`` is the idealised
@@ -203,7 +203,7 @@ def imperfection_run(case, controller, t_final=10.0, peak=None):
     t_final : float
         The horizon (s).
     peak : array (N,), optional
-        The nominal run's peak |Q_i| per joint (needed by the torque limits).
+        The nominal run's peak ``|Q_i|`` per joint (needed by the torque limits).
 
     Returns
     -------

@@ -337,7 +337,7 @@ def simulate(controller: VelocityAccelerationController, t_final=10.0, period=0.
     (:class:`robot.sensing.SampledTarget`, whose ``truth`` is the true target) is logged
     against its truth too.
 
-    ``torque_limit`` (held-torque runs only, not in the paper): |Q_i| ≤ limit_i, a number or
+    ``torque_limit`` (held-torque runs only, not in the paper): ``|Q_i| ≤ limit_i``, a number or
     one per joint; the applied, saturated Q is what the log holds.
 
     ``plant`` (held-torque runs only): what the arm really is, when it differs from what

@@ -182,9 +182,8 @@ def test_the_table_and_the_figure_show_a_stopped_run_as_an_outcome(tmp_path):
     matplotlib.use("Agg")
     from paper_figures import comparison
     rows = compare(CTRL, 3.0, names=("paper", "no_feedforward"), executor=SerialExecutor())
-    data = {r.name: {**{k: v for k, v in vars(r).items() if k not in ("t", "err", "d_a")},
-                     "t": r.t.tolist(), "err": r.err.tolist(), "d_a": r.d_a.tolist()}
-            for r in rows}
+    data = comparison.as_data(rows)
+    assert data["paper"]["err"] == rows[0].err.tolist()
     lines = comparison.table(data)
     assert len(lines) == 4 and all(ln.count("|") == lines[0].count("|") for ln in lines)
     stopped = lines[3]

@@ -39,8 +39,11 @@ CONTEXT = {
     "05.1": dict(controller=CTRL, t_final=10.0),
     "05.2": dict(controller=CTRL, t_final=10.0),
     "05.3": dict(controller=CTRL),
+    "06.1": dict(poles=(-2.0, -3.0), x0=0.5, y0=0.0),
+    "06.2": dict(lam1=4.0, mu1=4.0, radius=4.0, omega=math.pi / 2),
+    "06.3": dict(controller=CTRL, fractions=(0.99, 0.98, 0.97, 0.95)),
 }
-NUMERIC = [e for e in CONTEXT if e not in ("01.2", "05.1", "05.2", "05.3")]
+NUMERIC = [e for e in CONTEXT if e not in ("01.2", "05.1", "05.2", "05.3", "06.3")]
 
 
 def test_every_exercise_has_a_context_here():
@@ -62,6 +65,8 @@ CLOSED = {
     "02.3": 1.0,
     "03.1": 1.6,
     "04.1": 2 * math.degrees(math.asin(0.05)),
+    "06.1": (-2.0) * (-3.0) * (0.0 - 0.5),               # K₁ = p1 p2 for s² + K₂ s + K₁
+    "06.2": 4.0 * (math.pi / 2) ** 2 / abs(complex(4.0 - (math.pi / 2) ** 2, 4.0 * math.pi / 2)),
 }
 
 
@@ -120,6 +125,10 @@ def test_a_slip_gets_its_hint(ex, slip, words):
     ("04.1", 0.1, "that is d_a"),
     ("04.1", math.radians(2 * math.degrees(math.asin(0.05))), "radians"),
     ("03.1", 1.0, "l6 = 0.8"),
+    ("06.1", -2.5, "velocity gain"),
+    ("06.2", 0.38150, "per metre"),
+    ("06.2", 4.0 * (math.pi / 2) ** 2 / abs(complex(4.0 + (math.pi / 2) ** 2, 2 * math.pi)),
+     "(jω)² = −ω²"),
 ])
 def test_exercise_specific_wrong_answers_get_their_hint(ex, wrong, words):
     r = check(ex, wrong, **CONTEXT[ex])
@@ -218,3 +227,20 @@ def test_claim_asserts_and_names_the_statement(capsys):
 def test_compare_number_tries_exercise_hints_before_slips():
     r = compare_number("xx", 4.0, 2.0, hints=[(4.0, "the specific reason")])
     assert "the specific reason" in r.message
+
+
+def test_torque_limit_check():
+    """06.3 against simulate's own runs: the largest fraction lost passes, a fraction where
+    tracking is kept gets its hint, the smallest one lost gets another."""
+    ctx = CONTEXT["06.3"]
+    right = checks.EXERCISES["06.3"].expected(**ctx)
+    from robot.simulate import simulate
+    nominal = simulate(CTRL, 10.0)
+    peak = np.abs(nominal.Q).max(axis=0)
+    late = simulate(CTRL, 10.0, torque_limit=right * peak)
+    assert late.err[late.t >= 8.0].max() > 10 * nominal.err[nominal.t >= 8.0].max()
+    assert check("06.3", right, **ctx).passed
+    r = check("06.3", 0.99, **ctx)
+    assert r.verdict == "TRY AGAIN" and "kept" in r.message, r
+    r = check("06.3", 0.95, **ctx)
+    assert r.verdict == "TRY AGAIN" and "smallest" in r.message, r

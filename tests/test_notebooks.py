@@ -33,8 +33,8 @@ def _tags(cell):
     return cell.metadata.get("tags", [])
 
 
-def test_there_are_five_lessons():
-    assert IDS == ["01", "02", "03", "04", "05"]
+def test_there_are_six_lessons():
+    assert IDS == ["01", "02", "03", "04", "05", "06"]
 
 
 # --- structure of the source ----------------------------------------------------------------
@@ -209,7 +209,8 @@ def test_fast_mode_still_shows_every_kind_of_outcome(executed):
 #: inputs the prose may state without a claim: the paper's parameters and the exercises' data
 INPUTS = {"0.05", "0.0018", "0.1", "2.5", "0.6", "1.5", "0.5", "0.8", "0.01", "0.08", "0.005",
           "0.0002", "0.0005", "0.001", "0.02", "0.075", "1.0", "3.0", "3.5", "0.3", "1e-12",
-          "9.81"}
+          "9.81",
+          "0.99", "0.98", "0.97", "0.95"}     # the torque-limit fractions of exercise 06.3
 STRUCTURAL = re.compile(
     r"\((\d\.\d+[a-z]?)(, \d\.\d+)?\)|(Theorems?|Figs?\.|Figures?|Sections?|erratum|errata|"
     r"notebooks?|Exercises?|exercise|[Ss]weeps?|question)(?:[\d.,– ]|\band\b)+"
