@@ -39,6 +39,8 @@ BLOCKS = {
                            "compare_joint_space_fig3", "compare_no_feedforward_fig2",
                            "degr_joint_filtered_0", "degr_torque_0_95", "degr_payload_0_0001"],
                ("reading", "measured", "verdict")),
+    "mr6": (lambda ms: ["mr6_theorem31", "mr6_feedforward"], ("claim", "reading", "measured",
+                                                              "verdict")),
     "theorems": (lambda ms: ["theorem33_corrected", "erratum2_reading_a", "erratum2_reading_b",
                              "theorem31_constant", "theorem31_feedforward",
                              "theorem32_two_link", "critical_period", "steady_lag"],

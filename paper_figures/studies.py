@@ -6,6 +6,7 @@ computation delay), and the paper's law against its alternatives. The computing 
 :mod:`robot.comparison`; this module runs it and declares the claims."""
 from __future__ import annotations
 
+import concurrent.futures as cf
 import re
 from functools import partial
 
@@ -140,30 +141,81 @@ def compute_studies(t_final=10.0, convergence_periods=CONVERGENCE_PERIODS, pairs
         ``degradation``, ``comparison`` and ``comparison_ur5``: plain data (numbers,
         strings, lists) for the claims.
     """
+    from robot.parallel import SerialExecutor, default_executor
+    executor = executor or default_executor()
     ctrl = VelocityAccelerationController(paper_robot())
-    out = {"convergence": {}, "remedies": {}, "reconstructions": {}, "real_arms": {},
-           "degradation": {}}
-    for hold in HOLDS:
-        out["convergence"][hold] = period_convergence(ctrl, convergence_periods, t_final, hold,
-                                                      executor=executor)
-        progress(f"  convergence in T, {HOLDS[hold]}: done")
-    for row in remedy_runs(ctrl, pairs=pairs, t_final=t_final, executor=executor):
-        out["remedies"][f"{slug(row['name'])}_{row['hold']}"] = row
-    progress(f"  remedies: {len(out['remedies'])} runs")
-    names = list(RECONSTRUCTIONS)
-    out["reconstructions"] = dict(zip(names, pmap(reconstruction_study, names, executor,
-                                                  t_final=t_final)))
-    progress("  reconstructions: done")
-    arms = list(ARMS)
-    out["real_arms"] = dict(zip(arms, pmap(real_arm_study, arms, executor, t_final=t_final)))
-    progress("  real arms: done")
-    out["degradation"] = degradation_study(ctrl, t_final, executor)
-    progress("  degradation: done")
-    out["comparison"] = comparison_study(t_final, executor)
-    out[f"comparison_{IMPORTED_ARM}"] = comparison_study(t_final, executor, arm=IMPORTED_ARM)
-    progress("  the paper's law against its alternatives (the paper's arm and "
-             f"{IMPORTED_ARM.upper()}): done")
-    return out
+    tasks = {   # key → (label, the study); each sends its runs to ``executor``
+        "mr_six_joint": ("Theorem 3.1 on Modern Robotics' law, six joints",
+                         lambda: executor.submit(mr_six_joint_study).result()),
+        "remedies": ("remedies", lambda: remedy_runs(ctrl, pairs=pairs, t_final=t_final,
+                                                     executor=executor)),
+        "convergence_torque": ("convergence in T, Q held", lambda: period_convergence(
+            ctrl, convergence_periods, t_final, "torque", executor=executor)),
+        "convergence_acceleration": ("convergence in T, θ̈ held", lambda: period_convergence(
+            ctrl, convergence_periods, t_final, "acceleration", executor=executor)),
+        "reconstructions": ("reconstructions", lambda: dict(zip(RECONSTRUCTIONS, pmap(
+            reconstruction_study, list(RECONSTRUCTIONS), executor, t_final=t_final)))),
+        "real_arms": ("real arms", lambda: dict(zip(ARMS, pmap(
+            real_arm_study, list(ARMS), executor, t_final=t_final)))),
+        "degradation": ("degradation", lambda: degradation_study(ctrl, t_final, executor)),
+        "comparison": ("the paper's law against its alternatives",
+                       lambda: comparison_study(t_final, executor)),
+        f"comparison_{IMPORTED_ARM}": (f"the same on {IMPORTED_ARM.upper()}",
+                                       lambda: comparison_study(t_final, executor,
+                                                                arm=IMPORTED_ARM)),
+    }
+    done = {}
+    if isinstance(executor, SerialExecutor):       # --jobs 1: one after the other, here
+        for key, (label, study) in tasks.items():
+            done[key] = study()
+            progress(f"  {label}: done")
+    else:
+        # the studies run side by side (threads that wait on the one process pool), so the
+        # pool is never idle at the end of one study while the next has runs to start
+        with cf.ThreadPoolExecutor(max_workers=len(tasks)) as threads:
+            futures = {threads.submit(study): key for key, (_, study) in tasks.items()}
+            for future in cf.as_completed(futures):
+                done[futures[future]] = future.result()
+                progress(f"  {tasks[futures[future]][0]}: done")
+    remedies = {f"{slug(row['name'])}_{row['hold']}": row for row in done.pop("remedies")}
+    convergence = {hold: done.pop(f"convergence_{hold}") for hold in HOLDS}
+    return {"convergence": convergence, "remedies": remedies, **done}
+
+
+#: the six-joint Modern Robotics run: horizon (s) and the offset y0 − θ0 of every joint (rad)
+MR6_T, MR6_OFFSET = 2.0, 0.05
+
+
+def mr_six_joint_study() -> dict:
+    """Theorem 3.1 against Modern Robotics' ``ComputedTorque`` (``ddthetalistd = 0``,
+    ``Ki = 0``) on the paper's six-joint arm in its screw-axis form, confirmed by LSODA, and
+    the same function given θ̈_d on that target.
+
+    Returns
+    -------
+    dict
+        ``{"status": "missing"}`` without ``modern_robotics`` (the ``studies`` extra);
+        else ``status``, ``relative_deviation`` (of the error from g(x0) − y0, construction),
+        ``confirmed`` (the separate solve's deviation / ‖e0‖), ``tracking_gap`` (max over t
+        of | ‖e(t)‖ − ‖e0‖(2e^−t − e^−2t) | / ‖e0‖ with θ̈_d) and ``seconds``.
+    """
+    import importlib.util
+    import time
+
+    from robot.foreign_laws import mr_theorem31
+    from robot.simulate import THETA0
+    if importlib.util.find_spec("modern_robotics") is None:
+        return {"status": "missing"}
+    t0 = time.perf_counter()
+    offset = np.full(6, MR6_OFFSET)
+    r = mr_theorem31(paper_robot(), THETA0, offset, MR6_T)
+    e0 = float(np.linalg.norm(offset))
+    w = r.confirmation.with_feedforward
+    gap = np.abs(w.error_norm - e0 * (2 * np.exp(-w.t) - np.exp(-2 * w.t))).max() / e0
+    return {"status": r.counterexample.status,
+            "relative_deviation": float(r.counterexample.relative_deviation),
+            "confirmed": float(r.confirmation.max_deviation / e0),
+            "tracking_gap": float(gap), "seconds": time.perf_counter() - t0}
 
 
 def _delay_run(case, ctrl):
@@ -287,6 +339,19 @@ def _delay(results, hold):
                                f"{now['t_end']:g} s")
     return late["late"], (f"without the delay {now['late']:.4g} m; the idealised sampled loop "
                           f"predicts {lag[1]:.4g} m with the delay, {lag[0]:.4g} m without")
+
+
+def _mr6(results, key):
+    rec = _get(results, "mr_six_joint")
+    if rec is None:
+        return None, "run python -m paper_figures --all"
+    if rec["status"] == "missing":
+        return None, 'modern_robotics is not installed: pip install -e ".[studies]"'
+    if rec["status"] != "ok":
+        return None, f"the construction stopped ({rec['status']})"
+    return rec[key], (f"over {MR6_T:g} s, y0 = θ0 + {MR6_OFFSET:g} rad on every joint; "
+                      f"LSODA confirms to {rec['confirmed']:.2g} of ‖e0‖; with θ̈_d the error "
+                      f"follows ‖e0‖(2e^−t − e^−2t) to {rec['tracking_gap']:.2g} of ‖e0‖")
 
 
 def _imperfection(results, family, variant, level):
@@ -430,6 +495,17 @@ def claims():
                      _delay_tc, rule="new", reading={"gains": "(3, 2)"}, fmt=".3f",
                      group="all"))
     out += _imperfection_claims()
+    reading = {"law": "Modern Robotics' ComputedTorque, ddthetalistd = 0, Ki = 0",
+               "arm": "paper_robot() in screw-axis form (6 joints)"}
+    out.append(Claim("mr6_theorem31", "the error stays at g(x0) − y0", "Theorem 3.1",
+                     "max |e(t) − (g(x0) − y0)| / ‖g(x0) − y0‖",
+                     partial(_mr6, key="relative_deviation"), rule="below", threshold=1e-8,
+                     reading=reading, fmt=".2g", group="all"))
+    out.append(Claim("mr6_feedforward", "adding y*^(l) tracks the same target", "Theorem 3.3",
+                     "max |‖e(t)‖ − ‖e0‖(2e^−t − e^−2t)| / ‖e0‖, the same function given θ̈_d",
+                     partial(_mr6, key="tracking_gap"), rule="below", threshold=1e-6,
+                     reading=dict(reading, law="Modern Robotics' ComputedTorque given θ̈_d"),
+                     fmt=".2g", group="all"))
     return out + comparison_claims()
 
 

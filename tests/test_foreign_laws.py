@@ -102,3 +102,20 @@ def test_pid_law_extended_construction_and_its_cubic_target():
 
     t, e = mr_pid_run(model, parabola, th0, 10.0, Kp, Ki, Kd)
     assert np.linalg.norm(e[-1]) < 1e-3 * np.linalg.norm(e[0])
+
+
+def test_the_six_joint_study_without_modern_robotics_says_how_to_install(monkeypatch):
+    """--all's six-joint run needs the studies extra; without it the claims are not measured
+    and say what to install (the main command then keeps the gallery's values)."""
+    import importlib.util
+    from types import SimpleNamespace
+
+    from paper_figures import studies
+    real = importlib.util.find_spec
+    monkeypatch.setattr(importlib.util, "find_spec",
+                        lambda name, *a: None if name == "modern_robotics" else real(name, *a))
+    rec = studies.mr_six_joint_study()
+    assert rec == {"status": "missing"}
+    claim = next(c for c in studies.claims() if c.id == "mr6_theorem31")
+    m = claim.evaluate(SimpleNamespace(studies={"mr_six_joint": rec}))
+    assert m.verdict == "not measured" and '.[studies]' in m.detail
