@@ -19,6 +19,15 @@ __all__ = ["closed_loop_acceleration", "ClosedLoopResponse", "simulate_closed_lo
            "Confirmation", "confirm_untrackable"]
 
 
+def _cond(A):
+    """The 2-norm condition number; for a 1×1 matrix without an SVD (1, or inf at 0 or for a
+    non-finite entry), which the closed loop asks for at every right-hand side."""
+    if A.shape == (1, 1):
+        a = abs(float(A[0, 0]))
+        return 1.0 if 0.0 < a < np.inf else np.inf
+    return np.linalg.cond(A)
+
+
 def closed_loop_acceleration(system: NumericSystem, law: FeedbackLaw, t, x_jet, y_jet):
     """x^(l) of the closed loop (3.3a) at one instant, guarded.
 
@@ -46,12 +55,12 @@ def closed_loop_acceleration(system: NumericSystem, law: FeedbackLaw, t, x_jet, 
     """
     x = x_jet[0]
     J = system.jacobian(x)
-    cond_JJt = np.linalg.cond(J @ J.T)
+    cond_JJt = _cond(J @ J.T)
     if not cond_JJt < system.max_condition:
         raise StopIntegration("singular", f"J Jᵀ is singular at t = {t:.6g} "
                               f"(cond = {cond_JJt:.3g} > {system.max_condition:.3g}), x = {x}")
     P = system.input_matrix(x)
-    cond_P = np.linalg.cond(P)
+    cond_P = _cond(P)
     if not cond_P < system.max_condition:
         raise StopIntegration("singular", f"P(x) is singular at t = {t:.6g} "
                               f"(cond = {cond_P:.3g}), x = {x}")
