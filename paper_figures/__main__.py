@@ -36,26 +36,40 @@ def _merge_previous(measurements, previous_path):
             if i in measurements or i in previous}
 
 
-def _draw(module: str, blob: bytes, out: Path, **kwargs):
+def _files(draw) -> dict:
+    """Run ``draw(folder)`` in a fresh folder and return what it wrote, ``{name: bytes}``:
+    a figure job's result is its files, so the run cache can keep it like any other."""
+    import tempfile
+    matplotlib.use("Agg")
+    with tempfile.TemporaryDirectory(prefix="zh-figures-") as folder:
+        draw(Path(folder))
+        return {p.name: p.read_bytes() for p in sorted(Path(folder).iterdir())}
+
+
+def _draw(module: str, blob: bytes, **kwargs) -> dict:
     """Draw one figure module's figures from pickled data (a job of the second stage: the
     data may hold closures, so it travels as cloudpickle bytes)."""
     import importlib
     import pickle
-    matplotlib.use("Agg")
-    return importlib.import_module(module).make(pickle.loads(blob), out, **kwargs)
+    return _files(lambda folder: importlib.import_module(module).make(pickle.loads(blob),
+                                                                      folder, **kwargs))
 
 
-def _animate(result, model, out: Path, n_frames: int, name: str):
-    matplotlib.use("Agg")
+def _animate(result, model, n_frames: int, name: str) -> dict:
     from .animation import make
-    return make(result, model, out, n_frames, name)
+    return _files(lambda folder: make(result, model, folder, n_frames, name))
 
 
-def _draw_theory(blob: bytes, out: Path):
+def _draw_theory(blob: bytes) -> dict:
     import pickle
-    matplotlib.use("Agg")
+
     from .theory_figures import make
-    return make(out, data=pickle.loads(blob))
+    return _files(lambda folder: make(folder, data=pickle.loads(blob)))
+
+
+def _draw_fig1() -> dict:
+    from . import fig1_robot
+    return _files(fig1_robot.make)
 
 
 def main(argv=None):
@@ -87,7 +101,7 @@ def main(argv=None):
         return 0
     matplotlib.use("Agg")
     from theory.claims import evaluate, to_json
-    from . import (fig1_robot, fig2_position_error, fig3_direction_error, fig_controls,
+    from . import (fig2_position_error, fig3_direction_error, fig_controls,
                    fig_hold_modes, fig_long_horizon, fig_theorem32_robot, report, robot_runs,
                    theory_figures)
     from .claims import CLAIMS, Results
@@ -115,7 +129,7 @@ def main(argv=None):
     # longest first (the pool starts jobs in order): a shorter makespan on few cores
     todo.sort(key=lambda j: -COST.get(j.name.split(":")[1], 1.0))
     if "fig1" in wanted:
-        todo.append(Job("draw:fig1", fig1_robot.make, (out,), cacheable=False))
+        todo.append(Job("draw:fig1", _draw_fig1))
     theory_names = {j.name for j in todo if j.name.startswith("theory:")}
     # the robot group's figures wait for all its runs (not for the animation's alone)
     robot_names = {j.name for j in todo if j.name.startswith("robot:")} \
@@ -127,21 +141,19 @@ def main(argv=None):
     def then(name, res):
         """Start what a finished job unblocks: ΔD per period once both held runs are in,
         each group's figures once its runs are in, an animation once its run is in."""
-        new = [Job(f"draw:animation:{file}", _animate, (res[name], ctrl.model, out, n, file),
-                   cacheable=False) for run, n, file in animations if run == name]
+        new = [Job(f"draw:animation:{file}", _animate, (res[name], ctrl.model, n, file))
+               for run, n, file in animations if run == name]
         if robot_names and name in held and held <= res.keys() and "budgets" not in made:
             made["budgets"] = True
             new += robot_runs.budget_jobs(ctrl, {h: res[f"robot:{h}"] for h in
                                                  ("torque", "acceleration")})
         if name in theory_names and theory_names <= res.keys() and "theory" not in made:
             made["theory"] = theory_figures.assemble(res)
-            new.append(Job("draw:theory", _draw_theory,
-                           (cloudpickle.dumps(made["theory"]), out), cacheable=False))
+            new.append(Job("draw:theory", _draw_theory, (cloudpickle.dumps(made["theory"]),)))
         if name in robot_names and robot_names <= res.keys() and "robot" not in made:
             data = made["robot"] = robot_runs.assemble(ctrl, t_final, res, {})
             blob = cloudpickle.dumps(data)
-            new += [Job(f"draw:{fig.__name__}", _draw, (fig.__name__, blob, out),
-                        cacheable=False)
+            new += [Job(f"draw:{fig.__name__}", _draw, (fig.__name__, blob))
                     for fig in (fig2_position_error, fig3_direction_error, fig_controls,
                                 fig_hold_modes, fig_theorem32_robot, fig_long_horizon)]
             for key, file in (("torque", "simulation.csv"),
@@ -151,6 +163,10 @@ def main(argv=None):
         return new
 
     results = run_jobs(todo, executor, cache, desc="runs and figures", then=then)
+    for name, files in results.items():             # the figures' files, drawn or cached
+        if name.startswith("draw:"):
+            for file, data in files.items():
+                (out / file).write_bytes(data)
     theory_data = made.get("theory")
     if "robot" in wanted:
         robot_data = dataclasses.replace(made["robot"], budgets={

@@ -103,9 +103,10 @@ def budget_jobs(ctrl, runs) -> list:
 def assemble(ctrl, t_final, results: dict, budgets: dict) -> RobotResults:
     """:class:`RobotResults` from the results of :func:`jobs` and :func:`budget_jobs`."""
     model = ctrl.model
-    runs = {k.split(":", 1)[1]: v for k, v in results.items()
-            if k.count(":") == 1 and k.split(":")[1] in ("torque", "acceleration", "continuous",
-                                                        "grasp")}
+    # a fixed order, whatever order the jobs finished in: the figures' data, pickled, is part
+    # of their cache key
+    runs = {k: results[f"robot:{k}"] for k in ("torque", "acceleration", "continuous", "grasp")
+            if f"robot:{k}" in results}
     choices = {name: results[f"robot:choice:{name}"] for name in CHOICES
                if f"robot:choice:{name}" in results}
     long = {name: results[f"robot:long:{name}"] for name in _long_cases(ctrl, ctrl)

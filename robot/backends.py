@@ -260,11 +260,34 @@ class GeneratedDynamics(_Base):
 
     def __init__(self, model: ArmModel, compiler: str = "python"):
         super().__init__(model)
-        self.code = compiled_dynamics(model, compiler)
-        self.kinematics_code = compiled_kinematics(model, compiler)
+        if compiler == "llvm":
+            import importlib.util
+            if importlib.util.find_spec("symengine") is None:
+                raise ImportError("backend='llvm' needs symengine: pip install -e \".[fast]\"")
+        self._compiler = compiler
         self.name = "generated" if compiler == "python" else "llvm"
         self.quiet = compiler == "llvm"
         self._zeros = np.zeros(model.dof)
+
+    # the code is generated on first use (then cached per process by robot.codegen): a
+    # controller built only to name a job, whose result the run cache already holds,
+    # never pays for it
+    @property
+    def code(self):
+        """The generated dynamics (:func:`robot.codegen.compiled_dynamics`)."""
+        code = self.__dict__.get("_code")
+        if code is None:
+            code = self.__dict__["_code"] = compiled_dynamics(self.model, self._compiler)
+        return code
+
+    @property
+    def kinematics_code(self):
+        """The generated kinematics (:func:`robot.codegen.compiled_kinematics`)."""
+        code = self.__dict__.get("_kinematics_code")
+        if code is None:
+            code = self.__dict__["_kinematics_code"] = compiled_kinematics(self.model,
+                                                                           self._compiler)
+        return code
 
     def frames(self, theta, dtheta=None):
         """Frames, J and h1 (at ``dtheta``, default 0) from one call of the generated

@@ -126,6 +126,12 @@ def test_main_reuses_the_cache_and_no_cache_bypasses_it(tmp_path, capsys):
     assert sorted(p.name for p in cache.iterdir()) == entries        # all answered
     assert (tmp_path / "a" / "simulation.csv").read_bytes() == \
         (tmp_path / "b" / "simulation.csv").read_bytes()
+    # the figures too come from the cache (a figure job's result is its files), the same bytes
+    figures = sorted(p.name for p in (tmp_path / "a").glob("*.png"))
+    assert len(figures) >= 5
+    assert sorted(p.name for p in (tmp_path / "b").glob("*.png")) == figures
+    for name in figures:
+        assert (tmp_path / "a" / name).read_bytes() == (tmp_path / "b" / name).read_bytes()
     shutil.rmtree(cache)
     main(["--out", str(tmp_path / "c"), "--no-cache", "--fast", "--only", "robot",
           "--jobs", "1", "--cache-dir", str(cache)])
