@@ -633,8 +633,21 @@ _exercise("06.2", "the steady lag of (4.4) without p̈*",
           context=("lam1", "mu1", "radius", "omega"))(_ex_06_2())
 
 
+#: the runs of 06.3, kept for the controller object they were made for (its expected answer
+#: and its grading then need one set of runs, not two)
+_LOST_RUNS: list = []
+
+
 def _ex_06_3():
     def _lost(controller, fractions, t_final):
+        for c, f, t, lost in _LOST_RUNS:
+            if c is controller and f == tuple(fractions) and t == t_final:
+                return lost
+        lost = _lost_runs(controller, fractions, t_final)
+        _LOST_RUNS[:] = [(controller, tuple(fractions), t_final, lost)]
+        return lost
+
+    def _lost_runs(controller, fractions, t_final):
         from robot.degradation import LOSS_FACTOR
         from robot.simulate import simulate
         nominal = simulate(controller, t_final)
