@@ -71,6 +71,7 @@ def test_computed_torque_without_feedforward_never_catches_its_target():
                                e0 * (2 * np.exp(-t) - np.exp(-2 * t)), atol=1e-6)
 
 
+@pytest.mark.slow
 def test_pid_law_extended_construction_and_its_cubic_target():
     """Ki ≠ 0: the law's integral appended to (3.5). The error still never moves, the integral
     grows as offset·t, and the target is the cubic y0 + ½(K_p + K_i)·offset t² +

@@ -86,9 +86,14 @@ CHAINS = [("paper robot, joints 1-2", lambda: _truncated_paper_robot(2)),
           ("paper robot, joints 1-3", lambda: _truncated_paper_robot(3)),
           ("random oblique 2-link chain", lambda: _random_chain(2, 1)),
           ("random 3-link chain", lambda: _random_chain(3, 2, oblique=False))]
+#: the random chains' symbolic Euler–Lagrange derivations take seconds: marked slow (they
+#: still run in the default suite; ``-m "not slow"`` keeps the paper robot's two)
+SLOW_CHAINS = {"random oblique 2-link chain", "random 3-link chain"}
 
 
-@pytest.mark.parametrize("name,build", CHAINS, ids=[c[0] for c in CHAINS])
+@pytest.mark.parametrize("name,build", [
+    pytest.param(*c, marks=pytest.mark.slow) if c[0] in SLOW_CHAINS else c for c in CHAINS],
+    ids=[c[0] for c in CHAINS])
 def test_dynamics_match_euler_lagrange(name, build):
     model = build()
     A_el, B_el = lagrangian_dynamics(model)

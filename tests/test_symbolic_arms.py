@@ -110,6 +110,7 @@ def test_theorem33_on_real_arm_dynamics(make):
     assert not identity_test(sys_, ex.gains, drop_feedforward(sys_, law)).holds
 
 
+@pytest.mark.slow
 def test_the_form_41_gives_the_same_law_as_p_equal_a_inverse():
     """from_dynamics writes u = A J₁(r − φ) + B with no inverse; the generic constructor with
     P = A⁻¹ and f̃ = −A⁻¹B (sympy's own inverse) must give the same law, numerically."""
