@@ -96,19 +96,21 @@ def _cell(row, key):
     return format(value, COLUMNS[key][1])
 
 
-def table(data) -> list:
+def table(data, first="law") -> list:
     """The comparison as Markdown lines, one row per law.
 
     Parameters
     ----------
     data : dict
-        What :func:`comparison_study` returns.
+        What :func:`comparison_study` returns (rows with a ``label``).
+    first : str
+        The heading of the first column.
 
     Returns
     -------
     list of str
     """
-    head = ["law", "outcome"] + [COLUMNS[k][0] for k in COLUMNS]
+    head = [first, "outcome"] + [COLUMNS[k][0] for k in COLUMNS]
     lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     for name, row in data.items():
         outcome = "ok" if row["status"] == "ok" else f"{row['status']} at {row['t_end']:g} s"

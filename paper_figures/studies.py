@@ -398,7 +398,7 @@ def imperfection_table(rec) -> list:
                 "torque": f"each Q_i saturated at {level:g} × its nominal peak",
                 "payload": f"payload {level:g} × arm mass"}[family]
         rows[f"{family}_{variant}_{level}_{seed}"] = dict(m, label=what)
-    return table(rows)
+    return table(rows, first="case")
 
 
 def _delay_tc(results):

@@ -168,7 +168,7 @@ def test_the_imperfection_table_lists_every_run_with_its_outcome():
                                                        steady_error=float("inf")), True),
                      (("torque", "", 0.9, 0), dict(row), False)]}
     lines = imperfection_table(rec)
-    assert len(lines) == 5 and lines[2].startswith("| nominal")
+    assert len(lines) == 5 and lines[2].startswith("| nominal") and lines[0].startswith("| case")
     assert "seed 2" in lines[3] and lines[3].count("diverged at 9.65 s") == 2
     assert "saturated at 0.9 × its nominal peak" in lines[4]
 
