@@ -150,3 +150,57 @@ def test_why_the_default_law_is_the_damped_one():
     ok = untrackable_target(s, damped_law(s, ex.gains, ex.gains), ex.x0, ex.y0, 5.0,
                             ex.parameter_values)
     assert ok.ok
+
+
+# --- the arm's form (4.1) in a file ---------------------------------------------------------
+
+DYNAMICS = ROOT / "theory" / "files" / "pendulum_dynamics.toml"
+
+
+def test_a_file_in_the_form_41_is_the_same_system_and_gives_the_same_run(capsys):
+    """theory/files/pendulum_dynamics.toml writes pendulum.toml's system as A ẍ + B = u:
+    P = A⁻¹ and f̃ = −A⁻¹B agree, the system keeps A and B, and the check prints the same
+    Theorem 3.1 run."""
+    import numpy as np
+
+    from theory.systemfile import load_system_file
+    a, b = load_system_file(EXAMPLE), load_system_file(DYNAMICS)
+    assert b.system.bias is not None and a.system.bias is None
+    na, nb = a.system.numeric(a.parameter_values), b.system.numeric(b.parameter_values)
+    for x, dx in np.random.default_rng(5).uniform(-3, 3, (5, 2)):
+        jet = np.array([[x], [dx]])
+        assert np.allclose(na.input_matrix([x]), nb.input_matrix([x]), rtol=1e-12)
+        assert np.allclose(na.drift(jet), nb.drift(jet), rtol=1e-12, atol=1e-12)
+    code_a, out_a, _ = run(["check", EXAMPLE], capsys)
+    code_b, out_b, _ = run(["check", DYNAMICS], capsys)
+    assert code_a == code_b == 0
+    line = next(ln for ln in out_a.splitlines() if ln.startswith("Theorem 3.1"))
+    assert line in out_b.splitlines()
+    assert "Theorem 3.3, law (3.8) corrected, gains (3.0, 2.0): holds" in out_b
+
+
+FORM_41 = """
+states = ["x"]
+order = 2
+{dynamics}
+output = ["x"]
+[parameters]
+m = 2.0
+"""
+
+
+@pytest.mark.parametrize("dynamics, field", [
+    ('mass_matrix = [["m"]]\nbias = ["0"]\ndrift = ["0"]\ninput_matrix = [["1"]]', "either drift"),
+    ('mass_matrix = [["m"]]', "one pair complete"),
+    ('drift = ["0"]', "one pair complete"),
+    ('output2 = 1', "unknown fields"),
+    ('mass_matrix = [["m", "0"]]\nbias = ["0"]', "mass_matrix: expected 1 rows of 1"),
+    ('mass_matrix = [["m"]]\nbias = ["0", "1"]', "bias: 2 entries; expected 1"),
+    ('mass_matrix = [["m + x__1"]]\nbias = ["0"]', "mass_matrix"),
+    ('mass_matrix = [["0*m"]]\nbias = ["0"]', "singular for every x"),
+])
+def test_bad_form_41_files_exit_2_naming_the_field(tmp_path, capsys, dynamics, field):
+    path = tmp_path / "arm.toml"
+    path.write_text(FORM_41.format(dynamics=dynamics))
+    code, _, err = run(["check", path], capsys)
+    assert code == 2 and field in err, err

@@ -10,6 +10,13 @@ Format (every expression a string in the file's names: ``q``, ``q__1`` for q^(1)
     input_matrix = [["2 + cos(x)"]]          # P(x), n×n
     output = ["x + sin(x)/2"]                # g(x), m ≤ n entries
 
+or, instead of ``drift`` and ``input_matrix``, the system in the form of the arm's
+dynamics (4.1), A(x) x^(l) + B(x, …, x^(l-1)) = u (:meth:`TrackingSystem.from_dynamics`;
+the Theorem 3.3 law then needs no inverse, and the fraction-free check reaches arms)::
+
+    mass_matrix = [["m*l**2"]]               # A(x), n×n, in x only
+    bias = ["m*g*l*sin(x) + c*x__1"]         # B, in x … x^(l-1)
+
     [parameters]                             # every constant, with its value
     g = 9.81
     c = 0.4
@@ -46,7 +53,10 @@ else:                                    # pragma: no cover - Python 3.10
 
 __all__ = ["SystemFile", "load_system_file", "load_law_file", "SystemFileError"]
 
-TOP_LEVEL = {"name", "states", "order", "drift", "input_matrix", "output", "parameters", "run"}
+TOP_LEVEL = {"name", "states", "order", "drift", "input_matrix", "mass_matrix", "bias",
+             "output", "parameters", "run"}
+#: the two ways to give the dynamics: (3.1) or the arm's form (4.1)
+FORMS = (("drift", "input_matrix"), ("mass_matrix", "bias"))
 RUN_KEYS = {"gains", "x0", "y0", "t_final", "shift"}
 
 
@@ -114,9 +124,15 @@ def load_system_file(path) -> SystemFile:
     if unknown:
         raise SystemFileError(f"file: unknown fields {sorted(unknown)}; expected "
                               f"{sorted(TOP_LEVEL)}")
-    for key in ("states", "order", "drift", "input_matrix", "output"):
+    for key in ("states", "order", "output"):
         if key not in raw:
             raise SystemFileError(f"{key}: missing (required)")
+    given = [form for form in FORMS if set(form) & set(raw)]
+    if len(given) != 1 or not set(given[0]) <= set(raw):
+        found = sorted(set(raw) & {key for form in FORMS for key in form})
+        raise SystemFileError(
+            "dynamics: give either drift and input_matrix (the form (3.1)) or mass_matrix and "
+            f"bias (the arm's form (4.1)), one pair complete; got {found}")
     order = raw["order"]
     if not isinstance(order, int) or isinstance(order, bool) or not 1 <= order <= 6:
         raise SystemFileError(f"order: expected an integer l from 1 to 6, got {order!r}")
@@ -144,17 +160,24 @@ def load_system_file(path) -> SystemFile:
                                   f"state)")
         return [parse_expression(e, names, f"{key}[{i}]") for i, e in enumerate(items)]
 
+    def square(key):
+        rows = _list(raw[key], key)
+        if len(rows) != n or not all(isinstance(r, list) and len(r) == n for r in rows):
+            raise SystemFileError(f"{key}: expected {n} rows of {n} expressions (square n×n), "
+                                  f"got {[len(r) if isinstance(r, list) else r for r in rows]}")
+        return [[parse_expression(e, names, f"{key}[{i}][{j}]") for j, e in enumerate(r)]
+                for i, r in enumerate(rows)]
+
     n = len(states)
-    drift = column("drift", n)
-    P_rows = _list(raw["input_matrix"], "input_matrix")
-    if len(P_rows) != n or not all(isinstance(r, list) and len(r) == n for r in P_rows):
-        raise SystemFileError(f"input_matrix: expected {n} rows of {n} expressions (square "
-                              f"n×n), got {[len(r) if isinstance(r, list) else r for r in P_rows]}")
-    P = [[parse_expression(e, names, f"input_matrix[{i}][{j}]") for j, e in enumerate(r)]
-         for i, r in enumerate(P_rows)]
     output = column("output")
-    system = TrackingSystem(states, drift, P, output, order, parameters=tuple(values),
-                            name=str(raw.get("name", Path(path).stem)))
+    name = str(raw.get("name", Path(path).stem))
+    if given[0] == ("drift", "input_matrix"):
+        system = TrackingSystem(states, column("drift", n), square("input_matrix"), output,
+                                order, parameters=tuple(values), name=name)
+    else:
+        system = TrackingSystem.from_dynamics(states, square("mass_matrix"),
+                                              column("bias", n), output, order,
+                                              parameters=tuple(values), name=name)
     run = raw.get("run", {})
     if not isinstance(run, dict) or set(run) - RUN_KEYS:
         raise SystemFileError(f"run: unknown fields {sorted(set(run) - RUN_KEYS)}; expected "
