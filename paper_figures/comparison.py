@@ -88,11 +88,11 @@ def as_data(runs) -> dict:
 
 
 def _cell(row, key):
+    if row["status"] != "ok":      # a stopped run has an outcome, not measures
+        return "–"
     value = row[key]
     if value is None:
         return "never" if key == "grasp_time" else "–"
-    if key == "steady_error" and not np.isfinite(value):
-        return f"{row['status']} at {row['t_end']:g} s"
     return format(value, COLUMNS[key][1])
 
 
@@ -251,9 +251,7 @@ def claims():
                          "max d_a for t > 2.5 s, at the samples",
                          partial(_measure, name=name, key="late_d_a"), rule="below",
                          threshold=CLAIM_LEVEL, reading=reading, fmt=".3g", group="all"))
-    from robot.arms import ARMS
     arm_text = f"{IMPORTED_ARM.upper()} (robot.arms.{IMPORTED_ARM}())"
-    assert IMPORTED_ARM in ARMS
     for name in ALTERNATIVES:
         reading = {"law": LABELS[name], "arm": arm_text, "hold": "Q held", "period": 0.05}
         out.append(Claim(f"compare_{IMPORTED_ARM}_{name}_fig2", "p approaches p* (Fig. 2's "

@@ -36,6 +36,7 @@ import numpy as np
 
 from theory.integrate import SolverSettings, StopIntegration, integrate
 
+from . import kinematics
 from .controller import VelocityAccelerationController
 from .model import ArmModel
 
@@ -195,7 +196,6 @@ class IKReference:
 
 def _ik_rates(model, theta, path_jet):
     """θ̇ = J⁺ṗ and its derivative along the motion (module docstring)."""
-    from . import kinematics
     _, dp, ddp = path_jet
     J = kinematics.jacobian(model, theta)
     M = J @ J.T
@@ -236,7 +236,6 @@ def ik_reference(model: ArmModel, target, theta0, t_final, blend_time=1.0,
     IKReference
         A singular J on the way (cond JJᵀ above 1e10) raises a ValueError with the time.
     """
-    from . import kinematics
     theta0 = np.asarray(theta0, dtype=float)
     path = BlendedTarget(target, tuple(kinematics.gripper_root(model, theta0)), blend_time)
 

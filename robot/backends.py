@@ -23,6 +23,7 @@ generated backends the frames, p, J and h1 come from one call of generated code
 
 from __future__ import annotations
 
+from functools import cached_property
 from typing import Protocol, runtime_checkable
 
 import numpy as np
@@ -272,22 +273,15 @@ class GeneratedDynamics(_Base):
     # the code is generated on first use (then cached per process by robot.codegen): a
     # controller built only to name a job, whose result the run cache already holds,
     # never pays for it
-    @property
+    @cached_property
     def code(self):
         """The generated dynamics (:func:`robot.codegen.compiled_dynamics`)."""
-        code = self.__dict__.get("_code")
-        if code is None:
-            code = self.__dict__["_code"] = compiled_dynamics(self.model, self._compiler)
-        return code
+        return compiled_dynamics(self.model, self._compiler)
 
-    @property
+    @cached_property
     def kinematics_code(self):
         """The generated kinematics (:func:`robot.codegen.compiled_kinematics`)."""
-        code = self.__dict__.get("_kinematics_code")
-        if code is None:
-            code = self.__dict__["_kinematics_code"] = compiled_kinematics(self.model,
-                                                                           self._compiler)
-        return code
+        return compiled_kinematics(self.model, self._compiler)
 
     def frames(self, theta, dtheta=None):
         """Frames, J and h1 (at ``dtheta``, default 0) from one call of the generated

@@ -14,7 +14,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import kinematics
 from .alternatives import ALTERNATIVES, make_alternative
 from .controller import VelocityAccelerationController
 from .metrics import GraspCriterion, late_direction_error, time_to_grasp
@@ -86,13 +85,7 @@ class ComparisonRun:
         return self.status == "ok"
 
 
-def _self_motion(model, theta, dtheta):
-    J = kinematics.jacobian(model, theta)
-    along = J.T @ np.linalg.solve(J @ J.T, J @ dtheta)
-    return float(np.linalg.norm(dtheta - along))
-
-
-def measure(name: str, result, model, window=2.0,
+def measure(name: str, result, window=2.0,
             criterion: GraspCriterion = GraspCriterion()) -> ComparisonRun:
     """The measures of one run of the comparison.
 
@@ -102,8 +95,6 @@ def measure(name: str, result, model, window=2.0,
         The law (a key of :data:`LABELS`).
     result : SimulationResult
         Its run.
-    model : ArmModel
-        The arm (for J in the self-motion speed).
     window : float
         The steady error is the largest ‖p* − p‖ over the last ``window`` seconds.
     criterion : GraspCriterion
@@ -116,13 +107,13 @@ def measure(name: str, result, model, window=2.0,
     r = result
     N = r.theta.shape[1]
     late = late_direction_error(r)
-    self_motion = [_self_motion(model, th, dth) for th, dth in zip(r.theta, r.dtheta)]
+    self_motion = r.null_speed          # ‖(I − J⁺J)θ̇‖ as simulate logged it, at each sample
     steady = float(r.err[r.t >= r.t[-1] - window].max()) if r.status == "ok" else float("inf")
     return ComparisonRun(
         name, LABELS[name], r.status, r.message, float(r.t[-1]), float(r.err[-1]), steady,
         late.max if late is not None else None, float(np.abs(r.Q).max()),
         float(np.sqrt(np.mean(np.sum(r.Q**2, axis=1)) / N)), float(np.abs(r.dtheta).max()),
-        max(self_motion), self_motion[-1], time_to_grasp(r, criterion),
+        float(self_motion.max()), float(self_motion[-1]), time_to_grasp(r, criterion),
         np.asarray(r.t), np.asarray(r.err), np.asarray(r.d_a))
 
 
@@ -156,7 +147,7 @@ def comparison_run(name: str, controller: VelocityAccelerationController, t_fina
     """
     law = make_alternative(name, controller, theta0, t_final, blend_time)
     run = simulate(law, t_final, period=period, hold=hold, theta0=theta0)
-    return measure(name, run, controller.model, window)
+    return measure(name, run, window)
 
 
 def compare(controller: VelocityAccelerationController | None = None, t_final=10.0,

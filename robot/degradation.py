@@ -229,7 +229,7 @@ def imperfection_run(case, controller, t_final=10.0, peak=None):
     else:
         raise ValueError(f"case: unknown family {family!r}")
     run = simulate(ctrl, t_final, period=0.05, hold="torque", **kw)
-    return measure("paper", run, controller.model)
+    return measure("paper", run)
 
 
 def imperfection_study(controller, t_final=10.0, executor=None) -> dict:
@@ -253,7 +253,7 @@ def imperfection_study(controller, t_final=10.0, executor=None) -> dict:
     """
     from .comparison import measure
     nominal_run = simulate(controller, t_final, period=0.05, hold="torque")
-    nominal = measure("paper", nominal_run, controller.model)
+    nominal = measure("paper", nominal_run)
     peak = np.abs(nominal_run.Q).max(axis=0)
     cases = imperfection_cases()
     runs = pmap(imperfection_run, cases, executor, controller=controller, t_final=t_final,

@@ -141,6 +141,7 @@ class SampledTarget:
             raise ValueError(f"period must be a positive number of seconds, got "
                              f"{self.period!r}")
         _filter_gain(self.period, self.filter_tau)
+        object.__setattr__(self, "_estimates", {})     # sample k → its estimated jet
 
     @property
     def truth(self):
@@ -182,14 +183,15 @@ class SampledTarget:
         if not t >= -1e-12:
             raise ValueError(f"a sampled target starts at t = 0; asked at t = {t}")
         k = int(np.floor(t / self.period + 1e-9))
-        a = _filter_gain(self.period, self.filter_tau)
-        T = self.period
-        # the filter's output at k is a weighted sum of the raw estimates at j ≤ k
-        first = 0 if a == 0 else max(0, k - int(np.ceil(40 / max(-np.log(a), 1e-12))))
-        p = {j: self.sample(j) for j in range(max(0, first - 2), k + 1)}
-        vel, acc = np.zeros(3), np.zeros(3)
-        for j in range(first, k + 1):
-            raw_v = (p[j] - p[j - 1]) / T if j >= 1 else np.zeros(3)
-            raw_a = (p[j] - 2 * p[j - 1] + p[j - 2]) / T**2 if j >= 2 else np.zeros(3)
-            vel, acc = a * vel + (1 - a) * raw_v, a * acc + (1 - a) * raw_a
-        return np.vstack([p[k], vel, acc])
+        # the estimates are made once per sample, in order, and kept: the controller asks
+        # for the same sample several times
+        memo, a, T = self._estimates, _filter_gain(self.period, self.filter_tau), self.period
+        for i in range(max(memo, default=-1) + 1, k + 1):
+            p, vel, acc = self.sample(i), np.zeros(3), np.zeros(3)
+            if i >= 1:
+                prev = memo[i - 1]
+                vel = a * prev[1] + (1 - a) * (p - prev[0]) / T
+                raw_a = (p - 2 * prev[0] + memo[i - 2][0]) / T**2 if i >= 2 else np.zeros(3)
+                acc = a * prev[2] + (1 - a) * raw_a
+            memo[i] = np.vstack([p, vel, acc])
+        return memo[k].copy()

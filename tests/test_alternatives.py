@@ -149,7 +149,7 @@ def test_without_feedforward_the_error_tends_to_the_linear_steady_lag_not_zero()
 
 def test_measures_are_what_they_say():
     r = simulate(CTRL, 3.0)
-    m = measure("paper", r, MODEL, window=1.0)
+    m = measure("paper", r, window=1.0)
     assert m.peak_torque == np.abs(r.Q).max()
     assert m.rms_torque == pytest.approx(np.sqrt(np.mean(r.Q**2)))
     assert m.peak_speed == np.abs(r.dtheta).max()
@@ -187,8 +187,10 @@ def test_the_table_and_the_figure_show_a_stopped_run_as_an_outcome(tmp_path):
     lines = comparison.table(data)
     assert len(lines) == 4 and all(ln.count("|") == lines[0].count("|") for ln in lines)
     stopped = lines[3]
-    assert stopped.startswith("| (b)") and stopped.count("diverged at 1.1 s") == 2
-    assert "never" in stopped and f"{data['paper']['steady_error']:.4g}" in lines[2]
+    cells = [c.strip() for c in stopped.strip("|").split("|")]
+    assert cells[0].startswith("(b)") and cells[1] == "diverged at 1.1 s"
+    assert set(cells[2:]) == {"–"}                # an outcome, no measures of a stopped run
+    assert f"{data['paper']['steady_error']:.4g}" in lines[2]
     fig = comparison.plot(data)
     legend = [t.get_text() for t in fig.axes[0].get_legend().get_texts()]
     assert legend[1].endswith("(diverged at 1.1 s)") and "diverged" not in legend[0]

@@ -97,6 +97,14 @@ def test_a_sampled_target_differences_its_samples_and_holds_between_them():
     assert np.allclose(filt.jet(200 * T)[2], truth.jet(0)[2], atol=1e-9)   # a constant passes
     assert not np.allclose(filt.jet(3 * T)[2], truth.jet(0)[2], atol=1e-3)
     assert st.truth is st.target
+    # the estimates are kept per sample: asked out of order, the same numbers
+    late_first = SampledTarget(Parabola(), T, noise=1e-3, filter_tau=0.1, seed=4)
+    in_order = SampledTarget(Parabola(), T, noise=1e-3, filter_tau=0.1, seed=4)
+    ahead = late_first.jet(11 * T)
+    for k in range(12):
+        row = in_order.jet(k * T)
+    assert np.array_equal(ahead, row) and np.array_equal(late_first.jet(3 * T),
+                                                          in_order.jet(3 * T))
     with pytest.raises(ValueError, match="starts at t = 0"):
         st.jet(-1.0)
     with pytest.raises(ValueError, match="period must be"):
@@ -169,7 +177,8 @@ def test_the_imperfection_table_lists_every_run_with_its_outcome():
                      (("torque", "", 0.9, 0), dict(row), False)]}
     lines = imperfection_table(rec)
     assert len(lines) == 5 and lines[2].startswith("| nominal") and lines[0].startswith("| case")
-    assert "seed 2" in lines[3] and lines[3].count("diverged at 9.65 s") == 2
+    assert "seed 2" in lines[3] and lines[3].count("diverged at 9.65 s") == 1
+    assert "0.2" not in lines[3].split("diverged")[1]   # no late d_a of a stopped run
     assert "saturated at 0.9 × its nominal peak" in lines[4]
 
 
