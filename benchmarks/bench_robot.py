@@ -83,7 +83,7 @@ def main():
           f"{r.nfev} dynamics evaluations, reached t = {r.t[-1]:g} s ({r.status})")
     try:                               # the optional compiled extra: pip install -e ".[fast]"
         t0 = time.perf_counter()
-        fast_ctrl = VelocityAccelerationController(m, dynamics="llvm")
+        fast_ctrl = VelocityAccelerationController(m, backend="llvm")
         r = simulate(fast_ctrl, 10.0, hold="torque")
         cold_llvm = time.perf_counter() - t0
         warm_llvm = np.inf
@@ -99,7 +99,7 @@ def main():
     except ImportError as exc:
         print(f"  llvm backend: not installed ({exc})")
     loop_table(m, bool(pin_times))
-    c = VelocityAccelerationController(m, dynamics="numpy")
+    c = VelocityAccelerationController(m, backend="numpy")
     t0 = time.perf_counter()
     r = simulate(c, 10.0)
     print(f"  numpy reference dynamics and kinematics: {time.perf_counter() - t0:.2f} s; "
@@ -117,7 +117,7 @@ def loop_table(m, with_pinocchio):
     rows = {}
     for name in ("generated", "llvm") + (("pinocchio",) if with_pinocchio else ()):
         try:
-            c = VelocityAccelerationController(m, dynamics=name)
+            c = VelocityAccelerationController(m, backend=name)
         except ImportError:
             continue
         simulate(c, 0.5)

@@ -56,11 +56,17 @@ API_MODULES = {
                "theory.identity_test", "theory.counterexamples", "theory.closed_loop",
                "theory.error_dynamics", "theory.numeric", "theory.iosys", "theory.examples",
                "theory.library_laws", "theory.systemfile", "theory.parse"],
-    "robot": ["robot.model", "robot.kinematics", "robot.dynamics", "robot.codegen",
-              "robot.backends", "robot.controller", "robot.targets", "robot.simulate",
-              "robot.preflight", "robot.metrics", "robot.tracking_system", "robot.urdf",
-              "robot.arms", "robot.iosys", "robot.screw_form", "robot.foreign_laws",
-              "robot.degradation", "robot.studies", "robot.mechanism", "robot.parallel"],
+    "robot": ["robot.paper", "robot.model", "robot.kinematics", "robot.dynamics",
+              "robot.codegen", "robot.backends", "robot.controller", "robot.targets",
+              "robot.simulate", "robot.results", "robot.continuous", "robot.preflight",
+              "robot.tracking_system", "robot.urdf", "robot.arms", "robot.iosys",
+              "robot.parallel"],
+    "robot.studies": ["robot.studies.variants", "robot.studies.imperfect",
+                      "robot.studies.sensing", "robot.studies.alternatives",
+                      "robot.studies.comparison", "robot.studies.degradation",
+                      "robot.studies.remedies", "robot.studies.convergence",
+                      "robot.studies.mechanism", "robot.studies.metrics",
+                      "robot.studies.foreign_laws", "robot.studies.screw_form"],
     "paper_figures": ["paper_figures.claims", "paper_figures.report", "paper_figures.explore",
                       "paper_figures.widgets", "paper_figures.animation",
                       "paper_figures.fig_sweeps", "paper_figures.studies"],
@@ -297,6 +303,7 @@ repository's `notebooks/` folder; run it live with `pip install -e ".[notebooks]
 
 api_theory
 api_robot
+api_robot_studies
 api_paper_figures
 ```
 """
@@ -359,7 +366,8 @@ def write_sources(src: Path, version: str = "teacher", execute: bool = True,
     (src / "index.md").write_text(_index(version, [p.stem for p in paths]), encoding="utf-8")
     _guide(src)
     for package, modules in API_MODULES.items():
-        (src / f"api_{package}.md").write_text(_api_page(package, modules), encoding="utf-8")
+        page = f"api_{package.replace('.', '_')}.md"
+        (src / page).write_text(_api_page(package, modules), encoding="utf-8")
     return {"lessons": [p.name for p in paths], "widgets": widgets, "execute_s": t_exec}
 
 

@@ -416,7 +416,7 @@ _exercise("04.1", "the angle of d_a = 0.1")(_ex_04_1())
 def _ex_04_2():
     def expected(model, controller, lam2=4.0):
         from robot import kinematics
-        from robot.model import PHI0, THETA0
+        from robot.paper import PHI0, THETA0
         n, _, _ = kinematics.pointing(model, THETA0, PHI0)
         d = controller.target.jet(0.0)[0] - kinematics.gripper_root(model, THETA0)
         D0 = 0.5 * float(np.sum((d / np.linalg.norm(d) - n) ** 2))
@@ -438,10 +438,10 @@ _exercise("04.2", "the first switch for λ2 = 4",
 
 def _ex_04_3():
     def expected(controller, t_final):
-        import dataclasses
-
         from robot.simulate import simulate
-        r = simulate(dataclasses.replace(controller, null_damping=2.0), t_final, hold="torque")
+        from robot.studies.variants import NullSpaceDamping, variant_of
+        r = simulate(variant_of(controller, NullSpaceDamping, null_damping=2.0), t_final,
+                     hold="torque")
         return float(r.err[-1])
 
     def grade(answer, controller, t_final):
@@ -463,7 +463,7 @@ STRICT = dict(radius=0.01, direction=0.08, dwell=1.0)
 
 def _ex_05_1():
     def _times(controller, t_final, period):
-        from robot.metrics import GraspCriterion, time_to_grasp
+        from robot.studies.metrics import GraspCriterion, time_to_grasp
         from robot.preflight import whole_periods
         from robot.simulate import simulate
         run = simulate(controller, whole_periods(t_final, period), period=period,
@@ -498,7 +498,7 @@ def _ex_05_2():
     def expected(controller, t_final, values=(1.0, 2.0, 4.0, 8.0)):
         import dataclasses
 
-        from robot.metrics import time_to_grasp
+        from robot.studies.metrics import time_to_grasp
         from robot.simulate import simulate
         best = {}
         for lam2 in values:
@@ -535,7 +535,7 @@ def _ex_05_3():
     def grade(answer, controller):
         import dataclasses
 
-        from robot.metrics import time_to_grasp
+        from robot.studies.metrics import time_to_grasp
         from robot.simulate import simulate
         from theory import NotHurwitzError, check_hurwitz
         keys = {"lam1", "mu1", "lam2", "T"}
@@ -648,14 +648,15 @@ def _ex_06_3():
         return lost
 
     def _lost_runs(controller, fractions, t_final):
-        from robot.degradation import LOSS_FACTOR
         from robot.simulate import simulate
+        from robot.studies.degradation import LOSS_FACTOR
+        from robot.studies.imperfect import TorqueLimited
         nominal = simulate(controller, t_final)
         peak = np.abs(nominal.Q).max(axis=0)
         ref = nominal.err[nominal.t >= t_final - 2.0].max()
         lost = {}
         for f in fractions:
-            r = simulate(controller, t_final, torque_limit=f * peak)
+            r = simulate(TorqueLimited(controller, f * peak), t_final)
             late = r.err[r.t >= r.t[-1] - 2.0].max()
             lost[f] = r.status != "ok" or late > LOSS_FACTOR * ref
         return lost

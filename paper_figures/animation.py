@@ -38,7 +38,7 @@ def arm_frames(result, model, n_frames=100) -> ArmFrames:
 
     Parameters
     ----------
-    result : robot.simulate.SimulationResult
+    result : robot.results.SimulationResult
     model : robot.model.ArmModel
         The arm the run was made with.
     n_frames : int
@@ -173,7 +173,7 @@ def make(result, model, out_dir, n_frames=100, name="arm_catching"):
 
     Parameters
     ----------
-    result : robot.simulate.SimulationResult
+    result : robot.results.SimulationResult
     model : robot.model.ArmModel
     out_dir : pathlib.Path
     n_frames : int

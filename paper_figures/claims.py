@@ -14,16 +14,15 @@ from functools import partial
 
 import numpy as np
 
-from robot.mechanism import TERMS, dense_direction_error
-from robot.metrics import CLAIM_LEVEL, CLAIM_TIME, late_direction_error
+from robot.paper import CLAIM_LEVEL, CLAIM_TIME, HOLDS, PERIOD
+from robot.studies.mechanism import TERMS, dense_direction_error
+from robot.studies.metrics import late_direction_error
 from theory.claims import Claim
 
 from .robot_runs import GRASP_RADIUS, NULL_DAMPING, SWEEP_PERIODS
 
 __all__ = ["Results", "CLAIMS", "claim_ids"]
 
-HOLDS = {"torque": "Q held", "acceleration": "θ̈ held"}
-PAPER_T = 0.05
 #: the tolerance of "the error stays constant" (Theorem 3.1) and of the robot's (4.5) check
 CONSTANT_TOL = 1e-8
 #: "p approaches p*": the final ‖p* − p‖ below this (m), about a gripper's size
@@ -256,7 +255,7 @@ def _c(id, paper, source, quantity, measure, group="robot", **kw):
 def _robot_claims():
     out = []
     for run, name in HOLDS.items():
-        reading = {"hold": name, "period": PAPER_T, "reconstruction": "paper_robot()",
+        reading = {"hold": name, "period": PERIOD, "reconstruction": "paper_robot()",
                    "integrator": "DOP853 1e-10 per period" if run == "torque" else "exact"}
         out.append(_c(f"fig2_end_{run}", "p approaches p*", "Fig. 2",
                       "‖p* − p‖ at the end of the run", partial(_end_error, run=run), unit="m",
@@ -302,7 +301,7 @@ def _robot_claims():
            rule="at_most", threshold=1e-6, reading=cont, fmt=".1e"),
         _c("fig3_grasp", "not in the paper", "not in the paper",
            "max d_a for t > 2.5 s", partial(_late_max, run="grasp"), rule="below",
-           threshold=CLAIM_LEVEL, reading={"hold": "Q held", "period": PAPER_T,
+           threshold=CLAIM_LEVEL, reading={"hold": "Q held", "period": PERIOD,
                                            "grasp radius": f"{GRASP_RADIUS:g} m"}),
         _c("erratum5_alpha", "α = sin⁻¹√(D_s/2)", "Section 5 (erratum 5)",
            "the exact bound minus the printed α", _alpha_gap, unit="°",
@@ -363,7 +362,7 @@ def _theory_claims():
            fmt=".4f", group="theory"),
         _c("steady_lag", "not discussed", "not in the paper",
            "steady lag of the idealised sampled loop on the circle at T = 0.05 s",
-           _steady_lag, unit="m", reading={"period": PAPER_T}, fmt=".4f"),
+           _steady_lag, unit="m", reading={"period": PERIOD}, fmt=".4f"),
     ]
 
 

@@ -1,5 +1,5 @@
 """The comparison of ``python -m paper_figures --all``: the paper's law against its
-alternatives on the paper's scenario (Q held, T = 0.05 s, 10 s; :mod:`robot.comparison`),
+alternatives on the paper's scenario (Q held, T = 0.05 s, 10 s; :mod:`robot.studies.comparison`),
 as plain data, the registry's claims on it, a Markdown table and a figure."""
 from __future__ import annotations
 
@@ -7,9 +7,9 @@ from functools import partial
 
 import numpy as np
 
-from robot.alternatives import ALTERNATIVES
-from robot.comparison import LABELS, compare
-from robot.metrics import CLAIM_LEVEL
+from robot.studies.alternatives import ALTERNATIVES
+from robot.studies.comparison import LABELS, compare
+from robot.paper import CLAIM_LEVEL
 from theory.claims import Claim
 
 from .style import make_figure
@@ -33,7 +33,7 @@ IMPORTED_ARM = "ur5"
 
 
 def comparison_study(t_final=10.0, executor=None, arm=None) -> dict:
-    """Run the five laws (:func:`robot.comparison.compare`) and keep plain data.
+    """Run the five laws (:func:`robot.studies.comparison.compare`) and keep plain data.
 
     Parameters
     ----------
@@ -49,7 +49,7 @@ def comparison_study(t_final=10.0, executor=None, arm=None) -> dict:
     -------
     dict
         ``{law: {measure: value, "t", "err", "d_a": lists}}`` in the order of
-        :data:`robot.alternatives.ALTERNATIVES`; with ``arm``, each row also has the
+        :data:`robot.studies.alternatives.ALTERNATIVES`; with ``arm``, each row also has the
         circle's ``radius``.
     """
     if arm is None:
@@ -68,11 +68,11 @@ def comparison_study(t_final=10.0, executor=None, arm=None) -> dict:
 
 
 def as_data(runs) -> dict:
-    """Runs of :func:`robot.comparison.compare` as the plain data of the table and figure.
+    """Runs of :func:`robot.studies.comparison.compare` as the plain data of the table and figure.
 
     Parameters
     ----------
-    runs : list of robot.comparison.ComparisonRun
+    runs : list of robot.studies.comparison.ComparisonRun
 
     Returns
     -------

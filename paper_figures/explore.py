@@ -71,12 +71,12 @@ def plot_scenario(run, point, fig=None, criterion=None):
 
     Parameters
     ----------
-    run : robot.simulate.SimulationResult
-    point : robot.metrics.SweepPoint
-        Its measures (from :func:`robot.metrics.scenario`).
+    run : robot.results.SimulationResult
+    point : robot.studies.metrics.SweepPoint
+        Its measures (from :func:`robot.studies.metrics.scenario`).
     fig : matplotlib Figure, optional
         Drawn into (cleared first); a new figure otherwise.
-    criterion : robot.metrics.GraspCriterion, optional
+    criterion : robot.studies.metrics.GraspCriterion, optional
         Its radius and direction levels are drawn (default criterion otherwise).
 
     Returns
@@ -85,7 +85,7 @@ def plot_scenario(run, point, fig=None, criterion=None):
     """
     import matplotlib.pyplot as plt
 
-    from robot.metrics import GraspCriterion
+    from robot.studies.metrics import GraspCriterion
     crit = criterion or GraspCriterion()
     fig = fig or plt.figure(figsize=(10, 3.4))
     fig.clf()

@@ -8,7 +8,8 @@ from __future__ import annotations
 import numpy as np
 
 from robot import kinematics as k
-from robot.model import PHI0, THETA0, paper_robot
+from robot.model import paper_robot
+from robot.paper import PHI0, THETA0
 
 from .style import paper_style, save
 

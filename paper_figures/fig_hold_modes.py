@@ -13,7 +13,7 @@ RUNS = (("torque", "-", "sampled, Q held"), ("acceleration", "--", "sampled, Î¸Ì
 
 def plot(data, axes=None):
     import matplotlib.pyplot as plt
-    from robot.metrics import CLAIM_LEVEL, CLAIM_TIME
+    from robot.paper import CLAIM_LEVEL, CLAIM_TIME
     if axes is None:
         _, axes = plt.subplots(3, 1, figsize=(6.4, 9.0))
     runs, ctrl = data.runs, data.controller

@@ -1,6 +1,6 @@
 """A parameter sweep drawn honestly: finished runs on the curves, the rest marked.
 
-Used by notebook 05 (and any study of :func:`robot.metrics.sweep`). A run that stopped
+Used by notebook 05 (and any study of :func:`robot.studies.metrics.sweep`). A run that stopped
 (diverged, singular, unreachable, …) has no accuracy: its 'last 2 s' are the seconds before
 it stopped, so it is drawn as a red × along the top edge of both panels, its status and
 time named in the legend. A finished run that never grasped has no time-to-grasp: an open
@@ -45,7 +45,7 @@ def plot_sweep(points, xlabel, axes, label=None, log=False, logx=False):
 
     Parameters
     ----------
-    points : list of robot.metrics.SweepPoint
+    points : list of robot.studies.metrics.SweepPoint
     xlabel : str
         The swept parameter with its unit (matplotlib mathtext allowed).
     axes : pair of matplotlib Axes

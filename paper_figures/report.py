@@ -2,9 +2,8 @@
 is written by hand: each cell is a :class:`theory.claims.Measurement`)."""
 from __future__ import annotations
 
+from robot.paper import HOLDS
 from theory.claims import format_value
-
-from .claims import HOLDS
 
 __all__ = ["write_report", "render_report", "claims_table", "SECTIONS"]
 

@@ -11,11 +11,13 @@ import numpy as np
 from robot import kinematics
 from robot.continuous import simulate_continuous
 from robot.controller import VelocityAccelerationController
-from robot.mechanism import direction_budget
-from robot.metrics import CLAIM_LEVEL, CLAIM_TIME, sweep
-from robot.model import THETA0, ArmModel, paper_robot
+from robot.model import ArmModel, paper_robot
+from robot.paper import CLAIM_LEVEL, CLAIM_TIME, THETA0
 from robot.parallel import Job, SerialExecutor, run_jobs
 from robot.simulate import simulate
+from robot.studies.mechanism import direction_budget
+from robot.studies.metrics import sweep
+from robot.studies.variants import GraspRadius, NullSpaceDamping, variant_of
 from robot.tracking_system import Theorem32Demo, theorem32_demo
 from theory.error_dynamics import ErrorDynamics, SteadyStateCircle
 
@@ -32,7 +34,7 @@ NULL_DAMPING = 2.0
 
 
 def sampling_sweep(ctrl, t_final, periods=SWEEP_PERIODS) -> dict:
-    """:func:`robot.metrics.sweep` of the period under both holds: hold → [SweepPoint]."""
+    """:func:`robot.studies.metrics.sweep` of the period under both holds: hold → [SweepPoint]."""
     return {hold: sweep(ctrl, "period", periods, t_final=t_final, hold=hold)
             for hold in ("torque", "acceleration")}
 
@@ -58,7 +60,7 @@ class RobotResults:
     theorem32: Theorem32Demo | None = None
     choices: dict = field(default_factory=dict)    # reconstruction variants, Q held
     long: dict = field(default_factory=dict)       # long-horizon runs
-    budgets: dict = field(default_factory=dict)    # run → robot.mechanism.DirectionBudget
+    budgets: dict = field(default_factory=dict)    # run → robot.studies.mechanism.DirectionBudget
 
 
 def jobs(t_final=10.0, controller=None, variants=True, sweep_periods=True, theorem32=True,
@@ -69,14 +71,15 @@ def jobs(t_final=10.0, controller=None, variants=True, sweep_periods=True, theor
            for hold in ("torque", "acceleration")]
     if variants:
         out += [Job("robot:continuous", simulate_continuous, (ctrl, t_final)),
-                Job("robot:grasp", simulate, (ctrl, t_final),
-                    {"hold": "torque", "grasp_radius": GRASP_RADIUS})]
+                Job("robot:grasp", simulate,
+                    (variant_of(ctrl, GraspRadius, grasp_radius=GRASP_RADIUS), t_final),
+                    {"hold": "torque"})]
     if report_runs:
         out += [Job(f"robot:choice:{name}", simulate,
                     (dataclasses.replace(ctrl, model=paper_robot(**kwargs)), t_final),
                     {"hold": "torque"}) for name, kwargs in CHOICES.items()]
         if t_final >= 10.0:
-            damped = dataclasses.replace(ctrl, null_damping=NULL_DAMPING)
+            damped = variant_of(ctrl, NullSpaceDamping, null_damping=NULL_DAMPING)
             for name, (c, hold) in _long_cases(ctrl, damped).items():
                 out.append(Job(f"robot:long:{name}", simulate, (c, LONG_HORIZON), {"hold": hold}))
     if sweep_periods and t_final > CLAIM_TIME:
@@ -135,7 +138,7 @@ def compute(t_final=10.0, controller=None, variants=True, sweep_periods=True, th
     continuous-time and grasp-radius runs, with ``sweep_periods`` the sampling-period sweep,
     with ``theorem32`` the robot's Theorem 3.2 demo, with ``report_runs`` the runs only
     the report uses (reconstruction variants; the long horizon when t_final ≥ 10 s), with
-    ``mechanism`` the split of ΔD per period (:func:`robot.mechanism.direction_budget`).
+    ``mechanism`` the split of ΔD per period (:func:`robot.studies.mechanism.direction_budget`).
     ``controller`` defaults to the paper's (on :func:`robot.model.paper_robot`). The runs go
     to ``executor`` (default the local process pool) and ``cache``
     (:class:`robot.parallel.RunCache`, default none)."""

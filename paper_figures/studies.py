@@ -2,8 +2,8 @@
 convergence in T, the remedies for the Fig. 3 claim, other reconstructions, the paper's
 scenario on two real arms (UR5, Franka Panda), and how the law degrades (model mismatch, a
 computation delay), and the paper's law against its alternatives. The computing is in
-:mod:`robot.studies`, :mod:`robot.arms`, :mod:`robot.degradation` and
-:mod:`robot.comparison`; this module runs it and declares the claims."""
+:mod:`robot.studies`, :mod:`robot.arms`, :mod:`robot.studies.degradation` and
+:mod:`robot.studies.comparison`; this module runs it and declares the claims."""
 from __future__ import annotations
 
 import concurrent.futures as cf
@@ -14,14 +14,17 @@ import numpy as np
 
 from robot.arms import ARMS, START_POSTURES, joint_limit_violations, scaled_circle
 from robot.controller import VelocityAccelerationController
-from robot.degradation import (IMPERFECTIONS, LOSS_FACTOR, imperfection_cases,
-                                imperfection_study, mismatch_sweep)
-from robot.metrics import CLAIM_LEVEL, late_direction_error
 from robot.model import paper_robot
-from robot.simulate import simulate
+from robot.paper import CLAIM_LEVEL, HOLDS, PERIOD
 from robot.parallel import pmap
 from robot.preflight import preflight
-from robot.studies import path_reach, period_convergence, remedy_list, remedy_runs
+from robot.simulate import simulate
+from robot.studies.degradation import (IMPERFECTIONS, LOSS_FACTOR, imperfection_cases,
+                                       imperfection_study, mismatch_sweep)
+from robot.studies.convergence import path_reach, period_convergence
+from robot.studies.imperfect import Delayed
+from robot.studies.metrics import late_direction_error
+from robot.studies.remedies import remedy_list, remedy_runs
 from robot.tracking_system import theorem32_demo
 from theory.claims import Claim
 from theory.error_dynamics import ErrorDynamics
@@ -33,7 +36,6 @@ __all__ = ["compute_studies", "claims", "CONVERGENCE_PERIODS", "RECONSTRUCTIONS"
            "real_arm_study", "ARM_TEXT"]
 
 CONVERGENCE_PERIODS = (0.05, 0.02, 0.01, 0.005, 0.0025, 0.001)
-HOLDS = {"torque": "Q held", "acceleration": "θ̈ held"}
 #: arms that all satisfy the stated reconstruction rules (6 revolute joints, p at l from
 #: the last axis, the predicted path reached with ≥ 10 % margin): name → paper_robot kwargs
 RECONSTRUCTIONS = {
@@ -202,8 +204,8 @@ def mr_six_joint_study() -> dict:
     import importlib.util
     import time
 
-    from robot.foreign_laws import mr_theorem31
-    from robot.simulate import THETA0
+    from robot.studies.foreign_laws import mr_theorem31
+    from robot.paper import THETA0
     if importlib.util.find_spec("modern_robotics") is None:
         return {"status": "missing"}
     t0 = time.perf_counter()
@@ -220,14 +222,14 @@ def mr_six_joint_study() -> dict:
 
 def _delay_run(case, ctrl):
     hold, delay = case
-    r = simulate(ctrl, DELAY_T, hold=hold, delay=delay)
+    r = simulate(Delayed(ctrl) if delay else ctrl, DELAY_T, hold=hold)
     late = r.t > r.t[-1] - DELAY_WINDOW
     return {"status": r.status, "t_end": float(r.t[-1]), "late": float(r.err[late].max())}
 
 
 def degradation_study(ctrl, t_final=10.0, executor=None) -> dict:
     """The paper's law on a plant of other masses (Q held), with a one-period delay, and
-    under the imperfections of :func:`robot.degradation.imperfection_study`."""
+    under the imperfections of :func:`robot.studies.degradation.imperfection_study`."""
     mismatch = mismatch_sweep(ctrl, MASS_FACTORS, t_final, executor=executor)
     cases = [(h, d) for h in HOLDS for d in (0, 1)]
     runs = pmap(_delay_run, cases, executor, ctrl=ctrl)
@@ -533,6 +535,6 @@ def _imperfection_claims():
                          "late error / the nominal run's (∞: a run stopped)",
                          partial(_imperfection, family=family, variant=variant, level=level),
                          rule="below", threshold=LOSS_FACTOR,
-                         reading=dict(reading, hold="Q held", period=0.05), fmt=".3g",
+                         reading=dict(reading, hold=HOLDS["torque"], period=PERIOD), fmt=".3g",
                          group="all"))
     return out

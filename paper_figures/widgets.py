@@ -3,7 +3,7 @@
 Each explorer is an ``ipywidgets.interactive`` around a plain function of
 :mod:`paper_figures.explore`: moving a slider redraws the figure, and the widget's
 ``result`` holds what was computed (a :class:`theory.error_dynamics.SampledDesign`, or
-the run's :class:`robot.metrics.SweepPoint`), so the tests drive the sliders without a
+the run's :class:`robot.studies.metrics.SweepPoint`), so the tests drive the sliders without a
 browser. On the rendered site (``notebooks/build_site.py``) a slider cannot move: the
 site shows the figure the widget drew at its starting values, marked "Live in Jupyter".
 """
@@ -73,11 +73,11 @@ def scenario_explorer(controller=None, T=0.05, lam2=2.0, D_s=0.0018, t_final=10.
     Returns
     -------
     ipywidgets.interactive
-        ``.result`` is the :class:`~robot.metrics.SweepPoint` of the run last drawn.
+        ``.result`` is the :class:`~robot.studies.metrics.SweepPoint` of the run last drawn.
     """
     import matplotlib.pyplot as plt
 
-    from robot.metrics import scenario
+    from robot.studies.metrics import scenario
 
     from .explore import plot_scenario
     w = _widgets()

@@ -1,9 +1,9 @@
 """One dynamics interface for (4.1) and the kinematics the controller needs.
 
 A :class:`Dynamics` object is chosen once, on the controller
-(``VelocityAccelerationController(model, dynamics=...)``), and
+(``VelocityAccelerationController(model, backend=...)``), and
 :func:`robot.simulate.simulate` integrates the same object as the plant unless it is
-given another one (``plant=``: a different model, a payload, torque limits).
+given another one (``plant=``: a different model, a payload).
 
 =================  ========================================================  ==========
 name               what computes A(θ) and B(θ, θ̇)                            needs
@@ -44,7 +44,7 @@ class Dynamics(Protocol):
     """What the controller and the simulation need of an arm: (4.1) and its kinematics.
 
     Every backend of :data:`BACKENDS` implements it (:func:`make_dynamics`); so can a
-    user's own object, passed as ``dynamics=`` to the controller or ``plant=`` to
+    user's own object, passed as ``backend=`` to the controller or ``plant=`` to
     :func:`robot.simulate.simulate`. N is the number of arm joints.
     """
 
@@ -228,7 +228,6 @@ class _Base(Dynamics):
         return self.mass_and_bias(theta, dtheta)[1]
 
     def forward_dynamics(self, theta, dtheta, Q):
-        """θ̈ = A⁻¹(θ)(Q − B(θ, θ̇)), (4.1), with the inputs checked."""
         theta, dtheta = self._vector("theta", theta), self._vector("dtheta", dtheta)
         return self.forward_dynamics_unchecked(theta, dtheta, self._vector("Q", Q))
 
@@ -238,8 +237,6 @@ class _Base(Dynamics):
 
     # the kinematics the controller needs (the package's own for every backend)
     def frames(self, theta, dtheta=None):
-        """The forward pass at θ (``dtheta``: the speeds h1 will be asked for; a generated
-        backend computes J and h1 in the same call)."""
         return kinematics.forward(self.model, theta)
 
     def jacobian(self, theta, frames=None):
@@ -337,7 +334,7 @@ class PinocchioDynamics(_Base):
         try:
             import pinocchio as pin
         except ImportError as exc:
-            raise ImportError("dynamics='pinocchio' needs Pinocchio: pip install pin") from exc
+            raise ImportError("backend='pinocchio' needs Pinocchio: pip install pin") from exc
         from .urdf import to_urdf
         self._pin = pin
         self._model = pin.buildModelFromXML(to_urdf(model, gripper=False))
@@ -423,9 +420,9 @@ def make_dynamics(model: ArmModel, backend="generated") -> Dynamics:
             return NumpyDynamics(model)
         if backend == "pinocchio":
             return PinocchioDynamics(model)
-        raise ValueError(f"dynamics must be one of {BACKENDS} or a robot.Dynamics object, "
+        raise ValueError(f"backend must be one of {BACKENDS} or a robot.Dynamics object, "
                          f"got {backend!r}")
     if isinstance(backend, Dynamics):
         return backend
-    raise TypeError(f"dynamics must be one of {BACKENDS} or a robot.Dynamics object, got "
+    raise TypeError(f"backend must be one of {BACKENDS} or a robot.Dynamics object, got "
                     f"{type(backend).__name__}")

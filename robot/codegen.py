@@ -39,9 +39,11 @@ from sympy.printing.pycode import PythonCodePrinter
 from .model import ArmModel, rotation_rpy
 
 __all__ = ["CompiledDynamics", "compiled_dynamics", "generate_source", "CompiledKinematics",
-           "compiled_kinematics", "generate_kinematics_source", "BACKENDS"]
+           "compiled_kinematics", "generate_kinematics_source", "COMPILERS", "derive_dynamics",
+           "derive_kinematics"]
 
-BACKENDS = ("python", "llvm")
+#: what the generated code is compiled to: Python source, or machine code by symengine's LLVM
+COMPILERS = ("python", "llvm")
 
 
 def _num(x):
@@ -124,10 +126,22 @@ def _forward(prog, model, c, s):
     return origins, axes, rots
 
 
-def _derive_kinematics(model: ArmModel):
+def derive_kinematics(model: ArmModel):
     """The controller's kinematics on symbols: the frames, p (4.2), J = ∂p/∂θ and
-    h1 = J̇θ̇ (by the recursion of robot.kinematics.h1). Returns the program and its
-    outputs in the order R (N×9), o (N×3), z (N×3), p, J (row-major 3×N), h1."""
+    h1 = J̇θ̇ (by the recursion of robot.kinematics.h1).
+
+    Parameters
+    ----------
+    model : ArmModel
+        The arm.
+
+    Returns
+    -------
+    tuple
+        ``(program, s, c, dq, outputs)``: the straight-line program, the symbols of
+        sin θ, cos θ and θ̇, and the outputs in the order R (N×9), o (N×3), z (N×3), p,
+        J (row-major 3×N), h1.
+    """
     N = model.dof
     prog = _Program()
     s, c, dq = sp.symbols(f"s0:{N}"), sp.symbols(f"c0:{N}"), sp.symbols(f"dq0:{N}")
@@ -160,8 +174,20 @@ def _derive_kinematics(model: ArmModel):
     return prog, s, c, dq, outs
 
 
-def _derive(model: ArmModel):
-    """Run kinematics, CRBA and RNEA on symbols; return the program and its outputs."""
+def derive_dynamics(model: ArmModel):
+    """Run kinematics, CRBA and RNEA on symbols.
+
+    Parameters
+    ----------
+    model : ArmModel
+        The arm.
+
+    Returns
+    -------
+    tuple
+        ``(program, s, c, dq, A, B)``: the straight-line program, the symbols of sin θ,
+        cos θ and θ̇, and the entries of A(θ) and B(θ, θ̇).
+    """
     N = model.dof
     prog = _Program()
     s = sp.symbols(f"s0:{N}")
@@ -243,7 +269,7 @@ def _program_source(name, doc, N, prog, dq, returns) -> str:
 
 def generate_source(model: ArmModel, name="arm_dynamics", derived=None) -> str:
     """Python source of ``name(theta, dtheta) -> (A rows, B)`` for this arm
-    (``derived``: the output of :func:`_derive`, if already at hand).
+    (``derived``: the output of :func:`derive_dynamics`, if already at hand).
 
     Parameters
     ----------
@@ -252,14 +278,14 @@ def generate_source(model: ArmModel, name="arm_dynamics", derived=None) -> str:
     name : str
         The generated function's name.
     derived : optional
-        The output of :func:`_derive`, if already at hand.
+        The output of :func:`derive_dynamics`, if already at hand.
 
     Returns
     -------
     str
         Python source of one straight-line function of floats.
     """
-    prog, s, c, dq, A, B = derived or _derive(model)
+    prog, s, c, dq, A, B = derived or derive_dynamics(model)
     rows = ", ".join("(" + ", ".join(map(str, row)) + ",)" for row in A)
     return _program_source(name, f"A(θ) and B(θ, θ̇) of {model.name!r}", model.dof, prog, dq,
                            lambda pr: f"({rows}), ({', '.join(map(str, B))},)")
@@ -267,7 +293,7 @@ def generate_source(model: ArmModel, name="arm_dynamics", derived=None) -> str:
 
 def generate_kinematics_source(model: ArmModel, name="arm_kinematics", derived=None) -> str:
     """Python source of ``name(theta, dtheta) -> flat tuple`` (the outputs of
-    :func:`_derive_kinematics`: frames, p, J, h1).
+    :func:`derive_kinematics`: frames, p, J, h1).
 
     Parameters
     ----------
@@ -276,14 +302,14 @@ def generate_kinematics_source(model: ArmModel, name="arm_kinematics", derived=N
     name : str
         The generated function's name.
     derived : optional
-        The output of :func:`_derive_kinematics`, if already at hand.
+        The output of :func:`derive_kinematics`, if already at hand.
 
     Returns
     -------
     str
         Python source of one straight-line function of floats.
     """
-    prog, s, c, dq, outs = derived or _derive_kinematics(model)
+    prog, s, c, dq, outs = derived or derive_kinematics(model)
     return _program_source(name, f"Frames, p, J and h1 of {model.name!r}", model.dof, prog, dq,
                            lambda pr: f"({', '.join(pr.doprint(x) for x in outs)},)")
 
@@ -369,7 +395,7 @@ def compiled_kinematics(model: ArmModel, backend: str = "python") -> CompiledKin
         Frames, p, J and h1 = J̇θ̇ from one generated call.
     """
     def build(t0):
-        derived = _derive_kinematics(model)
+        derived = derive_kinematics(model)
         source = generate_kinematics_source(model, derived=derived)
         if backend == "python":
             func = _exec_source(source, f" kinematics: {model.name}", "arm_kinematics")
@@ -382,9 +408,9 @@ def compiled_kinematics(model: ArmModel, backend: str = "python") -> CompiledKin
 
 def _cached(cache, model, backend, build):
     """``cache[(model, backend)]``, made by ``build(t0)`` (t0: when the build started) on
-    first use; the backend checked against :data:`BACKENDS`."""
-    if backend not in BACKENDS:
-        raise ValueError(f"backend must be one of {BACKENDS}, got {backend!r}")
+    first use; the compiler checked against :data:`COMPILERS`."""
+    if backend not in COMPILERS:
+        raise ValueError(f"compiler must be one of {COMPILERS}, got {backend!r}")
     key = (_fingerprint(model), backend)
     if key not in cache:
         cache[key] = build(time.perf_counter())
@@ -523,7 +549,7 @@ _CACHE: dict[tuple, CompiledDynamics] = {}
 
 
 def _llvm_function(model: ArmModel, derived):
-    """The program of :func:`_derive` compiled by symengine's LLVM backend."""
+    """The program of :func:`derive_dynamics` compiled by symengine's LLVM backend."""
     prog, _, _, _, A, B = derived
     N = model.dof
     se, q, dq, outs = _symengine_outputs(
@@ -574,7 +600,7 @@ def compiled_dynamics(model: ArmModel, backend: str = "python") -> CompiledDynam
         A(θ), B(θ, θ̇) and forward dynamics as generated code.
     """
     def build(t0):
-        derived = _derive(model)
+        derived = derive_dynamics(model)
         source = generate_source(model, derived=derived)
         if backend == "python":
             func, forward = _exec_source(source, f": {model.name}", "arm_dynamics"), None

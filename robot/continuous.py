@@ -13,11 +13,17 @@ and the law adds −bᵀφ̇ with b = (∂n/∂φ)ᵀ n*. When D reaches D_s fro
 Ḋ₀ > 0, the dead zone pushes D up and the law pushes it down: in continuous time
 the state slides along D = D_s (Filippov). The rule used here, with three modes:
 
-``active``  D > D_s: (4.9), Ḋ = −λ2 D. Leaves when D falls to D_s, into ``sliding``
-            if Ḋ₀ > 0 there, else into ``dead``.
-``dead``    D < D_s: φ̇ = 0, Ḋ = Ḋ₀. Leaves when D rises to D_s, into ``sliding``.
-``sliding`` D = D_s: the equivalent control bᵀφ̇ = Ḋ₀ + λ2 (D − D_s) (the second term
-            only removes numerical drift), Ḋ = 0. Leaves into ``dead`` when Ḋ₀ ≤ 0.
+``active``
+    D > D_s: (4.9), Ḋ = −λ2 D. Leaves when D falls to D_s, into ``sliding`` if Ḋ₀ > 0
+    there, else into ``dead``.
+``dead``
+    D < D_s: φ̇ = 0, Ḋ = Ḋ₀. Leaves when D rises to D_s, into ``sliding``.
+``sliding``
+    D = D_s: the equivalent control bᵀφ̇ = Ḋ₀ + λ2 (D − D_s) (the second term only
+    removes numerical drift), Ḋ = 0. Leaves into ``dead`` when Ḋ₀ ≤ 0.
+
+The rule in each mode is the controller's own,
+:meth:`robot.controller.VelocityAccelerationController.continuous_gripper_rates`.
 
 So after D first reaches D_s it never exceeds it again: d_a ≤ √(2 D_s) from then on.
 Switches are located on the integrator's dense output (guards checked at every
@@ -34,30 +40,19 @@ from scipy.optimize import brentq
 
 from theory.integrate import SolverSettings, StopIntegration, integrate
 
-from .controller import ControllerSingularity, VelocityAccelerationController
-from .model import PHI0, THETA0
+from .controller import (CONTINUOUS_MODES, ControllerSingularity, VelocityAccelerationController,
+                         papers_rules)
+from .paper import PERIOD, PHI0, T_FINAL, THETA0
 from .preflight import check_run
-from .simulate import _log_row, _new_log, _result
+from .results import Log
 
-__all__ = ["MODES", "orientation_mode_rates", "simulate_continuous"]
+__all__ = ["MODES", "simulate_continuous"]
 
-MODES = ("active", "sliding", "dead")
+MODES = CONTINUOUS_MODES
 #: a guard must fall below −GUARD_TOL to end a mode (so rounding at a switch is ignored)
 GUARD_TOL = 1e-12
 #: switches allowed within one logging period before the run stops as "chattering"
 MAX_SWITCHES = 50
-
-
-def orientation_mode_rates(controller: VelocityAccelerationController, t, theta, dtheta, phi,
-                           mode, J=None, frames=None):
-    """φ̇ of the continuous-time rule in ``mode``; returns (φ̇, D, Ḋ₀)."""
-    if mode not in MODES:
-        raise ValueError(f"mode must be one of {MODES}, got {mode!r}")
-    D, drift, b = controller.drift_and_gain(t, theta, dtheta, phi, J, frames)
-    if mode == "dead":
-        return np.zeros(controller.model.gripper_dof), D, drift
-    wanted = -controller.lam2 * (D if mode == "active" else D - controller.D_s)
-    return controller.least_norm_rate(t, b, drift - wanted, D, phi), D, drift
 
 
 def _guard(mode, D, drift, D_s):
@@ -69,27 +64,50 @@ def _guard(mode, D, drift, D_s):
     return drift
 
 
-def simulate_continuous(controller: VelocityAccelerationController, t_final=10.0, period=0.05,
-                        theta0=THETA0, dtheta0=None, phi0=PHI0,
-                        settings: SolverSettings | None = None, max_speed=1e3):
+def simulate_continuous(controller: VelocityAccelerationController, t_final=T_FINAL,
+                        period=PERIOD, theta0=THETA0, dtheta0=None, phi0=PHI0,
+                        settings: SolverSettings | None = None):
     """The continuous-time loop, logged at t_k = k·period like :func:`robot.simulate.simulate`.
 
     The logged ``Q`` and ``dphi`` are the continuous controls at t_k (nothing is held);
-    ``active`` is True outside the ``dead`` mode; ``events`` lists (t, from, to).
+    ``active`` is True outside the ``dead`` mode; ``events`` lists (t, from, to). The
+    orientation rule in each mode is the controller's own
+    (:meth:`~robot.controller.VelocityAccelerationController.continuous_gripper_rates`);
+    a controller that replaces the paper's (4.4) reference or (4.9) rule is refused.
+
+    Parameters
+    ----------
+    controller : VelocityAccelerationController
+        The paper's law (a variant that changes only θ̈, such as null-space damping, runs
+        too).
+    t_final : float
+        The horizon (s), a whole number of logging periods.
+    period : float
+        The logging period (s).
+    theta0, dtheta0, phi0 : arrays
+        The initial state (defaults: the paper's scenario, at rest).
+    settings : SolverSettings, optional
+        The integrator (default DOP853, rtol = atol = 1e-10).
+
+    Returns
+    -------
+    SimulationResult
+        ``hold="continuous"``, with ``events``.
     """
     steps, theta0, dtheta0, phi0 = check_run(controller, t_final, period, theta0, dtheta0,
                                              phi0)
-    if not controller.is_papers_law:
-        raise ValueError("simulate_continuous runs the paper's law only: the controller's "
-                         "feedforward_at, gripper_at, D_on and dead_zone options act on "
-                         "sampled runs (robot.simulate.simulate)")
+    replaced = [m for m in papers_rules(controller) if m != "commanded_acceleration"]
+    if replaced:
+        raise ValueError(f"simulate_continuous runs the paper's law only: the controller's "
+                         f"class replaces {replaced}, which act on sampled runs "
+                         f"(robot.simulate.simulate)")
     model = controller.model
     N = model.dof
     settings = settings or SolverSettings(rtol=1e-10, atol=1e-10, first_step=period)
     s = np.concatenate([theta0, dtheta0, phi0])
     D0 = controller.orientation_terms(0.0, s[:N], s[N:2 * N], s[2 * N:])[5]
     mode = "active" if D0 >= controller.D_s else "dead"
-    events, log, nfev = [], _new_log(), 0
+    events, log, nfev = [], Log(), 0
     status, message = "ok", f"reached t = {t_final} s"
 
     def rhs_for(mode):
@@ -97,7 +115,7 @@ def simulate_continuous(controller: VelocityAccelerationController, t_final=10.0
             th, dth, ph = y[:N], y[N:2 * N], y[2 * N:]
             try:
                 dd, J, f, _ = controller.commanded_acceleration(t, th, dth)
-                dphi = orientation_mode_rates(controller, t, th, dth, ph, mode, J, f)[0]
+                dphi = controller.continuous_gripper_rates(t, th, dth, ph, mode, J, f)[0]
             except ControllerSingularity as exc:
                 raise StopIntegration("singular", str(exc)) from exc
             return np.concatenate([y[N:2 * N], dd, dphi])
@@ -105,8 +123,8 @@ def simulate_continuous(controller: VelocityAccelerationController, t_final=10.0
 
     def guard(t, y, mode):
         th, dth, ph = y[:N], y[N:2 * N], y[2 * N:]
-        f = controller.backend.frames(th, dth)
-        J = controller.backend.jacobian(th, f)
+        f = controller.dynamics.frames(th, dth)
+        J = controller.dynamics.jacobian(th, f)
         D, drift, _ = controller.drift_and_gain(t, th, dth, ph, J, f)
         return _guard(mode, D, drift, controller.D_s)
 
@@ -115,12 +133,12 @@ def simulate_continuous(controller: VelocityAccelerationController, t_final=10.0
         th, dth, ph = s[:N], s[N:2 * N], s[2 * N:]
         try:
             out = controller(t, th, dth, ph)
-            dphi, D, _ = orientation_mode_rates(controller, t, th, dth, ph, mode, out.J)
+            dphi, D, _ = controller.continuous_gripper_rates(t, th, dth, ph, mode, out.J)
         except ControllerSingularity as exc:
             status, message = "singular", str(exc)
             break
         out = dataclasses.replace(out, dphi=dphi, D=D, active=mode != "dead")
-        _log_row(log, controller.target, t, th, dth, ph, out)
+        log.append(t, th, dth, ph, out)
         if k == steps:
             break
         t_now, t_end = t, t + period
@@ -157,10 +175,10 @@ def simulate_continuous(controller: VelocityAccelerationController, t_final=10.0
                 break
         if status != "ok":
             break
-        if not np.max(np.abs(s[N:2 * N])) < max_speed:
+        if not np.max(np.abs(s[N:2 * N])) < controller.max_speed:
             status, message = "diverged", (
                 f"joint speed ‖θ̇‖∞ = {np.max(np.abs(s[N:2 * N])):.3g} rad/s exceeded "
-                f"{max_speed:g} at t = {t_end:.3f} s")
+                f"{controller.max_speed:g} at t = {t_end:.3f} s")
             break
-    return _result(log, status=status, message=message, hold="continuous", period=period,
+    return log.result(status=status, message=message, hold="continuous", period=period,
                    settings=settings, nfev=nfev, events=tuple(events))

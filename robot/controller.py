@@ -1,11 +1,22 @@
 """Velocity–acceleration control (速度—加速度控制, Section 4): Q from (4.4), φ̇ from (4.9).
 
 Sign convention as in (4.5): e = p* − p.
+
+The class here is the paper's law and nothing else. A change of the law (the remedies and
+alternatives of :mod:`robot.studies`) is a subclass that replaces one of the hooks
+:meth:`~VelocityAccelerationController.reference`,
+:meth:`~VelocityAccelerationController.commanded_acceleration`,
+:meth:`~VelocityAccelerationController.in_dead_zone`,
+:meth:`~VelocityAccelerationController.dead_zone_rates` or
+:meth:`~VelocityAccelerationController.sampled`; a change of what the law sees or what
+its output does (a sensor, a delay, a saturation) is a :class:`ControllerWrapper`.
 """
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
+from typing import ClassVar
 
 import numpy as np
 
@@ -13,9 +24,19 @@ from theory.hurwitz import check_hurwitz
 
 from .backends import Dynamics, make_dynamics
 from .model import ArmModel
+from .paper import D_S, HOLDS, LAM1, LAM2, MU1
 from .targets import PAPER_CIRCLE
 
-__all__ = ["ControllerSingularity", "VelocityAccelerationController", "ControlOutput"]
+__all__ = ["ControllerSingularity", "VelocityAccelerationController", "ControlOutput",
+           "SampledLaw", "WrappedLaw", "ControllerWrapper", "MIN_GAIN", "CONTINUOUS_MODES",
+           "papers_rules", "replace"]
+
+#: the modes of the dead-zone rule in continuous time (:meth:`VelocityAccelerationController.
+#: continuous_gripper_rates`)
+CONTINUOUS_MODES = ("active", "sliding", "dead")
+#: ‖(∂n/∂φ)ᵀ n*‖ below which (4.9) is declared singular (n* = ±n with the law active, or a
+#: gimbal configuration of the gripper)
+MIN_GAIN = 1e-9
 
 
 class ControllerSingularity(ValueError):
@@ -24,7 +45,7 @@ class ControllerSingularity(ValueError):
 
 @dataclass(frozen=True)
 class ControlOutput:
-    """What the controller computes at one instant."""
+    """What the controller computes at one instant (and what the run logs of it)."""
 
     Q: np.ndarray            # joint torques (4.4)
     ddtheta: np.ndarray      # the commanded θ̈ = J⁺(…) (what (4.4) makes the arm do)
@@ -34,6 +55,7 @@ class ControlOutput:
     cond_J: float
     J: np.ndarray            # ∂p/∂θ at this state
     p: np.ndarray            # p(θ)
+    p_star: np.ndarray       # p*(t), what the log measures ‖p* − p‖ against
 
 
 @dataclass(frozen=True)
@@ -50,54 +72,35 @@ class VelocityAccelerationController:
     D_s : float
         Dead zone: φ̇ = 0 while D < D_s.
     target : object with ``jet(t)`` → (p*, ṗ*, p̈*)
-    null_damping : float
-        Optional null-space damping k: adds −k (I − J⁺J) θ̇ to θ̈ (0 = the paper's law).
-    max_cond : float
-        cond(J) beyond which the law stops with :class:`ControllerSingularity`.
-    min_gain : float
-        ‖(∂n/∂φ)ᵀ n*‖ below which (4.9) is declared singular (n* = ±n with the law
-        active, or a gimbal configuration of the gripper).
-    dynamics : {"generated", "llvm", "numpy", "pinocchio"} or robot.Dynamics
+    backend : {"generated", "llvm", "numpy", "pinocchio"} or robot.Dynamics
         Where A, B and the kinematics of (4.4) come from (:mod:`robot.backends`); chosen
-        once here: :func:`robot.simulate.simulate` integrates the same object as the
-        plant unless given another. A :class:`~robot.backends.Dynamics` object of
-        another model of the same sizes makes the law use that model (model error).
-
-    Options not in the paper (for the study of what would make Fig. 3's claim hold at
-    T = 0.05 s; the defaults are the paper's law). They act on the sampled runs of
-    :func:`robot.simulate.simulate`, which passes the period:
-
-    feedforward_at : {"sample", "mid", "none"}
-        Evaluate p̈* of (4.4) at t_k ("sample") or at t_k + T/2 ("mid": the held
-        command then carries the feedforward of the middle of the period), or leave it
-        out ("none": a law of the form (3.2), which Theorem 3.1 says cannot track every
-        target; the comparison of :mod:`robot.alternatives`).
-    gripper_at : {"sample", "mid"}
-        Compute (4.9) from the state at t_k, or from the state the controller's own
-        model predicts at t_k + T/2 (θ̈ as commanded, φ̇ from t_k): still causal.
-    D_on : float or None
-        Hysteresis of the dead zone: once the law has switched off below D_s, it
-        switches back on only when D ≥ D_on (> D_s). None: no hysteresis.
-    dead_zone : {"hold", "drift"}
-        Inside the dead zone hold φ̇ = 0 (the paper's), or apply the least-norm φ̇ that
-        cancels the drift, bᵀφ̇ = Ḋ₀ (so Ḋ = 0 there; λ2 D is dropped, which is what
-        the dead zone is for).
+        once here (:attr:`dynamics` is the object): :func:`robot.simulate.simulate`
+        integrates the same object as the plant unless given another. A
+        :class:`~robot.backends.Dynamics` object of another model of the same sizes
+        makes the law use that model (model error).
+    max_cond : float
+        The run's safety bound on J: cond(J) beyond it stops the law with
+        :class:`ControllerSingularity`.
+    max_speed : float
+        The run's safety bound on θ̇: a joint speed above it (rad/s) stops the run as
+        diverged.
     """
 
     model: ArmModel
-    lam1: float = 3.0
-    mu1: float = 2.0
-    lam2: float = 2.0
-    D_s: float = 0.0018
+    lam1: float = LAM1
+    mu1: float = MU1
+    lam2: float = LAM2
+    D_s: float = D_S
     target: object = PAPER_CIRCLE
-    null_damping: float = 0.0
+    backend: object = "generated"
     max_cond: float = 1e6
-    min_gain: float = 1e-9
-    dynamics: object = "generated"
-    feedforward_at: str = "sample"
-    gripper_at: str = "sample"
-    D_on: float | None = None
-    dead_zone: str = "hold"
+    max_speed: float = 1e3
+
+    #: what the run does when the target leaves the reach: "refuse" it before the run
+    #: (:func:`robot.preflight.check_run`); :class:`robot.preflight.StopOutOfReach` says "stop"
+    reach: ClassVar[str] = "refuse"
+    #: the holds of :func:`robot.simulate.simulate` this controller runs with
+    holds: ClassVar[tuple] = tuple(HOLDS)
 
     def __post_init__(self):
         check_hurwitz((self.lam1, self.mu1), name="(lam1, mu1)")
@@ -105,33 +108,23 @@ class VelocityAccelerationController:
             raise ValueError(f"lam2 must be > 0 (4.7), got {self.lam2}")
         if not self.D_s > 0:
             raise ValueError(f"D_s must be > 0 (the dead zone), got {self.D_s}")
-        if self.null_damping < 0:
-            raise ValueError(f"null_damping must be >= 0, got {self.null_damping}")
-        for name, allowed in (("feedforward_at", ("sample", "mid", "none")),
-                              ("gripper_at", ("sample", "mid")), ("dead_zone", ("hold", "drift"))):
-            if getattr(self, name) not in allowed:
-                raise ValueError(f"{name} must be one of {allowed}, got {getattr(self, name)!r}")
-        if self.D_on is not None and not self.D_on > self.D_s:
-            raise ValueError(f"D_on must be None or > D_s = {self.D_s}, got {self.D_on!r}")
-        backend = make_dynamics(self.model, self.dynamics)
-        if (backend.model.dof, backend.model.gripper_dof) != (self.model.dof,
-                                                               self.model.gripper_dof):
+        if not self.max_speed > 0:
+            raise ValueError(f"max_speed must be > 0 (rad/s), got {self.max_speed!r}")
+        dynamics = make_dynamics(self.model, self.backend)
+        if (dynamics.model.dof, dynamics.model.gripper_dof) != (self.model.dof,
+                                                                 self.model.gripper_dof):
             raise ValueError(
-                f"dynamics: its model has {backend.model.dof} arm and "
-                f"{backend.model.gripper_dof} gripper joints; the controller's model has "
+                f"backend: its model has {dynamics.model.dof} arm and "
+                f"{dynamics.model.gripper_dof} gripper joints; the controller's model has "
                 f"{self.model.dof} and {self.model.gripper_dof}")
-        object.__setattr__(self, "_backend", backend)
+        object.__setattr__(self, "_dynamics", dynamics)
 
     @property
-    def backend(self) -> Dynamics:
+    def dynamics(self) -> Dynamics:
         """The :class:`~robot.backends.Dynamics` object the law computes with."""
-        return self._backend
+        return self._dynamics
 
-    @property
-    def is_papers_law(self) -> bool:
-        """True when none of the options beyond the paper is set."""
-        return (self.feedforward_at, self.gripper_at, self.D_on, self.dead_zone) == \
-            ("sample", "sample", None, "hold")
+    # --- (4.4): the torques ---------------------------------------------------------------
 
     def task_jacobian(self, t, theta, dtheta, frames=None):
         """The forward pass and J at θ, with the singularity check every law here makes.
@@ -153,8 +146,8 @@ class VelocityAccelerationController:
             The forward pass, J (3, N) and cond J. A J with cond J above ``max_cond``
             raises :class:`ControllerSingularity` with the time and θ.
         """
-        f = frames or self._backend.frames(theta, dtheta)
-        J = self._backend.jacobian(theta, f)
+        f = frames or self._dynamics.frames(theta, dtheta)
+        J = self._dynamics.jacobian(theta, f)
         cond = np.linalg.cond(J)
         if not cond < self.max_cond:
             raise ControllerSingularity(
@@ -162,9 +155,26 @@ class VelocityAccelerationController:
                 f"θ = {np.round(theta, 4).tolist()}")
         return f, J, cond
 
+    def reference(self, t, period=None):
+        """What (4.4) tracks at ``t``: p*, ṗ*, p̈* of the target (a hook: the remedies of
+        :mod:`robot.studies.variants` move or drop p̈*).
+
+        Parameters
+        ----------
+        t : float
+            The time (s).
+        period : float, optional
+            The sampling period (unused by the paper's law).
+
+        Returns
+        -------
+        (p*, ṗ*, p̈*)
+            Three arrays (3,).
+        """
+        return self.target.jet(t)
+
     def commanded_acceleration(self, t, theta, dtheta, frames=None, period=None):
-        """θ̈ of (4.4): J⁺(p̈* + λ1(ṗ* − Jθ̇) + μ1(p* − p) − h1), J⁺ = Jᵀ(JJᵀ)⁻¹
-        (p̈* taken at t + T/2 with ``feedforward_at="mid"``, left out with ``"none"``).
+        """θ̈ of (4.4): J⁺(p̈* + λ1(ṗ* − Jθ̇) + μ1(p* − p) − h1), J⁺ = Jᵀ(JJᵀ)⁻¹.
 
         Parameters
         ----------
@@ -177,7 +187,7 @@ class VelocityAccelerationController:
         frames : Frames, optional
             The forward pass at θ, if already at hand.
         period : float, optional
-            The sampling period (needed with ``feedforward_at="mid"``).
+            The sampling period (passed to :meth:`reference`).
 
         Returns
         -------
@@ -187,24 +197,17 @@ class VelocityAccelerationController:
             and θ.
         """
         f, J, cond = self.task_jacobian(t, theta, dtheta, frames)
-        ps, dps, ddps = self.target.jet(t)
-        if self.feedforward_at == "mid":
-            ddps = self.target.jet(t + 0.5 * _need_period(period, "feedforward_at"))[2]
-        elif self.feedforward_at == "none":
-            ddps = np.zeros(3)
-        h = self._backend.h1(theta, dtheta, f)
+        ps, dps, ddps = self.reference(t, period)
+        h = self._dynamics.h1(theta, dtheta, f)
+        # (4.4): θ̈ = J⁺(p̈* + λ1(ṗ* − Jθ̇) + μ1(p* − p) − h1), so that (4.5) holds
         r = ddps + self.lam1 * (dps - J @ dtheta) + self.mu1 * (ps - f.p) - h
-        JJt = J @ J.T
-        dd = J.T @ np.linalg.solve(JJt, r)
-        if self.null_damping:
-            N = np.eye(self.model.dof) - J.T @ np.linalg.solve(JJt, J)
-            dd = dd - self.null_damping * (N @ dtheta)
+        dd = J.T @ np.linalg.solve(J @ J.T, r)
         return dd, J, f, cond
 
     def torques(self, t, theta, dtheta, period=None):
-        """Q of (4.4, corrected; NOTES.md erratum 3): Q = A(θ) θ̈_cmd + B(θ, θ̇).
+        """Q of (4.4, corrected; docs/errata.md, erratum 3): Q = A(θ) θ̈_cmd + B(θ, θ̇).
 
-        A and B come from :attr:`backend` (by default the generated code of
+        A and B come from :attr:`dynamics` (by default the generated code of
         :mod:`robot.codegen`; every backend agrees with :mod:`robot.dynamics` to rounding).
 
         Parameters
@@ -224,14 +227,18 @@ class VelocityAccelerationController:
             The torques, then what :meth:`commanded_acceleration` returns.
         """
         dd, J, f, cond = self.commanded_acceleration(t, theta, dtheta, period=period)
-        A, B = self._backend.mass_and_bias(theta, dtheta)
+        A, B = self._dynamics.mass_and_bias(theta, dtheta)
+        # (4.4): Q = A(θ) J⁺(p̈* + λ1(ṗ* − Jθ̇) + μ1(p* − p) − h1) + B(θ, θ̇)
         return A @ dd + B, dd, J, f, cond
+
+    # --- (4.6)–(4.9): the gripper --------------------------------------------------------
 
     def orientation_terms(self, t, theta, dtheta, phi, J=None, frames=None, n_star=None):
         """n*, ṅ*, n, ∂n/∂θ, ∂n/∂φ and D at one instant (Section 4, (4.6)).
 
         ``n_star`` (a unit vector) replaces the paper's n* = (p* − p)/‖p* − p‖ by a fixed
-        direction (ṅ* = 0): the grasp-radius option of :func:`robot.simulate.simulate`.
+        direction (ṅ* = 0), as :class:`robot.studies.variants.GraspRadius` does near the
+        target.
 
         Parameters
         ----------
@@ -248,17 +255,16 @@ class VelocityAccelerationController:
         frames : Frames, optional
             The forward pass at θ, if already at hand.
         n_star : array (3,), optional
-            A fixed orientation target (the grasp-radius option); default n* = (p* −
-            p)/‖p* − p‖.
+            A fixed orientation target; default n* = (p* − p)/‖p* − p‖.
 
         Returns
         -------
         (n_star, dn_star, n, dn_dtheta, dn_dphi, D)
             Arrays (3,), (3,), (3,), (3, N), (3, 3) and the float D = ½‖n* − n‖².
         """
-        f = frames or self._backend.frames(theta)
+        f = frames or self._dynamics.frames(theta)
         if J is None:
-            J = self._backend.jacobian(theta, f)
+            J = self._dynamics.jacobian(theta, f)
         if n_star is None:
             ps, dps, _ = self.target.jet(t)
             d = ps - f.p
@@ -274,9 +280,67 @@ class VelocityAccelerationController:
             if ns.shape != (3,) or not np.isclose(np.linalg.norm(ns), 1.0):
                 raise ValueError(f"n_star must be a unit 3-vector, got {n_star!r}")
             dns = np.zeros(3)
-        n, dn_dth, dn_dphi = self._backend.pointing(theta, phi, f)
+        n, dn_dth, dn_dphi = self._dynamics.pointing(theta, phi, f)
         D = 0.5 * float((ns - n) @ (ns - n))
         return ns, dns, n, dn_dth, dn_dphi, D
+
+    def drift_and_gain(self, t, theta, dtheta, phi, J=None, frames=None, n_star=None):
+        """D, its rate with φ̇ = 0, Ḋ₀ = −nᵀṅ* − n*ᵀ(∂n/∂θ)θ̇, and b = (∂n/∂φ)ᵀ n*, so that
+        (4.6) reads Ḋ = Ḋ₀ − bᵀφ̇.
+
+        Parameters
+        ----------
+        t, theta, dtheta, phi, J, frames, n_star
+            As in :meth:`orientation_terms`.
+
+        Returns
+        -------
+        (D, drift, b)
+            D, Ḋ₀ and b (3,).
+        """
+        ns, dns, n, dn_dth, dn_dphi, D = self.orientation_terms(t, theta, dtheta, phi, J, frames,
+                                                                n_star)
+        drift = -float(n @ dns) - float(ns @ (dn_dth @ dtheta))
+        return D, drift, dn_dphi.T @ ns
+
+    def in_dead_zone(self, D, was_active):
+        """The dead zone of (4.9): D < D_s (a hook: the hysteresis of the studies uses the
+        previous sample's mode ``was_active``).
+
+        Parameters
+        ----------
+        D : float
+            ½‖n* − n‖² now.
+        was_active : bool
+            Whether the orientation law set φ̇ at the previous sample.
+
+        Returns
+        -------
+        bool
+        """
+        return D < self.D_s
+
+    def dead_zone_rates(self, t, b, drift, D, phi):
+        """φ̇ inside the dead zone: 0, the paper's (a hook of the studies).
+
+        Parameters
+        ----------
+        t : float
+            The time (s).
+        b : array (3,)
+            (∂n/∂φ)ᵀ n*.
+        drift : float
+            Ḋ₀, the rate of D with φ̇ = 0.
+        D : float
+            D now.
+        phi : array (3,)
+            Gripper angles φ.
+
+        Returns
+        -------
+        ndarray (3,)
+        """
+        return np.zeros(self.model.gripper_dof)
 
     def gripper_rates(self, t, theta, dtheta, phi, J=None, frames=None, n_star=None,
                       was_active=True):
@@ -284,24 +348,11 @@ class VelocityAccelerationController:
 
         Parameters
         ----------
-        t : float
-            The time (s).
-        theta : array (N,)
-            Joint angles θ (rad).
-        dtheta : array (N,)
-            Joint speeds θ̇ (rad/s).
-        phi : array (3,)
-            Gripper angles φ.
-        J : array (3, N), optional
-            The Jacobian at θ, if already at hand.
-        frames : Frames, optional
-            The forward pass at θ, if already at hand.
-        n_star : array (3,), optional
-            A fixed orientation target (the grasp-radius option); default n* = (p* −
-            p)/‖p* − p‖.
+        t, theta, dtheta, phi, J, frames, n_star
+            As in :meth:`orientation_terms`.
         was_active : bool
-            Whether the orientation law was active at the previous sample (used by
-            the hysteresis option ``D_on``).
+            Whether the orientation law was active at the previous sample (the paper's
+            rule ignores it).
 
         Returns
         -------
@@ -318,45 +369,38 @@ class VelocityAccelerationController:
             - n^T \\dot n^*\\Big), \\quad D \\ge D_s; \\qquad \\dot\\varphi = 0, \\quad D < D_s.
         """
         D, drift, b = self.drift_and_gain(t, theta, dtheta, phi, J, frames, n_star)
-        off = D < self.D_s or (self.D_on is not None and not was_active and D < self.D_on)
-        if off:
-            if self.dead_zone == "drift":
-                return self.least_norm_rate(t, b, drift, D, phi), D, False
-            return np.zeros(self.model.gripper_dof), D, False
-        # (4.8): bᵀφ̇ = λ2 D − n*ᵀ(∂n/∂θ)θ̇ − nᵀṅ* = λ2 D + Ḋ₀
+        if self.in_dead_zone(D, was_active):
+            return self.dead_zone_rates(t, b, drift, D, phi), D, False
+        # (4.9): φ̇ = b (λ2 D − n*ᵀ(∂n/∂θ)θ̇ − nᵀṅ*) / ‖b‖², b = (∂n/∂φ)ᵀ n*, so Ḋ = −λ2 D
         return self.least_norm_rate(t, b, self.lam2 * D + drift, D, phi), D, True
 
-    def drift_and_gain(self, t, theta, dtheta, phi, J=None, frames=None, n_star=None):
-        """D, its rate with φ̇ = 0, Ḋ₀ = −nᵀṅ* − n*ᵀ(∂n/∂θ)θ̇, and b = (∂n/∂φ)ᵀ n*, so that
-        (4.6) reads Ḋ = Ḋ₀ − bᵀφ̇.
+    def continuous_gripper_rates(self, t, theta, dtheta, phi, mode, J=None, frames=None):
+        """φ̇ of (4.9) and its dead zone read in continuous time, where the rule slides on
+        D = D_s (Filippov; :mod:`robot.continuous`): returns (φ̇, D, Ḋ₀).
+
+        ``mode`` is ``"active"`` ((4.9), Ḋ = −λ2 D), ``"dead"`` (φ̇ = 0) or ``"sliding"``
+        (the equivalent control bᵀφ̇ = Ḋ₀ + λ2 (D − D_s), so Ḋ = 0 up to the numerical
+        drift that the second term removes).
 
         Parameters
         ----------
-        t : float
-            The time (s).
-        theta : array (N,)
-            Joint angles θ (rad).
-        dtheta : array (N,)
-            Joint speeds θ̇ (rad/s).
-        phi : array (3,)
-            Gripper angles φ.
-        J : array (3, N), optional
-            The Jacobian at θ, if already at hand.
-        frames : Frames, optional
-            The forward pass at θ, if already at hand.
-        n_star : array (3,), optional
-            A fixed orientation target (the grasp-radius option); default n* = (p* −
-            p)/‖p* − p‖.
+        t, theta, dtheta, phi, J, frames
+            As in :meth:`orientation_terms`.
+        mode : {"active", "sliding", "dead"}
+            The mode of the continuous run.
 
         Returns
         -------
-        (D, drift, b)
-            D, Ḋ₀ and b (3,).
+        (dphi, D, drift)
+            φ̇ (3,), D and Ḋ₀.
         """
-        ns, dns, n, dn_dth, dn_dphi, D = self.orientation_terms(t, theta, dtheta, phi, J, frames,
-                                                                n_star)
-        drift = -float(n @ dns) - float(ns @ (dn_dth @ dtheta))
-        return D, drift, dn_dphi.T @ ns
+        if mode not in CONTINUOUS_MODES:
+            raise ValueError(f"mode must be one of {CONTINUOUS_MODES}, got {mode!r}")
+        D, drift, b = self.drift_and_gain(t, theta, dtheta, phi, J, frames)
+        if mode == "dead":
+            return np.zeros(self.model.gripper_dof), D, drift
+        wanted = -self.lam2 * (D if mode == "active" else D - self.D_s)
+        return self.least_norm_rate(t, b, drift - wanted, D, phi), D, drift
 
     def least_norm_rate(self, t, b, rate, D, phi):
         """The least-norm φ̇ with bᵀφ̇ = ``rate``; stops where b vanishes (n* = −n, or a
@@ -379,32 +423,188 @@ class VelocityAccelerationController:
         -------
         ndarray (3,)
             φ̇ = b · rate / ‖b‖²; :class:`ControllerSingularity` where ‖b‖ falls
-            below ``min_gain``.
+            below :data:`MIN_GAIN`.
         """
         nb = float(b @ b)
-        if not nb > self.min_gain**2:
+        if not nb > MIN_GAIN**2:
             what = "n* = −n" if D > 1.9 else "a gimbal configuration of the gripper"
             raise ControllerSingularity(
                 f"(4.9) is singular at t = {t:.4f} s: ‖(∂n/∂φ)ᵀ n*‖ = {np.sqrt(nb):.3g} "
                 f"({what}), D = {D:.4g}, φ = {np.round(phi, 4).tolist()}")
         return b * (rate / nb)
 
+    # --- one sample ----------------------------------------------------------------------
+
     def __call__(self, t, theta, dtheta, phi, n_star=None, period=None,
                  was_active=True) -> ControlOutput:
-        """Q and φ̇ at one sample. ``period`` (T) is needed by the ``"mid"`` options;
-        ``was_active`` (the law's mode at the previous sample) by the hysteresis."""
+        """Q of (4.4) and φ̇ of (4.9) at one sample.
+
+        Parameters
+        ----------
+        t : float
+            The sample time (s).
+        theta, dtheta : array (N,)
+            The arm's state.
+        phi : array (3,)
+            Gripper angles φ.
+        n_star : array (3,), optional
+            A fixed orientation target (see :meth:`orientation_terms`).
+        period : float, optional
+            The sampling period (the paper's law does not use it; some variants do).
+        was_active : bool
+            The orientation law's mode at the previous sample (for variants with memory).
+
+        Returns
+        -------
+        ControlOutput
+        """
         Q, dd, J, f, cond = self.torques(t, theta, dtheta, period)
         dphi, D, active = self.gripper_rates(t, theta, dtheta, phi, J, f, n_star, was_active)
-        if self.gripper_at == "mid":
-            h = 0.5 * _need_period(period, "gripper_at")
-            th_m = theta + h * dtheta + 0.5 * h * h * dd
-            dphi, _, active = self.gripper_rates(t + h, th_m, dtheta + h * dd, phi + h * dphi,
-                                                 n_star=n_star, was_active=was_active)
-        return ControlOutput(Q, dd, dphi, D, active, cond, J, f.p)
+        return ControlOutput(Q, dd, dphi, D, active, cond, J, f.p, self.target.jet(t)[0])
+
+    def sampled(self, period) -> "SampledLaw":
+        """The law as the sampled loop of :func:`robot.simulate.simulate` calls it, once per
+        sample, for one run of sampling period ``period``.
+
+        Parameters
+        ----------
+        period : float
+            The sampling period T (s).
+
+        Returns
+        -------
+        SampledLaw
+        """
+        return SampledLaw(self, period)
 
 
-def _need_period(period, option):
-    if period is None or not period > 0:
-        raise ValueError(f"{option}='mid' needs the sampling period: call the controller "
-                         f"with period=T (robot.simulate.simulate does), got {period!r}")
-    return float(period)
+class SampledLaw:
+    """One run's law: ``law(k, t, θ, θ̇, φ)`` → the :class:`ControlOutput` of sample k.
+
+    It keeps what a run carries from one sample to the next (the orientation law's mode,
+    and what variants and wrappers add: a frozen n*, a pending output, a sensor's
+    memory). ``grasp_time`` is the time n* was frozen, if a variant froze it.
+    """
+
+    def __init__(self, controller, period, n_star=None):
+        self.controller = controller
+        self.period = period
+        self.n_star = n_star
+        self.grasp_time = None
+        self.was_active = True
+
+    def __call__(self, k, t, theta, dtheta, phi) -> ControlOutput:
+        out = self.controller(t, theta, dtheta, phi, n_star=self.n_star, period=self.period,
+                              was_active=self.was_active)
+        self.was_active = out.active
+        return out
+
+
+class WrappedLaw(SampledLaw):
+    """A sampled law that passes through another one, ``inner`` (the base of the laws of
+    the wrappers: they change its input or its output)."""
+
+    def __init__(self, inner: SampledLaw):
+        self.inner = inner
+
+    @property
+    def grasp_time(self):
+        return self.inner.grasp_time
+
+    def __call__(self, k, t, theta, dtheta, phi) -> ControlOutput:
+        return self.inner(k, t, theta, dtheta, phi)
+
+
+class ControllerWrapper:
+    """A controller seen through something that is not the law: the base of the sensors,
+    delays, saturations and reach policies of the studies. It behaves as the wrapped
+    ``controller`` (its model, target, gains, :attr:`dynamics`) except for
+    :meth:`sampled`, which a wrapper replaces to change what the law sees or what its
+    output does.
+
+    Parameters
+    ----------
+    controller : VelocityAccelerationController or ControllerWrapper
+        The wrapped controller.
+    """
+
+    def __init__(self, controller):
+        self.controller = controller
+
+    def __getattr__(self, name):
+        if name == "controller":            # not yet set (unpickling)
+            raise AttributeError(name)
+        return getattr(self.controller, name)
+
+    @property
+    def law(self) -> VelocityAccelerationController:
+        """The innermost controller: the law itself."""
+        inner = self.controller
+        return inner.law if isinstance(inner, ControllerWrapper) else inner
+
+    def sampled(self, period) -> SampledLaw:
+        """The wrapped controller's sampled law (see
+        :meth:`VelocityAccelerationController.sampled`).
+
+        Parameters
+        ----------
+        period : float
+            The sampling period T (s).
+
+        Returns
+        -------
+        SampledLaw
+        """
+        return self.controller.sampled(period)
+
+    def __repr__(self):
+        return f"{type(self).__name__}({self.controller!r})"
+
+
+#: the methods of the paper's own rule that a run in continuous time relies on
+_PAPERS_RULES = ("reference", "commanded_acceleration", "in_dead_zone", "dead_zone_rates",
+                 "gripper_rates", "sampled", "__call__")
+
+
+def papers_rules(controller) -> tuple:
+    """The methods of :class:`VelocityAccelerationController` that ``controller``'s class
+    replaces among those that fix (4.4)'s reference and (4.9)'s rule: () for the paper's
+    law. A run that needs the paper's own rule (the continuous sliding mode, the
+    python-control systems) refuses a controller for which this is not empty.
+
+    Parameters
+    ----------
+    controller : VelocityAccelerationController or ControllerWrapper
+
+    Returns
+    -------
+    tuple of str
+        The names of the replaced methods (a wrapper counts as replacing ``sampled``).
+    """
+    if isinstance(controller, ControllerWrapper):
+        return ("sampled",)
+    cls = type(controller)
+    return tuple(name for name in _PAPERS_RULES
+                 if getattr(cls, name) is not getattr(VelocityAccelerationController, name))
+
+
+def replace(controller, **fields):
+    """``dataclasses.replace`` for a controller (a wrapper passes the change to the law it
+    wraps and keeps itself).
+
+    Parameters
+    ----------
+    controller : VelocityAccelerationController or ControllerWrapper
+    **fields
+        The fields to replace.
+
+    Returns
+    -------
+    The same kind of object.
+    """
+    if isinstance(controller, ControllerWrapper):
+        clone = object.__new__(type(controller))
+        clone.__dict__.update(controller.__dict__)
+        clone.controller = replace(controller.controller, **fields)
+        return clone
+    return dataclasses.replace(controller, **fields)

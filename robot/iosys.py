@@ -25,9 +25,11 @@ import numpy as np
 from theory.integrate import SolverSettings, StopIntegration
 from theory.responses import system_name
 
-from .controller import ControllerSingularity, VelocityAccelerationController
+from .controller import ControllerSingularity, VelocityAccelerationController, papers_rules
+from .paper import PERIOD, check_hold
 from .preflight import check_seconds
-from .simulate import _plant, csv_columns, hold_period
+from .results import csv_columns
+from .simulate import hold_period, resolve_plant
 
 __all__ = ["continuous_iosys", "sampled_iosys", "OUTPUTS"]
 
@@ -48,7 +50,7 @@ def _split(model, x):
 
 def _outputs(controller, t, x):
     th, dth, ph = _split(controller.model, x)
-    f = controller.backend.frames(th)
+    f = controller.dynamics.frames(th)
     try:
         D = controller.orientation_terms(t, th, dth, ph, frames=f)[5]
     except ControllerSingularity:       # p = p*: the direction is undefined
@@ -57,9 +59,11 @@ def _outputs(controller, t, x):
 
 
 def _refuse_memory(controller, what):
-    if controller.D_on is not None:
-        raise ValueError(f"{what}: the controller's D_on (hysteresis) needs the law's mode "
-                         f"of the previous sample as a state; use robot.simulate.simulate")
+    replaced = [m for m in papers_rules(controller) if m in ("in_dead_zone", "sampled")]
+    if replaced:
+        raise ValueError(f"{what}: the controller's class replaces {replaced}, a rule that "
+                         f"carries the law's state from one sample to the next (hysteresis, "
+                         f"a frozen n*, a delay); use robot.simulate.simulate")
 
 
 def continuous_iosys(controller: VelocityAccelerationController, plant=None,
@@ -81,10 +85,11 @@ def continuous_iosys(controller: VelocityAccelerationController, plant=None,
     control.NonlinearIOSystem
         States θ, θ̇, φ; outputs p, e = p* − p and d_a.
     """
-    if not controller.is_papers_law:
-        raise ValueError("continuous_iosys runs the paper's law only (the options "
-                         "feedforward_at, gripper_at, D_on, dead_zone act on sampled runs)")
-    plant = _plant(controller, plant, "torque")
+    replaced = [m for m in papers_rules(controller) if m != "commanded_acceleration"]
+    if replaced:
+        raise ValueError(f"continuous_iosys runs the paper's law only: the controller's class "
+                         f"replaces {replaced}, which act on sampled runs")
+    plant = resolve_plant(controller, plant, "torque")
     model = controller.model
 
     def updfcn(t, x, u, params):
@@ -101,7 +106,7 @@ def continuous_iosys(controller: VelocityAccelerationController, plant=None,
                          name=system_name(name or f"continuous loop of {model.name}"))
 
 
-def sampled_iosys(controller: VelocityAccelerationController, period=0.05, hold="torque",
+def sampled_iosys(controller: VelocityAccelerationController, period=PERIOD, hold="torque",
                   settings: SolverSettings | None = None, plant=None,
                   name: str | None = None) -> control.NonlinearIOSystem:
     """The sampled loop as a discrete-time ``control.nlsys(..., dt=period)``.
@@ -132,10 +137,9 @@ def sampled_iosys(controller: VelocityAccelerationController, period=0.05, hold=
         Discrete-time, ``dt = period``; states θ, θ̇, φ.
     """
     check_seconds("period", period)
-    if hold not in ("torque", "acceleration"):
-        raise ValueError(f"hold must be 'torque' or 'acceleration', got {hold!r}")
+    check_hold(hold)
     _refuse_memory(controller, "sampled_iosys")
-    plant = _plant(controller, plant, hold)
+    plant = resolve_plant(controller, plant, hold)
     settings = settings or SolverSettings(rtol=1e-10, atol=1e-10, first_step=period)
     model = controller.model
     N = model.dof

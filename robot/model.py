@@ -316,6 +316,3 @@ def random_arm(n: int, seed: int = 0, gripper: str = "zyx") -> ArmModel:
     return ArmModel(tuple(joints), tuple(links), (0.1, 0.0, 0.0), grip,
                     name=f"random {n}-joint chain (seed {seed})")
 
-
-THETA0 = np.array([0.0, 0.0, np.pi / 4, np.pi / 4, np.pi / 4, np.pi / 2])
-PHI0 = np.zeros(3)

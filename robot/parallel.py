@@ -29,7 +29,7 @@ from typing import Callable
 import cloudpickle
 
 __all__ = ["Job", "SerialExecutor", "default_executor", "run_jobs", "pmap", "RunCache",
-           "code_fingerprint", "in_worker"]
+           "code_fingerprint"]
 
 ROOT = Path(__file__).resolve().parent.parent
 PACKAGES = ("theory", "robot", "paper_figures")
@@ -83,17 +83,6 @@ class SerialExecutor(cf.Executor):
 def _mark_worker():
     global _IN_WORKER
     _IN_WORKER = True
-
-
-def in_worker() -> bool:
-    """True inside a worker of :func:`default_executor` (which then runs serially, so pools
-    never nest).
-
-    Returns
-    -------
-    bool
-    """
-    return _IN_WORKER
 
 
 def default_executor(jobs: int | None = None) -> cf.Executor:
@@ -234,11 +223,11 @@ def run_jobs(jobs, executor: cf.Executor | None = None, cache: RunCache | None =
     cache : RunCache, optional
         The on-disk cache (None: no cache).
     progress : bool, optional
-        See above.
+        Show a tqdm bar (None: only when stderr is a terminal).
     desc : str
         The progress bar's label.
     then : callable, optional
-        See above.
+        ``then(name, results)`` → further jobs, called as each job finishes.
 
     Returns
     -------

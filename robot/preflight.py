@@ -21,9 +21,12 @@ import numpy as np
 
 from theory.error_dynamics import ErrorDynamics
 
+from .controller import ControllerWrapper, SampledLaw, WrappedLaw
 from .model import ArmModel
+from .paper import PERIOD, PHI0, T_FINAL, THETA0
 
-__all__ = ["reach_ball", "check_state", "check_seconds", "check_horizon", "whole_periods",
+__all__ = ["TargetUnreachable", "StopOutOfReach", "reach_ball", "check_state", "check_seconds",
+           "check_horizon", "whole_periods",
            "target_distance", "check_run", "unreachable_message", "preflight", "Preflight",
            "Check", "REACH_MODES"]
 
@@ -249,6 +252,54 @@ def unreachable_message(model, t, p_star) -> str | None:
             f"is {dist:.4g} m from the first joint's origin, the reach is {radius:.4g} m")
 
 
+class TargetUnreachable(ValueError):
+    """The target left the arm's reach during a run (the run stops as ``unreachable``)."""
+
+
+class StopOutOfReach(ControllerWrapper):
+    """The controller with the reach policy "stop": instead of refusing a target that leaves
+    the reach before the run (:func:`check_run`), the run goes on until the first sample
+    at which p* is out of reach (:func:`unreachable_message`) and stops there with status
+    ``unreachable``. A p*(0) already out of reach is refused (nothing to simulate).
+
+    Parameters
+    ----------
+    controller : VelocityAccelerationController or ControllerWrapper
+        The wrapped controller.
+    """
+
+    reach = "stop"
+
+    def sampled(self, period) -> SampledLaw:
+        """The wrapped law, after a reach check at every sample.
+
+        Parameters
+        ----------
+        period : float
+            The sampling period T (s).
+
+        Returns
+        -------
+        SampledLaw
+        """
+        return _ReachChecked(self.controller.sampled(period), self.model, self.target)
+
+
+class _ReachChecked(WrappedLaw):
+    def __init__(self, inner, model, target):
+        super().__init__(inner)
+        self.model, self.target = model, target
+
+    def __call__(self, k, t, theta, dtheta, phi):
+        far = unreachable_message(self.model, t, self.target.jet(t)[0])
+        if far and k == 0:
+            raise ValueError(f"target: {far}; a run with reach='stop' needs p*(0) "
+                             f"within reach (nothing was simulated)")
+        if far:
+            raise TargetUnreachable(far)
+        return self.inner(k, t, theta, dtheta, phi)
+
+
 @dataclass(frozen=True)
 class Check:
     name: str
@@ -274,7 +325,7 @@ class Preflight:
                          for c in self.checks)
 
 
-def preflight(controller, t_final=10.0, period=0.05, theta0=None, dtheta0=None, phi0=None,
+def preflight(controller, t_final=T_FINAL, period=PERIOD, theta0=None, dtheta0=None, phi0=None,
               hold="torque") -> Preflight:
     """Every pre-flight check of a planned run, as a report (nothing is raised).
 
@@ -306,7 +357,6 @@ def preflight(controller, t_final=10.0, period=0.05, theta0=None, dtheta0=None, 
         One :class:`Check` per check (``ok`` and a message); ``str()`` is a readable
         report.
     """
-    from .model import PHI0, THETA0
     model = controller.model
     theta0 = THETA0 if theta0 is None else theta0
     phi0 = PHI0 if phi0 is None and model.gripper_dof == 3 else phi0

@@ -6,6 +6,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .paper import CIRCLE
+
 __all__ = ["CircleTarget", "PAPER_CIRCLE"]
 
 
@@ -56,4 +58,5 @@ class CircleTarget:
         return self.jet(t)
 
 
-PAPER_CIRCLE = CircleTarget()
+#: the target of Section 5 (:data:`robot.paper.CIRCLE`)
+PAPER_CIRCLE = CircleTarget(**CIRCLE)

@@ -20,20 +20,40 @@ from theory.counterexamples import WorkspaceUntrackableTarget
 from theory.numeric import NumericSystem
 
 from .backends import make_dynamics
-from .codegen import _derive, _derive_kinematics
-from .model import THETA0, ArmModel
+from .codegen import derive_dynamics, derive_kinematics
+from .model import ArmModel
+from .paper import THETA0
 
-__all__ = ["arm_system", "symbolic_arm_system", "sub_arm", "theorem32_demo", "Theorem32Demo"]
+__all__ = ["LastState", "arm_system", "symbolic_arm_system", "sub_arm", "theorem32_demo",
+           "Theorem32Demo"]
 
 
-class _LastState:
-    """The last state's frames and A, B: the NumericSystem interface asks for p, J, h1, f̃ and
-    P of one state in separate calls, and each would redo the same forward pass."""
+class LastState:
+    """The last state's frames and A, B of a :class:`~robot.backends.Dynamics`: the
+    NumericSystem interface asks for p, J, h1, f̃ and P of one state in separate calls, and
+    each would redo the same forward pass.
+
+    Parameters
+    ----------
+    dyn : Dynamics
+        Where the frames and A, B come from.
+    """
 
     def __init__(self, dyn):
         self.dyn, self.key_f, self.key_ab = dyn, None, None
 
     def frames(self, th, dth=None):
+        """The frames at θ = ``th`` (θ̇ = ``dth``), from the last call if the same.
+
+        Parameters
+        ----------
+        th, dth : array (N,)
+            θ and, optionally, θ̇.
+
+        Returns
+        -------
+        robot.kinematics.Frames
+        """
         key = (np.asarray(th, float).tobytes(),
                None if dth is None else np.asarray(dth, float).tobytes())
         if self.key_f is None or key[0] != self.key_f[0] or (
@@ -42,35 +62,57 @@ class _LastState:
         return self.f
 
     def mass_and_bias(self, th, dth):
+        """A and B at (θ, θ̇) = (``th``, ``dth``), from the last call if the same.
+
+        Parameters
+        ----------
+        th, dth : array (N,)
+            θ and θ̇.
+
+        Returns
+        -------
+        (ndarray (N, N), ndarray (N,))
+        """
         key = (np.asarray(th, float).tobytes(), np.asarray(dth, float).tobytes())
         if key != self.key_ab:
             self.ab, self.key_ab = self.dyn.mass_and_bias(th, dth), key
         return self.ab
 
     def mass_matrix(self, th):
+        """A at θ = ``th`` (the last A if the last state had this θ).
+
+        Parameters
+        ----------
+        th : array (N,)
+            θ.
+
+        Returns
+        -------
+        ndarray (N, N)
+        """
         if self.key_ab is not None and np.asarray(th, float).tobytes() == self.key_ab[0]:
             return self.ab[0]
         return self.dyn.mass_matrix(th)
 
 
-def arm_system(model: ArmModel, dynamics="generated") -> NumericSystem:
+def arm_system(model: ArmModel, backend="generated") -> NumericSystem:
     """The arm as a :class:`theory.NumericSystem` (n = N joints, m = 3, l = 2), with A, B and
-    the kinematics from ``dynamics`` (a backend name or a :class:`~robot.backends.Dynamics`);
+    the kinematics from ``backend`` (a backend name or a :class:`~robot.backends.Dynamics`);
     one forward pass and one A, B per state however many of its terms are asked for.
 
     Parameters
     ----------
     model : ArmModel
         The arm.
-    dynamics : str or Dynamics
+    backend : str or Dynamics
         The backend (:func:`robot.backends.make_dynamics`).
 
     Returns
     -------
     NumericSystem
     """
-    gen = make_dynamics(model, dynamics)
-    last = _LastState(gen)
+    gen = make_dynamics(model, backend)
+    last = LastState(gen)
 
     def drift(x_jet):
         A, B = last.mass_and_bias(x_jet[0], x_jet[1])
@@ -128,8 +170,8 @@ def symbolic_arm_system(model: ArmModel) -> TrackingSystem:
     theory.TrackingSystem
         States named after the joints, built by :meth:`TrackingSystem.from_dynamics`.
     """
-    prog, s, c, dq, A, B = _derive(model)
-    kprog, ks, kc, kdq, outs = _derive_kinematics(model)
+    prog, s, c, dq, A, B = derive_dynamics(model)
+    kprog, ks, kc, kdq, outs = derive_kinematics(model)
     names = [jt.name for jt in model.joints]
     theta, dtheta = jet_symbols(names, 1)
 

@@ -1,17 +1,19 @@
-"""The paper's law against its alternatives (robot.alternatives, robot.comparison): each law
-is what its formula says, tuned to the poles of (4.5), and measured the same way."""
+"""The paper's law against its alternatives (robot.studies.alternatives,
+robot.studies.comparison): each law is what its formula says, tuned to the poles of (4.5),
+and measured the same way."""
 import dataclasses
 
 import numpy as np
 import pytest
 
 from robot import kinematics, paper_robot
-from robot.alternatives import (ALTERNATIVES, BlendedTarget, JointSpaceController,
+from robot.studies.alternatives import (ALTERNATIVES, BlendedTarget, JointSpaceController,
                                 ResolvedRateController, _blend, ik_reference, make_alternative)
-from robot.comparison import compare, comparison_run, measure
+from robot.studies.comparison import compare, comparison_run, measure
 from robot.controller import VelocityAccelerationController
 from robot.parallel import SerialExecutor
-from robot.simulate import THETA0, simulate
+from robot.paper import THETA0
+from robot.simulate import simulate
 from robot.targets import PAPER_CIRCLE
 
 pytestmark = pytest.mark.xdist_group("alternatives")

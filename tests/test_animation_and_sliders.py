@@ -12,7 +12,7 @@ from PIL import Image  # noqa: E402
 from paper_figures.animation import ARM_COLOUR, animate, arm_frames, make  # noqa: E402
 from paper_figures.explore import plot_sampled_design, plot_scenario  # noqa: E402
 from robot.controller import VelocityAccelerationController  # noqa: E402
-from robot.metrics import scenario, sweep  # noqa: E402
+from robot.studies.metrics import scenario, sweep  # noqa: E402
 from robot.model import paper_robot  # noqa: E402
 from robot.parallel import SerialExecutor  # noqa: E402
 from robot.simulate import simulate  # noqa: E402
@@ -109,7 +109,7 @@ def test_sliders_drive_the_plain_functions():
     s = scenario_explorer(CTRL, t_final=10.0)
     sliders = {c.description: c for c in s.children[:-1]}
     assert set(sliders) == {"T [s]", "λ2", "D_s"}
-    from robot.metrics import time_to_grasp
+    from robot.studies.metrics import time_to_grasp
     assert s.result.time_to_grasp == time_to_grasp(simulate(CTRL, 10.0, hold="acceleration"))
     sliders["λ2"].value = 4.0
     # the same run by another path: a one-value sweep through simulate

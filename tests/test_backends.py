@@ -47,7 +47,7 @@ def test_every_backend_agrees_with_the_numpy_reference(name):
 def test_a_controller_on_each_backend_runs_the_same_loop(name):
     dyn = available(name)
     ref = simulate(VelocityAccelerationController(MODEL), 0.5)
-    run = simulate(VelocityAccelerationController(MODEL, dynamics=dyn), 0.5)
+    run = simulate(VelocityAccelerationController(MODEL, backend=dyn), 0.5)
     assert run.ok and ref.ok
     np.testing.assert_allclose(run.theta, ref.theta, rtol=0, atol=1e-9)
     np.testing.assert_allclose(run.Q, ref.Q, rtol=1e-8, atol=1e-8)
@@ -59,7 +59,7 @@ def test_bad_inputs_name_the_argument():
         dyn.forward_dynamics(np.zeros(5), np.zeros(6), np.zeros(6))
     with pytest.raises(ValueError, match="Q has non-finite"):
         dyn.forward_dynamics(np.zeros(6), np.zeros(6), [0, 0, np.nan, 0, 0, 0])
-    with pytest.raises(ValueError, match="dynamics must be one of"):
+    with pytest.raises(ValueError, match="backend must be one of"):
         make_dynamics(MODEL, "fast")
     with pytest.raises(TypeError, match="robot.Dynamics"):
         make_dynamics(MODEL, 3.0)
@@ -107,7 +107,7 @@ def test_controller_refuses_dynamics_of_another_size():
     other = paper_robot()
     small = dataclasses.replace(other, joints=other.joints[:5], links=other.links[:5])
     with pytest.raises(ValueError, match="5 arm and 3 gripper joints"):
-        VelocityAccelerationController(MODEL, dynamics=make_dynamics(small, "numpy"))
+        VelocityAccelerationController(MODEL, backend=make_dynamics(small, "numpy"))
 
 
 @pytest.mark.parametrize("name", ["generated", "llvm", "pinocchio"])

@@ -6,6 +6,7 @@ import sympy as sp
 from theory import LawOrderError, NumericSystem
 from theory.closed_loop import confirm_untrackable, simulate_closed_loop
 from theory.counterexamples import untrackable_target, workspace_untrackable_target
+from theory.numeric import numeric_law
 from theory.examples import ALL_EXAMPLES, two_link_arm
 from theory.integrate import SolverSettings
 from theory.laws import damped_law, drop_feedforward, numeric_tracking_law
@@ -125,7 +126,7 @@ def test_numeric_system_path_matches_symbolic():
     ns = ex.numeric
     assert isinstance(ns, NumericSystem)
     law_sym = _law(ex)
-    law_num = ex.system.numeric_law(law_sym, ex.parameter_values)
+    law_num = numeric_law(ex.system, law_sym, ex.parameter_values)
     a = untrackable_target(ex.system, law_sym, ex.x0, ex.y0, 3.0, ex.parameter_values)
     b = untrackable_target(ns, law_num, ex.x0, ex.y0, 3.0)
     np.testing.assert_allclose(a.target, b.target, rtol=1e-12, atol=1e-12)

@@ -174,7 +174,7 @@ def test_strict_criterion_check():
     ctx = CONTEXT["05.1"]
     right = checks.EXERCISES["05.1"].expected(**ctx)
     assert check("05.1", right, **ctx).passed
-    from robot.metrics import time_to_grasp
+    from robot.studies.metrics import time_to_grasp
     from robot.simulate import simulate
     default = time_to_grasp(simulate(CTRL, 10.0, period=0.01, hold="acceleration"))
     r = check("05.1", default, **ctx)
@@ -184,8 +184,8 @@ def test_strict_criterion_check():
 def test_orientation_rate_check():
     ctx = CONTEXT["05.2"]
     right = checks.EXERCISES["05.2"].expected(**ctx)
-    # the same choice by another path: a sweep of λ2 through robot.metrics
-    from robot.metrics import sweep
+    # the same choice by another path: a sweep of λ2 through robot.studies.metrics
+    from robot.studies.metrics import sweep
     from robot.parallel import SerialExecutor
     pts = sweep(CTRL, "lam2", [1.0, 2.0, 4.0, 8.0], t_final=10.0, executor=SerialExecutor())
     assert right == min(pts, key=lambda p: p.time_to_grasp or math.inf).value
@@ -235,9 +235,10 @@ def test_torque_limit_check():
     ctx = CONTEXT["06.3"]
     right = checks.EXERCISES["06.3"].expected(**ctx)
     from robot.simulate import simulate
+    from robot.studies.imperfect import TorqueLimited
     nominal = simulate(CTRL, 10.0)
     peak = np.abs(nominal.Q).max(axis=0)
-    late = simulate(CTRL, 10.0, torque_limit=right * peak)
+    late = simulate(TorqueLimited(CTRL, right * peak), 10.0)
     assert late.err[late.t >= 8.0].max() > 10 * nominal.err[nominal.t >= 8.0].max()
     assert check("06.3", right, **ctx).passed
     r = check("06.3", 0.99, **ctx)

@@ -1,12 +1,14 @@
-"""How the paper's law degrades: model mismatch and a computation delay (robot.degradation)."""
+"""How the paper's law degrades: model mismatch and a computation delay
+(robot.studies.degradation)."""
 import numpy as np
 import pytest
 
 from robot import dynamics
 from robot.controller import VelocityAccelerationController
-from robot.degradation import (LOSS_FACTOR, mismatch_sweep, scaled_plant,  # noqa: F401
+from robot.studies.degradation import (LOSS_FACTOR, mismatch_sweep, scaled_plant,  # noqa: F401
                                tracking_lost)
-from robot.metrics import SweepPoint
+from robot.studies.imperfect import Delayed
+from robot.studies.metrics import SweepPoint
 from robot.model import paper_robot
 from robot.parallel import SerialExecutor
 from robot.simulate import simulate
@@ -56,14 +58,12 @@ def test_a_one_period_delay():
     magnitude, to the order of the idealised loop with the same delay
     (ErrorDynamics(delay=1)); the default is no delay."""
     now = simulate(CTRL, 20.0, hold="acceleration")
-    late = simulate(CTRL, 20.0, hold="acceleration", delay=1)
+    late = simulate(Delayed(CTRL), 20.0, hold="acceleration")
     assert late.status == "ok"
     e_now, e_late = now.err[now.t > 18].max(), late.err[late.t > 18].max()
     theory_lag = ErrorDynamics((3, 2), delay=1).steady_state_circle(0.05).at_samples
     assert e_late > 50 * e_now and 0.5 < e_late / theory_lag < 2.0
-    np.testing.assert_array_equal(simulate(CTRL, 1.0, hold="acceleration", delay=0).theta,
+    np.testing.assert_array_equal(simulate(CTRL, 1.0, hold="acceleration").theta,
                                   now.theta[:21])
     # the first period acts at once, the second with the controls of t = 0 again
     np.testing.assert_array_equal(late.ddtheta[0], late.ddtheta[1])
-    with pytest.raises(ValueError, match="delay must be 0 or 1"):
-        simulate(CTRL, 1.0, delay=2)

@@ -1,15 +1,15 @@
 """Theorem 3.1 against Modern Robotics' ComputedTorque, called through its own function on
-the package's arms in screw-axis form (robot.screw_form, robot.foreign_laws)."""
+the package's arms in screw-axis form (robot.studies.screw_form, robot.studies.foreign_laws)."""
 import numpy as np
 import pytest
 
 mr = pytest.importorskip("modern_robotics")
 
 from robot import dynamics  # noqa: E402
-from robot.foreign_laws import joint_space_system, mr_computed_torque, mr_theorem31  # noqa: E402
+from robot.studies.foreign_laws import joint_space_system, mr_computed_torque, mr_theorem31  # noqa: E402
 from robot.kinematics import gripper_root  # noqa: E402
 from robot.model import paper_robot, random_arm  # noqa: E402
-from robot.screw_form import screw_form  # noqa: E402
+from robot.studies.screw_form import screw_form  # noqa: E402
 
 
 @pytest.mark.parametrize("model", [paper_robot(), random_arm(3, seed=1), random_arm(2, seed=4)],
@@ -79,7 +79,7 @@ def test_pid_law_extended_construction_and_its_cubic_target():
     on that closed-form cubic keeps the same constant error, from a perturbed start too
     (the loop's jerk error constant), and on the PD law's parabola the integral removes the
     error."""
-    from robot.foreign_laws import mr_pid_run, mr_pid_theorem31
+    from robot.studies.foreign_laws import mr_pid_run, mr_pid_theorem31
     model, th0, off = random_arm(2, seed=4), np.array([0.3, -0.5]), np.array([0.2, -0.1])
     Kp, Ki, Kd = 2.0, 1.0, 3.0
     r = mr_pid_theorem31(model, th0, off, 2.0, Kp, Ki, Kd)

@@ -1,5 +1,5 @@
-"""Imperfect measurements, a sampled target, torque limits and a payload (robot.sensing,
-simulate's sensor= and torque_limit=, robot.degradation): each does what it says, and the
+"""Imperfect measurements, a sampled target, torque limits and a payload (robot.studies.sensing,
+the wrappers of robot.studies.imperfect, robot.studies.degradation): each does what it says, and the
 log keeps the truth."""
 import dataclasses
 
@@ -8,10 +8,11 @@ import pytest
 
 from robot import kinematics, make_dynamics, paper_robot
 from robot.controller import VelocityAccelerationController
-from robot.degradation import (IMPERFECTIONS, imperfection_cases, imperfection_run,
-                               payload_plant)
-from robot.sensing import JointSensor, SampledTarget
 from robot.simulate import simulate
+from robot.studies.degradation import (IMPERFECTIONS, imperfection_cases, imperfection_run,
+                                       payload_plant)
+from robot.studies.imperfect import Measured, TorqueLimited
+from robot.studies.sensing import JointSensor, SampledTarget
 from robot.targets import PAPER_CIRCLE
 
 pytestmark = pytest.mark.xdist_group("imperfections")
@@ -33,7 +34,7 @@ class Parabola:
 
 def test_an_exact_noise_free_sensor_changes_nothing():
     a = simulate(CTRL, 1.0)
-    b = simulate(CTRL, 1.0, sensor=JointSensor(rate="exact"))
+    b = simulate(Measured(CTRL, JointSensor(rate="exact")), 1.0)
     for key in ("theta", "dtheta", "Q", "err", "d_a"):
         assert np.array_equal(getattr(a, key), getattr(b, key)), key
 
@@ -69,7 +70,7 @@ def test_the_joint_sensor_differences_filters_and_draws_reproducible_noise():
 
 
 def test_with_a_noisy_sensor_the_log_holds_the_true_state():
-    r = simulate(CTRL, 2.0, sensor=JointSensor(noise=1e-3, seed=1))
+    r = simulate(Measured(CTRL, JointSensor(noise=1e-3, seed=1)), 2.0)
     for k in (0, 13, len(r.t) - 1):
         p = kinematics.gripper_root(MODEL, r.theta[k])
         assert np.allclose(r.p[k], p, atol=1e-12)
@@ -113,7 +114,7 @@ def test_a_sampled_target_differences_its_samples_and_holds_between_them():
 
 def test_a_run_on_a_sampled_target_is_logged_against_the_true_target():
     ctrl = dataclasses.replace(CTRL, target=SampledTarget(PAPER_CIRCLE, T, noise=1e-3, seed=2))
-    r = simulate(ctrl, 1.0)
+    r = simulate(Measured(ctrl), 1.0)
     true = np.array([PAPER_CIRCLE.jet(t)[0] for t in r.t])
     assert np.allclose(r.p_star, true, atol=1e-12)
     assert not np.allclose(np.array([ctrl.target.jet(t)[0] for t in r.t]), true, atol=1e-4)
@@ -122,16 +123,16 @@ def test_a_run_on_a_sampled_target_is_logged_against_the_true_target():
 def test_torque_limits_saturate_what_is_applied():
     free = simulate(CTRL, 1.0)
     limit = 0.7 * np.abs(free.Q).max(axis=0)
-    r = simulate(CTRL, 1.0, torque_limit=limit)
+    r = simulate(TorqueLimited(CTRL, limit), 1.0)
     assert np.all(np.abs(r.Q) <= limit + 1e-12)
     assert np.any(np.isclose(np.abs(r.Q), limit))
     assert np.array_equal(r.Q[0], np.clip(free.Q[0], -limit, limit))     # same first state
-    with pytest.raises(ValueError, match="held-θ̈ run"):
-        simulate(CTRL, 1.0, hold="acceleration", torque_limit=100.0)
-    with pytest.raises(ValueError, match="torque_limit must be a positive number or 6"):
-        simulate(CTRL, 1.0, torque_limit=[1.0, 2.0])
-    with pytest.raises(ValueError, match="sensor must be a robot.sensing.JointSensor"):
-        simulate(CTRL, 1.0, sensor="noisy")
+    with pytest.raises(ValueError, match="TorqueLimited runs with hold in"):
+        simulate(TorqueLimited(CTRL, 100.0), 1.0, hold="acceleration")
+    with pytest.raises(ValueError, match="limit must be a positive number or 6"):
+        TorqueLimited(CTRL, [1.0, 2.0])
+    with pytest.raises(ValueError, match="sensor must be a robot.studies.sensing.JointSensor"):
+        Measured(CTRL, "noisy")
 
 
 def test_a_payload_adds_m_JtJ_to_A_and_its_weight_to_B():
@@ -162,7 +163,7 @@ def test_the_imperfection_cases_and_their_arguments():
     with pytest.raises(ValueError, match="unknown family"):
         imperfection_run(("wind", "", 1.0, 0), CTRL, 1.0)
     run = imperfection_run(("joint", "raw", 0.0, 0), CTRL, 1.0)
-    direct = simulate(CTRL, 1.0, sensor=JointSensor())
+    direct = simulate(Measured(CTRL, JointSensor()), 1.0)
     assert run.end_error == direct.err[-1] and run.status == direct.status
 
 
@@ -186,7 +187,7 @@ def test_raw_differences_lose_the_self_motion_with_q_held_not_with_theta_ddot_he
     """What the docs say of the differenced θ̇ (noise-free): with Q held the self-motion
     grows to many times the nominal run's; with θ̈ held p stays within Fig. 2's 0.1 m."""
     nominal = simulate(CTRL, 9.0)
-    raw = simulate(CTRL, 9.0, sensor=JointSensor())
+    raw = simulate(Measured(CTRL, JointSensor()), 9.0)
     assert raw.null_speed[-1] > 10 * nominal.null_speed[-1]
-    held = simulate(CTRL, 10.0, hold="acceleration", sensor=JointSensor())
+    held = simulate(Measured(CTRL, JointSensor()), 10.0, hold="acceleration")
     assert held.status == "ok" and held.err[-1] < 0.1

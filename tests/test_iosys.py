@@ -9,11 +9,14 @@ from robot import paper_robot
 from robot.continuous import simulate_continuous
 from robot.controller import VelocityAccelerationController
 from robot.iosys import OUTPUTS, continuous_iosys, sampled_iosys
+from robot.preflight import StopOutOfReach
 from robot.simulate import simulate
 from theory import ErrorDynamics, TrackingSystem, simulate_closed_loop
 from theory.examples import three_link_arm, two_link_arm
 from theory.iosys import closed_loop_iosys, sampled_error_iosys
+from theory.counterexamples import untrackable_target
 from theory.laws import numeric_tracking_law
+from theory.numeric import numeric_law, numeric_system
 from theory.integrate import SolverSettings
 
 MODEL = paper_robot()
@@ -122,7 +125,7 @@ def test_linearised_closed_loop_agrees_with_error_dynamics(example):
     belong to the null-space motion the law leaves undamped."""
     gains = (3.0, 2.0)
     ex = example()
-    ns = ex.system.numeric(ex.parameter_values)
+    ns = numeric_system(ex.system, ex.parameter_values)
     n, m = ns.n, ns.m
     law = numeric_tracking_law(ns, gains)
     x_rest = np.linspace(0.3, 0.9, n)
@@ -153,7 +156,7 @@ def test_results_convert_to_time_response_data():
     assert {"time", "theta1", "phi3", "px", "ex", "d_a", "Q6", "dphi1", "pstar_z"} <= set(df)
     np.testing.assert_array_equal(df["d_a"], run.d_a)
     np.testing.assert_array_equal(df["ex"], run.p_star[:, 0] - run.p[:, 0])
-    stopped = simulate(VelocityAccelerationController(MODEL, target=_Jump()), 1.0, reach="stop")
+    stopped = simulate(StopOutOfReach(VelocityAccelerationController(MODEL, target=_Jump())), 1.0)
     tr2 = stopped.to_time_response()
     assert not tr2.success and tr2.message.startswith("unreachable: the target left")
 
@@ -169,8 +172,8 @@ def test_results_convert_to_time_response_data():
 def test_counterexample_converts_with_its_status():
     x = sp.Symbol("x")
     sys_ = TrackingSystem([x], [0], [[1]], [x], order=1)
-    law = sys_.numeric_law(-(sp.Matrix(sys_.x[0]) - sp.Matrix(sys_.y_star[0])))
-    cx = sys_.untrackable_target(law, [[0.0]], [1.0], 2.0)
+    law = numeric_law(sys_, -(sp.Matrix(sys_.x[0]) - sp.Matrix(sys_.y_star[0])))
+    cx = untrackable_target(sys_, law, [[0.0]], [1.0], 2.0)
     tr = cx.to_time_response()
     assert tr.success and tr.input_labels == ["ystar1", "ystar1_d1"]
     np.testing.assert_allclose(tr.outputs[1], -1.0, atol=1e-9)   # e stays g(x0) − y0

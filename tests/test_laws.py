@@ -7,6 +7,7 @@ from hypothesis import given, strategies as st
 from theory import NotHurwitzError, check_hurwitz
 from theory.examples import pendulum
 from theory.laws import drop_feedforward, numeric_tracking_law
+from theory.numeric import numeric_law
 from theory.symbolic import target_order_of
 
 
@@ -60,7 +61,7 @@ def test_drop_feedforward_lowers_target_order():
 def test_numeric_law_matches_symbolic_law():
     ex = pendulum()
     sys, ns = ex.system, ex.numeric
-    sym = sys.numeric_law(sys.tracking_law((3, 2)), ex.parameter_values)
+    sym = numeric_law(sys, sys.tracking_law((3, 2)), ex.parameter_values)
     num = numeric_tracking_law(ns, (3, 2))
     rng = np.random.default_rng(1)
     for _ in range(5):

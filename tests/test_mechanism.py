@@ -1,16 +1,18 @@
-"""The Fig. 3 mechanism (robot.mechanism), the controller options of the remedy study, and
-the study helpers (robot.studies)."""
-import dataclasses
+"""The Fig. 3 mechanism (robot.studies.mechanism), the variants of the remedy study
+(robot.studies.variants), and the study helpers (robot.studies.remedies, .convergence)."""
 
 import numpy as np
 import pytest
 
 from robot.continuous import simulate_continuous
 from robot.controller import VelocityAccelerationController
-from robot.mechanism import TERMS, _terms_at, dense_d_a, direction_budget, period_states
+from robot.studies.mechanism import TERMS, _terms_at, dense_d_a, direction_budget, period_states
 from robot.model import paper_robot
 from robot.simulate import simulate
-from robot.studies import PAIR_BASIS, REMEDIES, observed_orders, path_reach, remedy_list
+from robot.studies.convergence import observed_orders, path_reach
+from robot.studies.remedies import PAIR_BASIS, REMEDIES, remedy_list
+from robot.studies.variants import (DriftDeadZone, GraspRadius, Hysteresis, MidFeedforward,
+                                    MidGripper, PrintedStart, variant_of)
 
 
 @pytest.fixture(scope="module")
@@ -61,28 +63,27 @@ def test_dense_d_a_tends_to_the_samples(ctrl, run):
 
 
 def test_frozen_target_runs_are_refused(ctrl):
-    r = simulate(ctrl, 0.2, grasp_radius=10.0)
-    with pytest.raises(ValueError, match="grasp_radius"):
+    r = simulate(variant_of(ctrl, GraspRadius, grasp_radius=10.0), 0.2)
+    with pytest.raises(ValueError, match="a grasp radius"):
         direction_budget(ctrl, r)
 
 
 # --- the controller options ------------------------------------------------------------------
 
 def test_mid_options_need_the_period(ctrl):
-    from robot.model import PHI0, THETA0
-    for opt in ({"feedforward_at": "mid"}, {"gripper_at": "mid"}):
-        c = dataclasses.replace(ctrl, **opt)
+    from robot.paper import PHI0, THETA0
+    for variant in (MidFeedforward, MidGripper):
+        c = variant_of(ctrl, variant)
         with pytest.raises(ValueError, match="needs the sampling period"):
             c(0.0, THETA0, np.zeros(6), PHI0)
-    with pytest.raises(ValueError, match="feedforward_at must be one of"):
-        dataclasses.replace(ctrl, feedforward_at="late")
     with pytest.raises(ValueError, match="D_on must be None or > D_s"):
-        dataclasses.replace(ctrl, D_on=0.001)
+        variant_of(ctrl, Hysteresis, D_on=0.001)
+    assert variant_of(ctrl, Hysteresis).D_on == 2 * ctrl.D_s
 
 
 def test_feedforward_at_mid_uses_the_target_acceleration_half_a_period_later(ctrl):
-    from robot.model import THETA0
-    c = dataclasses.replace(ctrl, feedforward_at="mid")
+    from robot.paper import THETA0
+    c = variant_of(ctrl, MidFeedforward)
     dd_mid = c.commanded_acceleration(1.0, THETA0, np.zeros(6), period=0.2)[0]
     dd_0 = ctrl.commanded_acceleration(1.0, THETA0, np.zeros(6))[0]
     J = ctrl.commanded_acceleration(1.0, THETA0, np.zeros(6))[1]
@@ -91,7 +92,7 @@ def test_feedforward_at_mid_uses_the_target_acceleration_half_a_period_later(ctr
 
 
 def test_hysteresis_follows_its_rule(ctrl):
-    c = dataclasses.replace(ctrl, D_on=0.02)     # a band wide enough to be entered
+    c = variant_of(ctrl, Hysteresis, D_on=0.02)     # a band wide enough to be entered
     r = simulate(c, 6.0, hold="acceleration")
     D = 0.5 * r.d_a**2
     for k in range(1, len(r.t)):
@@ -101,7 +102,7 @@ def test_hysteresis_follows_its_rule(ctrl):
 
 
 def test_drift_dead_zone_holds_D_still_inside(ctrl):
-    c = dataclasses.replace(ctrl, dead_zone="drift")
+    c = variant_of(ctrl, DriftDeadZone)
     r = simulate(c, 5.0, hold="acceleration")
     ks = np.where(~r.active)[0]
     assert ks.size
@@ -112,7 +113,7 @@ def test_drift_dead_zone_holds_D_still_inside(ctrl):
 
 def test_gripper_at_mid_is_the_law_at_the_predicted_state(ctrl):
     """With θ̈ held the prediction of the state at t_k + T/2 is exact."""
-    c = dataclasses.replace(ctrl, gripper_at="mid")
+    c = variant_of(ctrl, MidGripper)
     r = simulate(c, 1.0, hold="acceleration")
     k, T = 10, r.period
     first = ctrl.gripper_rates(r.t[k], r.theta[k], r.dtheta[k], r.phi[k])[0]
@@ -123,16 +124,14 @@ def test_gripper_at_mid_is_the_law_at_the_predicted_state(ctrl):
 
 def test_initial_gripper_rate_as_printed(ctrl):
     r0 = simulate(ctrl, 0.2)
-    r1 = simulate(ctrl, 0.2, dphi0=np.zeros(3))
+    r1 = simulate(variant_of(ctrl, PrintedStart), 0.2)
     assert np.all(r1.dphi[0] == 0) and np.any(r0.dphi[0] != 0)
     assert np.allclose(r1.phi[1], r1.phi[0]) and r1.d_a[1] > r0.d_a[1]
-    with pytest.raises(ValueError, match="dphi0 must be None or 3 finite"):
-        simulate(ctrl, 0.2, dphi0=[0.0, np.nan, 0.0])
 
 
 def test_continuous_run_refuses_the_sampled_options(ctrl):
     with pytest.raises(ValueError, match="runs the paper's law only"):
-        simulate_continuous(dataclasses.replace(ctrl, gripper_at="mid"), 0.1)
+        simulate_continuous(variant_of(ctrl, MidGripper), 0.1)
 
 
 # --- study helpers ----------------------------------------------------------------------------

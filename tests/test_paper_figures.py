@@ -33,7 +33,7 @@ def test_main_command_writes_figures_and_report(tmp_path):
 
 
 def test_simulation_csv_columns_and_determinism(tmp_path):
-    from robot.simulate import CSV_COLUMNS
+    from robot.results import CSV_COLUMNS
     a, b = tmp_path / "a", tmp_path / "b"
     for out in (a, b):
         assert main(["--out", str(out), "--fast", "--only", "robot"]) == 0

@@ -10,7 +10,7 @@ import pytest
 
 from paper_figures.__main__ import main
 from robot.controller import VelocityAccelerationController
-from robot.metrics import sweep
+from robot.studies.metrics import sweep
 from robot.model import paper_robot
 from robot.parallel import Job, RunCache, SerialExecutor, code_fingerprint, pmap, run_jobs
 
@@ -69,7 +69,7 @@ def test_cache_answers_unchanged_jobs_and_only_those(tmp_path):
 def test_keys_see_the_backend_and_the_model(tmp_path):
     cache = RunCache(tmp_path, fingerprint="x")
     base = cache.key(Job("r", counted, (CTRL,)))
-    other_backend = VelocityAccelerationController(paper_robot(), dynamics="numpy")
+    other_backend = VelocityAccelerationController(paper_robot(), backend="numpy")
     other_model = VelocityAccelerationController(paper_robot(density=301.0))
     keys = {base, cache.key(Job("r", counted, (other_backend,))),
             cache.key(Job("r", counted, (other_model,)))}

@@ -7,7 +7,8 @@ from robot import paper_robot
 from robot.continuous import simulate_continuous
 from robot.controller import VelocityAccelerationController
 from robot.kinematics import gripper_root
-from robot.preflight import preflight, reach_ball
+from robot.paper import THETA0
+from robot.preflight import StopOutOfReach, check_run, preflight, reach_ball
 from robot.simulate import simulate
 from robot.targets import CircleTarget
 from theory.status import STATUSES, check_status
@@ -47,7 +48,7 @@ def test_target_that_leaves_the_reach_stops_the_run_there():
     ctrl = VelocityAccelerationController(MODEL, target=Jump())
     with pytest.raises(ValueError, match=r"leaves the arm's reach at t = 0\.5 s"):
         simulate(ctrl, 2.0)
-    run = simulate(ctrl, 2.0, reach="stop")
+    run = simulate(StopOutOfReach(ctrl), 2.0)
     assert run.status == "unreachable" and run.t[-1] == pytest.approx(0.45)
     assert "left the reach at t = 0.5 s" in run.message and "8.8 m" in run.message
     ok = simulate(VelocityAccelerationController(MODEL), 0.45)
@@ -76,7 +77,7 @@ def test_initial_state_non_finite_or_wrong_size():
     with pytest.raises(ValueError, match=r"phi0 must be 3 gripper angles .* shape \(2,\)"):
         simulate(CTRL, 1.0, phi0=[0, 0])
     with pytest.raises(ValueError, match="reach must be one of"):
-        simulate(CTRL, 1.0, reach="maybe")
+        check_run(CTRL, 1.0, 0.05, THETA0, reach="maybe")
 
 
 def test_preflight_report_lists_each_check():
@@ -107,7 +108,7 @@ def test_a_stop_at_the_first_sample_is_an_error_not_an_empty_run():
     far = VelocityAccelerationController(MODEL, target=CircleTarget(radius=9.0))
     with pytest.raises(ValueError, match=r"target: the target left the reach at t = 0 s.*"
                                          r"nothing was simulated"):
-        simulate(far, 1.0, reach="stop")
+        simulate(StopOutOfReach(far), 1.0)
     from robot.controller import ControllerSingularity
     strict = VelocityAccelerationController(MODEL, max_cond=1.5)    # cond J(θ0) = 4.3
     with pytest.raises(ControllerSingularity, match=r"theta0: the law is singular at the start"):

@@ -3,9 +3,11 @@ import numpy as np
 import pytest
 
 from robot import kinematics as k
-from robot.continuous import orientation_mode_rates, simulate_continuous
+from robot.continuous import simulate_continuous
+from robot.studies.variants import GraspRadius, variant_of
 from robot.controller import VelocityAccelerationController
-from robot.model import PHI0, THETA0, paper_robot
+from robot.model import paper_robot
+from robot.paper import PHI0, THETA0
 from robot.simulate import simulate
 from theory.error_dynamics import ErrorDynamics
 
@@ -69,18 +71,18 @@ def test_starting_in_the_dead_zone_then_sliding():
 
 def test_mode_rates_reproduce_4_9_when_active():
     th, dth, phi = THETA0, np.linspace(-0.3, 0.4, 6), np.array([0.2, -0.1, 0.3])
-    got, D, _ = orientation_mode_rates(CTRL, 0.3, th, dth, phi, "active")
+    got, D, _ = CTRL.continuous_gripper_rates(0.3, th, dth, phi, "active")
     want, D2, active = CTRL.gripper_rates(0.3, th, dth, phi)
     assert active and D == D2
     np.testing.assert_allclose(got, want, rtol=1e-12)
-    assert np.all(orientation_mode_rates(CTRL, 0.3, th, dth, phi, "dead")[0] == 0)
+    assert np.all(CTRL.continuous_gripper_rates(0.3, th, dth, phi, "dead")[0] == 0)
     with pytest.raises(ValueError, match="mode must be"):
-        orientation_mode_rates(CTRL, 0.3, th, dth, phi, "asleep")
+        CTRL.continuous_gripper_rates(0.3, th, dth, phi, "asleep")
 
 
 def test_grasp_radius_freezes_the_orientation_target():
     free = simulate(CTRL, 4.0, hold="acceleration")
-    grasp = simulate(CTRL, 4.0, hold="acceleration", grasp_radius=0.5)
+    grasp = simulate(variant_of(CTRL, GraspRadius, grasp_radius=0.5), 4.0, hold="acceleration")
     # the gripper is massless: the arm's motion is the same
     np.testing.assert_array_equal(free.theta, grasp.theta)
     first = free.t[np.argmax(free.err < 0.5)]
@@ -91,7 +93,7 @@ def test_grasp_radius_freezes_the_orientation_target():
         n, _, _ = k.pointing(MODEL, grasp.theta[j], grasp.phi[j])
         assert grasp.d_a[j] == pytest.approx(np.linalg.norm(n_frozen - n), abs=1e-12)
     with pytest.raises(ValueError, match="grasp_radius"):
-        simulate(CTRL, 1.0, grasp_radius=-1.0)
+        variant_of(CTRL, GraspRadius, grasp_radius=-1.0)
 
 
 def test_switch_budget_stops_with_a_reason(monkeypatch):

@@ -4,9 +4,12 @@ import pytest
 from scipy.integrate import solve_ivp
 
 from robot import kinematics as k
+from robot.studies.variants import NullSpaceDamping
 from robot.controller import ControllerSingularity, VelocityAccelerationController
-from robot.model import PHI0, THETA0, paper_robot
-from robot.simulate import CSV_COLUMNS, simulate
+from robot.model import paper_robot
+from robot.paper import PHI0, THETA0
+from robot.results import CSV_COLUMNS
+from robot.simulate import simulate
 from theory.error_dynamics import ErrorDynamics
 
 MODEL = paper_robot()
@@ -152,7 +155,7 @@ def test_generated_and_numpy_dynamics_give_the_same_run():
     b = simulate(ctrl, 1.0, plant="numpy")
     np.testing.assert_allclose(a.theta, b.theta, rtol=0, atol=1e-10)
     assert a.nfev == b.nfev == 20 * 13      # one DOP853 step (12 + 1 evaluations) per period
-    with pytest.raises(ValueError, match="dynamics must be"):
+    with pytest.raises(ValueError, match="backend must be"):
         simulate(ctrl, 1.0, plant="fast")
 
 
@@ -179,7 +182,7 @@ def test_self_motion_diverges_with_q_held_and_null_damping_cures_it():
     assert len(q.t) == int(round(q.t[-1] / 0.05)) + 1
     a = simulate(ctrl, 35.0, hold="acceleration")
     assert a.ok and a.null_speed.max() < 2.0
-    damped = simulate(VelocityAccelerationController(MODEL, null_damping=2.0), 35.0,
+    damped = simulate(NullSpaceDamping(MODEL, null_damping=2.0), 35.0,
                       hold="torque")
     assert damped.ok and damped.null_speed[damped.t > 10].max() < 0.01
     assert damped.err[-1] < 0.1 * a.err[-1]
@@ -209,9 +212,9 @@ def test_held_joint_acceleration_turns_p_ddot_like_the_circle():
 def test_llvm_dynamics_give_the_same_run():
     pytest.importorskip("symengine")
     a = simulate(VelocityAccelerationController(MODEL), 1.0)
-    fast = VelocityAccelerationController(MODEL, dynamics="llvm")
+    fast = VelocityAccelerationController(MODEL, backend="llvm")
     b = simulate(fast, 1.0)
     np.testing.assert_allclose(a.theta, b.theta, rtol=0, atol=1e-10)
     np.testing.assert_allclose(a.Q, b.Q, rtol=1e-10)
-    with pytest.raises(ValueError, match="dynamics must be one of"):
-        VelocityAccelerationController(MODEL, dynamics="fast")
+    with pytest.raises(ValueError, match="backend must be one of"):
+        VelocityAccelerationController(MODEL, backend="fast")

@@ -10,7 +10,8 @@ from scipy.integrate import solve_ivp
 from robot import dynamics as d
 from robot import kinematics as k
 from robot.codegen import compiled_dynamics
-from robot.model import THETA0, paper_robot
+from robot.model import paper_robot
+from robot.paper import THETA0
 
 pin = pytest.importorskip("pinocchio")
 MODEL = paper_robot()
@@ -192,5 +193,5 @@ def test_llvm_backend_names_the_missing_extra(monkeypatch):
     monkeypatch.setitem(sys.modules, "symengine", None)
     with pytest.raises(ImportError, match=r"\.\[fast\]"):
         codegen.compiled_dynamics(other, "llvm")
-    with pytest.raises(ValueError, match="backend must be"):
+    with pytest.raises(ValueError, match="compiler must be"):
         codegen.compiled_dynamics(other, "fortran")

@@ -2,7 +2,8 @@
 import numpy as np
 
 from robot import kinematics
-from robot.model import THETA0, paper_robot
+from robot.model import paper_robot
+from robot.paper import THETA0
 from robot.tracking_system import arm_system
 from theory import SolverSettings, numeric_tracking_law, workspace_untrackable_target
 

@@ -5,7 +5,8 @@ import pytest
 
 from robot.controller import VelocityAccelerationController
 from robot.model import paper_robot
-from robot.simulate import csv_columns, read_csv, simulate
+from robot.results import csv_columns, read_csv
+from robot.simulate import simulate
 
 
 @pytest.fixture(scope="module")

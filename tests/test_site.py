@@ -140,7 +140,7 @@ def test_the_browser_check_fails_on_a_broken_formula_and_a_missing_image(sites, 
 def test_every_page_has_previous_contents_next_and_every_image_alt_text(sites):
     order = ["index"] + [f"lessons/{name}" for name in LESSONS] + [
         f"guide/{name}" for name in build_site.GUIDE] + [
-        "api_theory", "api_robot", "api_paper_figures"]
+        "api_theory", "api_robot", "api_robot_studies", "api_paper_figures"]
     for version in ("teacher", "student"):
         for i, doc in enumerate(order):
             page = _html(sites, version, doc + ".html")

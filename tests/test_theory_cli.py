@@ -8,6 +8,7 @@ import pytest
 import sympy as sp
 
 from theory.__main__ import main
+from theory.numeric import numeric_system
 from theory.parse import UnsafeExpressionError, parse_expression
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -166,7 +167,8 @@ def test_a_file_in_the_form_41_is_the_same_system_and_gives_the_same_run(capsys)
     from theory.systemfile import load_system_file
     a, b = load_system_file(EXAMPLE), load_system_file(DYNAMICS)
     assert b.system.bias is not None and a.system.bias is None
-    na, nb = a.system.numeric(a.parameter_values), b.system.numeric(b.parameter_values)
+    na = numeric_system(a.system, a.parameter_values)
+    nb = numeric_system(b.system, b.parameter_values)
     for x, dx in np.random.default_rng(5).uniform(-3, 3, (5, 2)):
         jet = np.array([[x], [dx]])
         assert np.allclose(na.input_matrix([x]), nb.input_matrix([x]), rtol=1e-12)

@@ -12,7 +12,7 @@ import numpy as np
 
 from .errors import InputShapeError
 from .integrate import Integration, SolverSettings, StopIntegration, integrate
-from .numeric import FeedbackLaw, NumericSystem, jet_array, to_numeric_law, to_numeric_system
+from .numeric import FeedbackLaw, NumericSystem, jet_array, numeric_law, numeric_system
 from .responses import jet_labels, time_response
 
 __all__ = ["closed_loop_acceleration", "ClosedLoopResponse", "simulate_closed_loop",
@@ -151,8 +151,8 @@ def simulate_closed_loop(system, law, target, x0, t_final, parameter_values=None
         Times, the jet of x, y, the target, the error e = y − y*, and the
         integration (status, settings).
     """
-    ns = to_numeric_system(system, parameter_values)
-    fl = to_numeric_law(system, law, parameter_values)
+    ns = numeric_system(system, parameter_values)
+    fl = numeric_law(system, law, parameter_values)
     l, n, m = ns.order, ns.n, ns.m
     x0 = jet_array(x0, l, n, "x0")
     if not callable(target):

@@ -22,7 +22,7 @@ import sympy as sp
 from .closed_loop import closed_loop_acceleration
 from .errors import InputShapeError, LawOrderError
 from .integrate import Integration, SolverSettings, integrate
-from .numeric import jet_array, to_numeric_law, to_numeric_system
+from .numeric import jet_array, numeric_law, numeric_system
 from .responses import jet_labels, time_response
 from .symbolic import target_order_of
 
@@ -159,7 +159,7 @@ def _refuse_feedforward(system, law, parameter_values=None):
                 f"law uses y*^({k}); Theorem 3.1/3.2 concern laws (3.2) that use the target's "
                 f"derivatives only up to order l-1 = {l - 1}; drop the feedforward first "
                 f"(theory.drop_feedforward)")
-    fl = to_numeric_law(system, law, parameter_values)
+    fl = numeric_law(system, law, parameter_values)
     if fl.target_order >= l:
         raise LawOrderError(
             f"law {fl.name!r} declares target_order {fl.target_order}; Theorems 3.1/3.2 need "
@@ -227,7 +227,7 @@ def untrackable_target(system, law, x0, y0, t_final, parameter_values=None,
     UntrackableTarget
         With ``status`` "ok" or the reason and time of a stop.
     """
-    ns = to_numeric_system(system, parameter_values)
+    ns = numeric_system(system, parameter_values)
     fl = _refuse_feedforward(system, law, parameter_values)
     l, n, m = ns.order, ns.n, ns.m
     x0 = jet_array(x0, l, n, "x0")
@@ -284,7 +284,7 @@ def workspace_untrackable_target(system, law, shift, x0, t_final, parameter_valu
     -------
     WorkspaceUntrackableTarget
     """
-    ns = to_numeric_system(system, parameter_values)
+    ns = numeric_system(system, parameter_values)
     fl = _refuse_feedforward(system, law, parameter_values)
     l, n = ns.order, ns.n
     x0 = jet_array(x0, l, n, "x0")

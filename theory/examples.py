@@ -13,6 +13,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import sympy as sp
 
+from .numeric import numeric_system
 from .system import TrackingSystem, jet_symbols
 
 __all__ = ["generic_system", "Example", "pendulum", "two_link_arm", "three_link_arm", "first_order",
@@ -59,7 +60,7 @@ class Example:
 
     @property
     def numeric(self):
-        return self.system.numeric(self.parameter_values)
+        return numeric_system(self.system, self.parameter_values)
 
     @property
     def y0(self):

@@ -24,7 +24,7 @@ import numpy as np
 from .closed_loop import closed_loop_acceleration
 from .errors import InputShapeError
 from .integrate import SolverSettings, StopIntegration, integrate
-from .numeric import to_numeric_law, to_numeric_system
+from .numeric import numeric_law, numeric_system
 from .responses import jet_labels, system_name
 
 __all__ = ["jet_labels", "closed_loop_iosys", "sampled_error_iosys"]
@@ -63,8 +63,8 @@ def closed_loop_iosys(system, law, target=None, parameter_values=None,
     -------
     control.NonlinearIOSystem
     """
-    ns = to_numeric_system(system, parameter_values)
-    fl = to_numeric_law(system, law, parameter_values)
+    ns = numeric_system(system, parameter_values)
+    fl = numeric_law(system, law, parameter_values)
     l, n, m = ns.order, ns.n, ns.m
     xnames = _state_names(system, n)
     states = jet_labels(xnames, l)
@@ -116,7 +116,7 @@ def sampled_error_iosys(error_dynamics, T, settings: SolverSettings | None = Non
     T : float
         The sampling period.
     settings : SolverSettings, optional
-        See above.
+        The integrator of a period (default DOP853, rtol = atol = 1e-12).
     name : str, optional
         The system's name.
 

@@ -2,9 +2,9 @@
 
 Everything symbolic in :mod:`theory` reaches numbers here: :func:`compile_expr`
 (``lambdify`` with common-subexpression elimination, cached) is the one place that
-decides how expressions are evaluated, and :func:`to_numeric`, :func:`numeric_law`,
-:func:`to_numeric_system` and :func:`to_numeric_law` turn a symbolic system or law into
-its numeric form.
+decides how expressions are evaluated, and :func:`numeric_system` and :func:`numeric_law`
+turn a symbolic system or law into its numeric form (one converter per direction; each
+passes a numeric input through).
 
 :class:`NumericSystem` is the numeric counterpart of
 :class:`theory.system.TrackingSystem`: system (3.1) given by callables. The
@@ -25,8 +25,8 @@ import sympy as sp
 from .errors import InputShapeError, LawOrderError, SymbolicSystemError
 from .symbolic import target_order_of
 
-__all__ = ["compile_expr", "NumericSystem", "FeedbackLaw", "as_feedback_law", "jet_array",
-           "to_numeric", "numeric_law", "to_numeric_system", "to_numeric_law"]
+__all__ = ["compile_expr", "NumericSystem", "FeedbackLaw", "jet_array", "numeric_system",
+           "numeric_law"]
 
 
 def _freeze(expr):
@@ -135,21 +135,8 @@ class FeedbackLaw:
         return self.func(t, x_jet, y_star_jet)
 
 
-def as_feedback_law(law, order: int) -> FeedbackLaw:
-    """Wrap a plain callable as a law of the form (3.2) (target derivatives up to l-1).
-
-    Parameters
-    ----------
-    law : callable
-        ``law(t, x_jet, y_star_jet) -> u``.
-    order : int
-        l, the system's order.
-
-    Returns
-    -------
-    FeedbackLaw
-        With ``target_order = l − 1``.
-    """
+def _callable_law(law, order: int) -> FeedbackLaw:
+    """A plain callable as a law of the form (3.2) (target derivatives up to l-1)."""
     if isinstance(law, FeedbackLaw):
         return law
     if not callable(law):
@@ -272,20 +259,8 @@ def _values(system, parameter_values):
     return {k: sp.sympify(v) for k, v in values.items()}
 
 
-def to_numeric(system, parameter_values=None) -> NumericSystem:
-    """The symbolic system as a :class:`NumericSystem` (lambdified with cse, cached).
-
-    Parameters
-    ----------
-    system : TrackingSystem
-        The symbolic system.
-    parameter_values : dict, optional
-        Values of the system's symbolic parameters (symbol or name → number).
-
-    Returns
-    -------
-    NumericSystem
-    """
+def _lambdify_system(system, parameter_values=None) -> NumericSystem:
+    """The symbolic system as a :class:`NumericSystem` (lambdified with cse, cached)."""
     values = _values(system, parameter_values)
     l, n, m = system.order, system.n, system.m
     x0 = list(system.x[0])
@@ -316,26 +291,9 @@ def to_numeric(system, parameter_values=None) -> NumericSystem:
     )
 
 
-def numeric_law(system, law, parameter_values=None, name="law") -> FeedbackLaw:
-    """A sympy law u(x(0, l-1), y*(0, k)) as a numeric :class:`FeedbackLaw`.
-
-    The law's ``target_order`` is the highest target derivative it contains.
-
-    Parameters
-    ----------
-    system : TrackingSystem
-        The law's system.
-    law : sympy Matrix
-        u in the jet symbols of the system.
-    parameter_values : dict, optional
-        Values of the system's symbolic parameters (symbol or name → number).
-    name : str
-        The law's name (in messages).
-
-    Returns
-    -------
-    FeedbackLaw
-    """
+def _lambdify_law(system, law, parameter_values=None, name="law") -> FeedbackLaw:
+    """A sympy law u(x(0, l-1), y*(0, k)) as a numeric :class:`FeedbackLaw` whose
+    ``target_order`` is the highest target derivative it contains."""
     law = sp.Matrix(law)
     if law.shape != (system.n, 1):
         raise SymbolicSystemError(f"law has shape {law.shape}; expected ({system.n}, 1)")
@@ -358,8 +316,15 @@ def numeric_law(system, law, parameter_values=None, name="law") -> FeedbackLaw:
     return FeedbackLaw(func, k, name)
 
 
-def to_numeric_system(system, parameter_values=None) -> NumericSystem:
-    """A :class:`NumericSystem` from a symbolic or numeric system.
+def _symbolic(system) -> bool:
+    """Whether ``system`` is a :class:`~theory.system.TrackingSystem` (by what it offers:
+    this module stays below :mod:`theory.system` in the import graph)."""
+    return all(hasattr(system, a) for a in ("x", "y_star", "g", "J", "phi", "drift", "P"))
+
+
+def numeric_system(system, parameter_values=None) -> NumericSystem:
+    """The numeric form of a system: a :class:`~theory.system.TrackingSystem` lambdified
+    (with common subexpressions, cached), a :class:`NumericSystem` as it is.
 
     Parameters
     ----------
@@ -375,32 +340,36 @@ def to_numeric_system(system, parameter_values=None) -> NumericSystem:
     """
     if isinstance(system, NumericSystem):
         return system
-    numeric = getattr(system, "numeric", None)
-    if numeric is None:
+    if not _symbolic(system):
         raise TypeError(f"system must be a TrackingSystem or NumericSystem, got "
                         f"{type(system).__name__}")
-    return numeric(parameter_values)
+    return _lambdify_system(system, parameter_values)
 
 
-def to_numeric_law(system, law, parameter_values=None) -> FeedbackLaw:
-    """A :class:`FeedbackLaw` from a sympy matrix (symbolic systems) or a callable.
+def numeric_law(system, law, parameter_values=None, name="law") -> FeedbackLaw:
+    """The numeric form of a law: a sympy matrix in the system's jet symbols lambdified
+    (its ``target_order`` the highest target derivative it contains), a callable
+    ``law(t, x_jet, y_star_jet)`` as a law of the form (3.2) (``target_order = l − 1``), a
+    :class:`FeedbackLaw` as it is.
 
     Parameters
     ----------
     system : TrackingSystem or NumericSystem
-        The law's system.
+        The law's system (a sympy law needs the symbolic one).
     law : sympy Matrix, callable or FeedbackLaw
         The law.
     parameter_values : dict, optional
         Values of the system's symbolic parameters (symbol or name → number).
+    name : str
+        The law's name (in messages), for a sympy law.
 
     Returns
     -------
     FeedbackLaw
     """
     if isinstance(law, FeedbackLaw) or callable(law):
-        return as_feedback_law(law, system.order)
-    if hasattr(system, "numeric_law"):
-        return system.numeric_law(law, parameter_values)
+        return _callable_law(law, system.order)
+    if _symbolic(system):
+        return _lambdify_law(system, law, parameter_values, name)
     raise TypeError("law must be a callable law(t, x_jet, y_star_jet) or a FeedbackLaw "
                     "for a numeric system")

@@ -96,7 +96,8 @@ def verify_tracking_law(system, gains, law=None, method="auto") -> VerificationR
     law : sympy Matrix (n×1), optional
         The law to check; default the corrected (3.8).
     method : {"auto", "fraction_free", "substitution"}
-        See above.
+        Fraction-free (the corrected (3.8) only), substitution (any law), or the first
+        for the corrected law and the second for a given one.
 
     Returns
     -------

@@ -8,7 +8,7 @@ anything but ``"ok"`` comes with a message that says when, where and why.
 
 from __future__ import annotations
 
-__all__ = ["STATUSES", "check_status", "describe"]
+__all__ = ["STATUSES", "check_status"]
 
 #: status → what it means (the message of a run adds the time, the state and the numbers)
 STATUSES = {
@@ -29,8 +29,3 @@ def check_status(status: str) -> str:
     if status not in STATUSES:
         raise ValueError(f"status must be one of {sorted(STATUSES)}, got {status!r}")
     return status
-
-
-def describe(status: str) -> str:
-    """The meaning of a status, for displays."""
-    return STATUSES[check_status(status)]

@@ -4,15 +4,15 @@ Five laws compute the joint torques Q of the same arm from the same samples (per
 Q held), and all five turn the gripper with the paper's (4.9) and its dead zone:
 
 (a) ``paper``: the law (4.4), θ̈ = J⁺(p̈* + λ1(ṗ* − Jθ̇) + μ1(p* − p) − h1);
-(b) ``no_feedforward``: the same without p̈* (``feedforward_at="none"``): a law of the
-    form (3.2), Theorem 3.1 in practice;
+(b) ``no_feedforward``: the same without p̈* (:class:`~robot.studies.variants.NoFeedforward`):
+    a law of the form (3.2), Theorem 3.1 in practice;
 (c) ``resolved_rate``: resolved-rate (velocity) control, θ̇_ref = J⁺(ṗ* + K e), with the
     arm's joint-velocity loop modelled as Q = A(θ) K_v (θ̇_ref − θ̇) + B(θ, θ̇)
     (:class:`ResolvedRateController`);
 (d) ``joint_space``: joint-space computed torque on an inverse-kinematics reference,
     Q = A(θ)(θ̈_r + λ1(θ̇_r − θ̇) + μ1(θ_r − θ)) + B(θ, θ̇) (:class:`JointSpaceController`);
 (e) ``mid_feedforward``: the paper's law with p̈* taken at t_k + T/2
-    (``feedforward_at="mid"``, the controller option of the remedies).
+    (:class:`~robot.studies.variants.MidFeedforward`, also a remedy).
 
 Every law is tuned to the same linearised error poles as λ1 = 3, μ1 = 2 (the roots of
 s² + λ1 s + μ1). For (c): with the velocity loop exact and J frozen, p̈ = Jθ̈ =
@@ -36,9 +36,10 @@ import numpy as np
 
 from theory.integrate import SolverSettings, StopIntegration, integrate
 
-from . import kinematics
-from .controller import VelocityAccelerationController
-from .model import ArmModel
+from .. import kinematics
+from ..controller import VelocityAccelerationController
+from ..model import ArmModel
+from .variants import MidFeedforward, NoFeedforward
 
 __all__ = ["ALTERNATIVES", "ResolvedRateController", "BlendedTarget", "IKReference",
            "ik_reference", "JointSpaceController", "make_alternative"]
@@ -273,7 +274,7 @@ class JointSpaceController(VelocityAccelerationController):
     def __post_init__(self):
         super().__post_init__()
         if not hasattr(self.reference, "jet"):
-            raise ValueError("reference must be an IKReference (robot.alternatives."
+            raise ValueError("reference must be an IKReference (robot.studies.alternatives."
                              f"ik_reference), got {type(self.reference).__name__}")
 
     def commanded_acceleration(self, t, theta, dtheta, frames=None, period=None):
@@ -332,9 +333,9 @@ def make_alternative(name: str, controller: VelocityAccelerationController, thet
     if name == "paper":
         return VelocityAccelerationController(**base)
     if name == "no_feedforward":
-        return VelocityAccelerationController(**{**base, "feedforward_at": "none"})
+        return NoFeedforward(**base)
     if name == "mid_feedforward":
-        return VelocityAccelerationController(**{**base, "feedforward_at": "mid"})
+        return MidFeedforward(**base)
     if name == "resolved_rate":
         return ResolvedRateController(**base)
     reference = ik_reference(controller.model, controller.target, theta0, t_final, blend_time)

@@ -20,8 +20,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .kinematics import forward
-from .model import ArmModel
+from ..kinematics import forward
+from ..model import ArmModel
 
 __all__ = ["ScrewForm", "screw_form"]
 

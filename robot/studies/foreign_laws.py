@@ -35,16 +35,16 @@ from theory.closed_loop import Confirmation, confirm_untrackable
 from theory.counterexamples import UntrackableTarget
 from theory.numeric import FeedbackLaw, NumericSystem
 
-from .backends import make_dynamics
-from .model import ArmModel
+from ..backends import make_dynamics
+from ..model import ArmModel
 from .screw_form import screw_form
-from .tracking_system import _LastState
+from ..tracking_system import LastState
 
 __all__ = ["joint_space_system", "mr_computed_torque", "MRTheorem31", "mr_theorem31",
            "PIDTarget", "mr_pid_theorem31", "mr_pid_run"]
 
 
-def joint_space_system(model: ArmModel, dynamics="generated") -> NumericSystem:
+def joint_space_system(model: ArmModel, backend="generated") -> NumericSystem:
     """The arm as a system (3.1) with the joint angles as output: x = θ, u = Q, y = θ, l = 2
     (f̃ = −A⁻¹B, P = A⁻¹, g = θ, J = 1, φ = 0).
 
@@ -52,7 +52,7 @@ def joint_space_system(model: ArmModel, dynamics="generated") -> NumericSystem:
     ----------
     model : ArmModel
         The arm.
-    dynamics : str or Dynamics
+    backend : str or Dynamics
         The backend of A and B (:func:`robot.backends.make_dynamics`).
 
     Returns
@@ -60,7 +60,7 @@ def joint_space_system(model: ArmModel, dynamics="generated") -> NumericSystem:
     NumericSystem
         n = m = N, l = 2.
     """
-    last = _LastState(make_dynamics(model, dynamics))    # one A, B per state, as arm_system
+    last = LastState(make_dynamics(model, backend))    # one A, B per state, as arm_system
     N = model.dof
 
     def drift(x_jet):

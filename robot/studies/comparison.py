@@ -1,11 +1,11 @@
-"""The paper's law against its alternatives (:mod:`robot.alternatives`) on the paper's
+"""The paper's law against its alternatives (:mod:`robot.studies.alternatives`) on the paper's
 scenario, measured the same way (not in the paper).
 
 Every law runs from the paper's θ0 at rest, sampled every T with Q held, for the same
 horizon; :func:`measure` reads off each run: the tracking error ‖p* − p‖ (its value at the
 end, and its maximum over the last ``window`` seconds, the steady error), the largest d_a
 after 2.5 s (Fig. 3's claim), the peak and RMS joint torque, the peak joint speed, the
-self-motion speed ‖(I − J⁺J)θ̇‖, the time-to-grasp of :func:`robot.metrics.time_to_grasp`,
+self-motion speed ‖(I − J⁺J)θ̇‖, the time-to-grasp of :func:`robot.studies.metrics.time_to_grasp`,
 and how the run ended (``ok``, or ``diverged``/``singular`` with the time and the reason).
 """
 from __future__ import annotations
@@ -15,10 +15,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from .alternatives import ALTERNATIVES, make_alternative
-from .controller import VelocityAccelerationController
+from ..controller import VelocityAccelerationController
 from .metrics import GraspCriterion, late_direction_error, time_to_grasp
-from .parallel import pmap
-from .simulate import THETA0, simulate
+from ..parallel import pmap
+from ..paper import PERIOD, T_FINAL, THETA0
+from ..simulate import simulate
 
 __all__ = ["LABELS", "ComparisonRun", "measure", "comparison_run", "compare"]
 
@@ -39,7 +40,7 @@ class ComparisonRun:
     Attributes
     ----------
     name, label : str
-        The law (:data:`robot.alternatives.ALTERNATIVES`) and its label.
+        The law (:data:`robot.studies.alternatives.ALTERNATIVES`) and its label.
     status, message : str
         How the run ended.
     t_end : float
@@ -56,7 +57,7 @@ class ComparisonRun:
     peak_self_motion, end_self_motion : float
         max and final ‖(I − J⁺J)θ̇‖ (rad/s).
     grasp_time : float or None
-        :func:`robot.metrics.time_to_grasp` (None: never).
+        :func:`robot.studies.metrics.time_to_grasp` (None: never).
     t, err, d_a : ndarray
         The logged times, ‖p* − p‖ and d_a (for the figure).
     """
@@ -117,15 +118,15 @@ def measure(name: str, result, window=2.0,
         np.asarray(r.t), np.asarray(r.err), np.asarray(r.d_a))
 
 
-def comparison_run(name: str, controller: VelocityAccelerationController, t_final=10.0,
-                   period=0.05, hold="torque", theta0=THETA0, blend_time=1.0,
+def comparison_run(name: str, controller: VelocityAccelerationController, t_final=T_FINAL,
+                   period=PERIOD, hold="torque", theta0=THETA0, blend_time=1.0,
                    window=2.0) -> ComparisonRun:
     """Build one law of the comparison from the paper's ``controller``, run and measure it.
 
     Parameters
     ----------
     name : str
-        One of :data:`robot.alternatives.ALTERNATIVES`.
+        One of :data:`robot.studies.alternatives.ALTERNATIVES`.
     controller : VelocityAccelerationController
         The paper's controller (model, gains, target, gripper law, backend).
     t_final : float
@@ -137,7 +138,7 @@ def comparison_run(name: str, controller: VelocityAccelerationController, t_fina
     theta0 : array (N,)
         The start posture (at rest, φ0 = 0).
     blend_time : float
-        t_b of the joint-space reference (:class:`robot.alternatives.BlendedTarget`).
+        t_b of the joint-space reference (:class:`robot.studies.alternatives.BlendedTarget`).
     window : float
         See :func:`measure`.
 
@@ -150,8 +151,8 @@ def comparison_run(name: str, controller: VelocityAccelerationController, t_fina
     return measure(name, run, window)
 
 
-def compare(controller: VelocityAccelerationController | None = None, t_final=10.0,
-            period=0.05, hold="torque", names=ALTERNATIVES, executor=None,
+def compare(controller: VelocityAccelerationController | None = None, t_final=T_FINAL,
+            period=PERIOD, hold="torque", names=ALTERNATIVES, executor=None,
             **kwargs) -> list:
     """Run every law of the comparison on the same scenario.
 
@@ -166,7 +167,7 @@ def compare(controller: VelocityAccelerationController | None = None, t_final=10
     hold : {"torque", "acceleration"}
         What is held over a period.
     names : sequence of str
-        The laws, from :data:`robot.alternatives.ALTERNATIVES`.
+        The laws, from :data:`robot.studies.alternatives.ALTERNATIVES`.
     executor : concurrent.futures.Executor, optional
         Where the runs go (default the local process pool).
     **kwargs
@@ -178,7 +179,7 @@ def compare(controller: VelocityAccelerationController | None = None, t_final=10
         In the order of ``names``.
     """
     if controller is None:
-        from .model import paper_robot
+        from ..model import paper_robot
         controller = VelocityAccelerationController(paper_robot())
     unknown = [n for n in names if n not in ALTERNATIVES]
     if unknown:

@@ -25,8 +25,8 @@ import numpy as np
 
 from theory.integrate import SolverSettings, integrate
 
-from . import kinematics
-from .controller import VelocityAccelerationController
+from .. import kinematics
+from ..controller import VelocityAccelerationController
 
 __all__ = ["TERMS", "DirectionBudget", "direction_budget", "dense_direction_error",
            "period_states"]
@@ -73,7 +73,7 @@ def period_states(controller: VelocityAccelerationController, result, k, times):
         raise ValueError(f"period_states needs a sampled run (hold 'torque' or "
                          f"'acceleration'), got hold {result.hold!r}")
     N = controller.model.dof
-    fd = controller.backend.forward_dynamics_unchecked
+    fd = controller.dynamics.forward_dynamics_unchecked
     Q = result.Q[k]
     run = integrate(lambda _t, y: np.concatenate([y[N:], fd(y[:N], y[N:], Q)]),
                     (t0, t0 + T), np.concatenate([th0, dth0]), _TIGHT)
@@ -185,7 +185,7 @@ def direction_budget(controller: VelocityAccelerationController, result,
         Per period: ΔD, the integral of each term, and d_a at the nodes.
     """
     if result.grasp_time is not None:
-        raise ValueError("direction_budget needs the paper's n* (a run without grasp_radius)")
+        raise ValueError("direction_budget needs the paper's n* (a run without a grasp radius)")
     if not int(nodes) >= 2:
         raise ValueError(f"nodes must be an integer >= 2, got {nodes!r}")
     x, w = np.polynomial.legendre.leggauss(int(nodes))
@@ -212,7 +212,7 @@ def dense_d_a(controller: VelocityAccelerationController, result, points: int = 
     returns (t (K, points), d_a (K, points)). Cheaper than :func:`direction_budget` when
     only the between-sample maximum is wanted."""
     if result.grasp_time is not None:
-        raise ValueError("dense_d_a needs the paper's n* (a run without grasp_radius)")
+        raise ValueError("dense_d_a needs the paper's n* (a run without a grasp radius)")
     K = len(result.t) - 1
     frac = (np.arange(1, int(points) + 1)) / (int(points) + 1)
     ts = result.t[:K, None] + result.period * frac[None, :]

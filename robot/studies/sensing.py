@@ -8,7 +8,7 @@ samples them:
   joint, a fixed seed), and θ̇ either exact or estimated by the backward difference of the
   measured θ, (θ_m,k − θ_m,k−1)/T, raw or through a first-order filter
   θ̇_f,k = a θ̇_f,k−1 + (1 − a) θ̇_d,k, a = e^(−T/τ). Passed to
-  :func:`robot.simulate.simulate` as ``sensor=``; the log keeps the true state.
+  the law through :class:`robot.studies.imperfect.Measured`; the log keeps the true state.
 * :class:`SampledTarget`: a target known only by its samples p*(t_j) (with additive noise
   of σ metres, fixed seed; between samples, the last one): ṗ* and p̈* are the backward
   differences

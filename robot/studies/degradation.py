@@ -3,12 +3,13 @@
 * **Model mismatch** (:func:`scaled_plant`, :func:`mismatch_sweep`): the law keeps the
   nominal masses and inertias while the plant's are all scaled by one factor; and
   (:func:`payload_plant`) a payload at p that the law does not know.
-* **Estimates** (:mod:`robot.sensing`): θ measured with noise and θ̇ from its backward
+* **Estimates** (:mod:`robot.studies.sensing`, through
+  :class:`robot.studies.imperfect.Measured`): θ measured with noise and θ̇ from its backward
   differences, raw or filtered; the target known only by its samples, ṗ* and p̈* from
   their differences, raw or filtered.
 * **Torque limits**: every ``|Q_i|`` saturated at a fraction of the nominal run's peak of
-  that joint (``simulate(..., torque_limit=)``).
-* **Computation delay**: ``robot.simulate.simulate(..., delay=1)`` applies each period's
+  that joint (:class:`robot.studies.imperfect.TorqueLimited`).
+* **Computation delay**: :class:`robot.studies.imperfect.Delayed` applies each period's
   controls one period late; ``theory.ErrorDynamics(gains, delay=1)`` is the idealised
   sampled loop with the same delay.
 
@@ -16,7 +17,7 @@ Tracking is **lost** (:func:`tracking_lost`) when the run stops (diverged, singu
 its worst ‖p* − p‖ over the last 2 s exceeds ten times the nominal run's.
 :func:`imperfection_study` runs the payloads, the estimates (fixed seeds, several noise
 levels) and the torque limits on the paper's scenario (Q held), each measured as the
-comparison measures a law (:func:`robot.comparison.measure`).
+comparison measures a law (:func:`robot.studies.comparison.measure`).
 """
 from __future__ import annotations
 
@@ -25,10 +26,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .metrics import GraspCriterion, SweepPoint, _measure
-from .model import ArmModel
-from .parallel import pmap
-from .simulate import simulate
+from ..model import ArmModel
+from ..paper import PERIOD, T_FINAL
+from ..parallel import pmap
+from ..simulate import simulate
+from .imperfect import Measured, TorqueLimited
+from .metrics import GraspCriterion, SweepPoint, measure_point
+from .sensing import JointSensor, SampledTarget
 
 __all__ = ["scaled_plant", "tracking_lost", "MismatchPoint", "mismatch_sweep", "LOSS_FACTOR",
            "payload_plant", "IMPERFECTIONS", "imperfection_cases", "imperfection_run",
@@ -94,10 +98,10 @@ def _mismatch_run(case, criterion, window):
     factor, ctrl, t_final, hold = case
     plant = None if factor == 1.0 else scaled_plant(ctrl.model, factor)
     run = simulate(ctrl, t_final, hold=hold, plant=plant)
-    return _measure(factor, run, criterion, window)
+    return measure_point(factor, run, criterion, window)
 
 
-def mismatch_sweep(controller, factors, t_final=10.0, hold="torque",
+def mismatch_sweep(controller, factors, t_final=T_FINAL, hold="torque",
                    criterion: GraspCriterion = GraspCriterion(), window=2.0,
                    executor=None) -> list:
     """The paper's scenario with the law on the nominal model and the plant's masses and
@@ -115,7 +119,7 @@ def mismatch_sweep(controller, factors, t_final=10.0, hold="torque",
     window : float
         Accuracy window (s).
     executor : concurrent.futures.Executor, optional
-        As in :func:`robot.metrics.sweep`.
+        As in :func:`robot.studies.metrics.sweep`.
 
     Returns
     -------
@@ -191,7 +195,7 @@ def imperfection_cases() -> list:
         [("payload", "", f, 0) for f in g["payload"]]
 
 
-def imperfection_run(case, controller, t_final=10.0, peak=None):
+def imperfection_run(case, controller, t_final=T_FINAL, peak=None):
     """One run of :func:`imperfection_study` (Q held at T = 0.05 s), measured.
 
     Parameters
@@ -207,32 +211,31 @@ def imperfection_run(case, controller, t_final=10.0, peak=None):
 
     Returns
     -------
-    robot.comparison.ComparisonRun
+    robot.studies.comparison.ComparisonRun
     """
     from .comparison import measure
-    from .sensing import JointSensor, SampledTarget
     family, variant, level, seed = case
     tau = IMPERFECTIONS["filter_tau"] if variant == "filtered" else None
     ctrl, kw = controller, {}
     if family == "joint":
-        kw["sensor"] = JointSensor(noise=level, filter_tau=tau, seed=seed)
+        ctrl = Measured(controller, JointSensor(noise=level, filter_tau=tau, seed=seed))
     elif family == "target":
-        ctrl = dataclasses.replace(controller, target=SampledTarget(
-            controller.target, 0.05, noise=level, filter_tau=tau, seed=seed))
+        ctrl = Measured(dataclasses.replace(controller, target=SampledTarget(
+            controller.target, PERIOD, noise=level, filter_tau=tau, seed=seed)))
     elif family == "torque":
         if peak is None:
             raise ValueError("peak: the torque limits need the nominal run's peak torques")
-        kw["torque_limit"] = level * np.asarray(peak, dtype=float)
+        ctrl = TorqueLimited(controller, level * np.asarray(peak, dtype=float))
     elif family == "payload":
         total = sum(link.mass for link in controller.model.links)
         kw["plant"] = payload_plant(controller.model, level * total)
     else:
         raise ValueError(f"case: unknown family {family!r}")
-    run = simulate(ctrl, t_final, period=0.05, hold="torque", **kw)
+    run = simulate(ctrl, t_final, period=PERIOD, hold="torque", **kw)
     return measure("paper", run)
 
 
-def imperfection_study(controller, t_final=10.0, executor=None) -> dict:
+def imperfection_study(controller, t_final=T_FINAL, executor=None) -> dict:
     """The paper's law under every case of :func:`imperfection_cases`.
 
     Parameters
@@ -249,10 +252,10 @@ def imperfection_study(controller, t_final=10.0, executor=None) -> dict:
     dict
         ``nominal``: the unperturbed run's measures; ``cases``: a list of
         ``(case, measures, lost)`` with measures a dict of the scalar fields of
-        :class:`robot.comparison.ComparisonRun` and ``lost`` by :data:`LOSS_FACTOR`.
+        :class:`robot.studies.comparison.ComparisonRun` and ``lost`` by :data:`LOSS_FACTOR`.
     """
     from .comparison import measure
-    nominal_run = simulate(controller, t_final, period=0.05, hold="torque")
+    nominal_run = simulate(controller, t_final, period=PERIOD, hold="torque")
     nominal = measure("paper", nominal_run)
     peak = np.abs(nominal_run.Q).max(axis=0)
     cases = imperfection_cases()

@@ -18,16 +18,18 @@ from typing import NamedTuple
 
 import numpy as np
 
-from .parallel import pmap
-from .preflight import whole_periods
-from .simulate import SimulationResult, simulate
+from ..controller import ControllerWrapper, replace
+from ..parallel import pmap
+from ..preflight import whole_periods
+from ..paper import CLAIM_LEVEL, CLAIM_TIME, PERIOD, T_FINAL
+from ..results import SimulationResult
+from ..simulate import simulate
 
 __all__ = ["GraspCriterion", "time_to_grasp", "kept_fraction", "accuracy", "sweep",
            "SweepPoint", "sweep_table", "scenario",
-           "LateDirection", "late_direction_error", "CLAIM_TIME", "CLAIM_LEVEL"]
+           "LateDirection", "late_direction_error", "measure_point"]
 
 #: the paper's Fig. 3 claim (Section 5): d_a < 0.1 for t > 2.5 s
-CLAIM_TIME, CLAIM_LEVEL = 2.5, 0.1
 
 
 class LateDirection(NamedTuple):
@@ -39,7 +41,7 @@ class LateDirection(NamedTuple):
 
 def late_direction_error(result, t_from=CLAIM_TIME, level=CLAIM_LEVEL):
     """:class:`LateDirection` of a run's logged d_a over t > ``t_from`` (the samples only;
-    :func:`robot.mechanism.dense_direction_error` looks between them), or None when the
+    :func:`robot.studies.mechanism.dense_direction_error` looks between them), or None when the
     run ends before ``t_from``.
 
     Parameters
@@ -178,15 +180,15 @@ class SweepPoint:
 _SIMULATE_PARAMETERS = ("period",)
 
 
-def sweep(controller, parameter: str, values, t_final=10.0, hold="acceleration",
+def sweep(controller, parameter: str, values, t_final=T_FINAL, hold="acceleration",
           criterion: GraspCriterion = GraspCriterion(), window=2.0, executor=None,
           **simulate_kwargs):
     """Run :func:`robot.simulate.simulate` for each value of one parameter.
 
     ``parameter`` is ``"period"`` (the sampling period T), a field of the controller
-    (``"lam1"``, ``"mu1"``, ``"lam2"``, ``"D_s"``, ``"null_damping"``, ``"max_cond"`` …),
-    replaced in a copy of ``controller``, or ``"target.FIELD"``, a field of the
-    controller's (dataclass) target such as ``"target.radius"``. ``hold`` defaults to θ̈
+    (``"lam1"``, ``"mu1"``, ``"lam2"``, ``"D_s"``, ``"max_cond"`` …, or a variant's, such
+    as ``"null_damping"``), replaced in a copy of ``controller``, or ``"target.FIELD"``, a
+    field of the controller's (dataclass) target such as ``"target.radius"``. ``hold`` defaults to θ̈
     held (about 0.1 s a run, no integrator); pass ``hold="torque"`` for the Q-held
     reading. Returns a list of :class:`SweepPoint`; a run that stopped keeps its
     ``status`` (display it with :func:`sweep_table` or
@@ -215,7 +217,7 @@ def sweep(controller, parameter: str, values, t_final=10.0, hold="acceleration",
     window : float
         The accuracy window: the last ``window`` seconds of each run.
     executor : concurrent.futures.Executor, optional
-        See above.
+        Where the runs go (default the local process pool).
     **simulate_kwargs
         Passed on to :func:`robot.simulate.simulate` (``theta0``, ``phi0``, …).
 
@@ -224,10 +226,11 @@ def sweep(controller, parameter: str, values, t_final=10.0, hold="acceleration",
     list of SweepPoint
         In the order of ``values``.
     """
-    fields = {f.name for f in dataclasses.fields(controller)}
+    law = controller.law if isinstance(controller, ControllerWrapper) else controller
+    fields = {f.name for f in dataclasses.fields(law)}
     target_field = parameter[len("target."):] if parameter.startswith("target.") else None
     if target_field is not None:
-        target = controller.target
+        target = law.target
         names = ({f.name for f in dataclasses.fields(target)}
                  if dataclasses.is_dataclass(target) else set())
         if target_field not in names:
@@ -242,12 +245,12 @@ def sweep(controller, parameter: str, values, t_final=10.0, hold="acceleration",
         if parameter == "period":
             ctrl, kw = controller, {"period": float(v)}
         elif target_field is not None:
-            ctrl = dataclasses.replace(controller, target=dataclasses.replace(
-                controller.target, **{target_field: v}))
+            ctrl = replace(controller, target=dataclasses.replace(law.target,
+                                                                  **{target_field: v}))
             kw = {}
         else:
-            ctrl, kw = dataclasses.replace(controller, **{parameter: v}), {}
-        horizon = whole_periods(t_final, kw.get("period", simulate_kwargs.get("period", 0.05)))
+            ctrl, kw = replace(controller, **{parameter: v}), {}
+        horizon = whole_periods(t_final, kw.get("period", simulate_kwargs.get("period", PERIOD)))
         cases.append((float(v), ctrl, horizon, dict(simulate_kwargs, hold=hold, **kw)))
     return pmap(_sweep_point, cases, executor, criterion=criterion, window=window)
 
@@ -280,7 +283,24 @@ def sweep_table(points, name="value", unit="") -> str:
     return "\n".join(rows)
 
 
-def _measure(value, r, criterion, window) -> "SweepPoint":
+def measure_point(value, r, criterion, window) -> "SweepPoint":
+    """The measures of one run as a :class:`SweepPoint` at ``value``.
+
+    Parameters
+    ----------
+    value : float
+        The swept value of this run.
+    r : SimulationResult
+        The run.
+    criterion : GraspCriterion
+        The definition of time-to-grasp.
+    window : float
+        The accuracy window (s).
+
+    Returns
+    -------
+    SweepPoint
+    """
     e, d = accuracy(r, window)
     return SweepPoint(value, time_to_grasp(r, criterion), e, d, r.status, float(r.err[-1]),
                       late_direction_error(r), float(r.t[-1]))
@@ -288,10 +308,10 @@ def _measure(value, r, criterion, window) -> "SweepPoint":
 
 def _sweep_point(case, criterion, window) -> "SweepPoint":
     v, ctrl, horizon, kw = case
-    return _measure(v, simulate(ctrl, horizon, **kw), criterion, window)
+    return measure_point(v, simulate(ctrl, horizon, **kw), criterion, window)
 
 
-def scenario(controller, period=0.05, t_final=10.0, hold="acceleration",
+def scenario(controller, period=PERIOD, t_final=T_FINAL, hold="acceleration",
              criterion: GraspCriterion = GraspCriterion(), window=2.0, **fields):
     """One run of the paper's scenario with some controller fields replaced, and its
     measures (what notebooks 04 and 05's sliders show).
@@ -318,4 +338,4 @@ def scenario(controller, period=0.05, t_final=10.0, hold="acceleration",
     """
     ctrl = dataclasses.replace(controller, **fields) if fields else controller
     run = simulate(ctrl, whole_periods(t_final, period), period=period, hold=hold)
-    return run, _measure(float(period), run, criterion, window)
+    return run, measure_point(float(period), run, criterion, window)
