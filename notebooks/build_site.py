@@ -58,9 +58,9 @@ API_MODULES = {
                "theory.library_laws", "theory.systemfile", "theory.parse"],
     "robot": ["robot.paper", "robot.model", "robot.kinematics", "robot.dynamics",
               "robot.codegen", "robot.backends", "robot.controller", "robot.targets",
-              "robot.simulate", "robot.results", "robot.continuous", "robot.preflight",
-              "robot.tracking_system", "robot.urdf", "robot.arms", "robot.iosys",
-              "robot.parallel"],
+              "robot.sampling", "robot.simulate", "robot.results", "robot.continuous",
+              "robot.preflight", "robot.tracking_system", "robot.urdf", "robot.arms",
+              "robot.iosys", "robot.parallel"],
     "robot.studies": ["robot.studies.variants", "robot.studies.imperfect",
                       "robot.studies.sensing", "robot.studies.alternatives",
                       "robot.studies.comparison", "robot.studies.degradation",
@@ -69,7 +69,7 @@ API_MODULES = {
                       "robot.studies.foreign_laws", "robot.studies.screw_form"],
     "paper_figures": ["paper_figures.claims", "paper_figures.report", "paper_figures.explore",
                       "paper_figures.widgets", "paper_figures.animation",
-                      "paper_figures.fig_sweeps", "paper_figures.studies"],
+                      "paper_figures.fig_sweeps", "paper_figures.beyond"],
 }
 
 CONF = '''\

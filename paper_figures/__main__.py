@@ -174,7 +174,7 @@ def main(argv=None):
     print(f"runs ({len(results)} jobs, {'cached where unchanged' if cache else 'no cache'}), "
           f"figures and the CSVs: {time.perf_counter() - t0:.1f} s")
     if args.all and not args.fast:
-        from .studies import compute_studies
+        from .beyond import compute_studies
         t1 = time.perf_counter()
         print("studies (--all):")
         studies = compute_studies(executor=executor)
@@ -183,7 +183,7 @@ def main(argv=None):
         imported = studies[f"comparison_{comparison.IMPORTED_ARM}"]
         comparison.make(imported, out, f"comparison_{comparison.IMPORTED_ARM}")
         comparison.write_table(studies["comparison"], out / "comparison.md", imported)
-        from .studies import imperfection_table
+        from .beyond import imperfection_table
         (out / "imperfections.md").write_text(
             "# The paper's law under imperfections (Q held, T = 0.05 s, 10 s)\n\n"
             + "\n".join(imperfection_table(studies["degradation"]["imperfections"])) + "\n",

@@ -7,14 +7,12 @@ from functools import partial
 
 import numpy as np
 
-from robot.studies.alternatives import ALTERNATIVES
-from robot.studies.comparison import LABELS, compare
+from robot.studies.comparison import compare
 from robot.paper import CLAIM_LEVEL
-from theory.claims import Claim
 
 from .style import make_figure
 
-__all__ = ["comparison_study", "as_data", "claims", "table", "plot", "make", "write_table"]
+__all__ = ["comparison_study", "as_data", "table", "plot", "make", "write_table"]
 
 #: the measures of the table: key → (column heading, format)
 COLUMNS = {
@@ -210,60 +208,3 @@ def make(data, out_dir, name="comparison"):
         return make_figure(plot, data, out_dir, name)
     title = f"The same laws on {IMPORTED_ARM.upper()} (Q held, T = 0.05 s)"
     return make_figure(partial(plot, title=title, bound=0.025 * radius), data, out_dir, name)
-
-
-def _measure(results, name, key, study="comparison"):
-    studies = getattr(results, "studies", None)
-    row = (studies or {}).get(study, {}).get(name)
-    if row is None:
-        return None, "run python -m paper_figures --all"
-    detail = (f"peak ‖Q‖∞ {row['peak_torque']:.4g} N·m, RMS {row['rms_torque']:.4g} N·m, "
-              f"peak ‖θ̇‖∞ {row['peak_speed']:.3g} rad/s, peak self-motion "
-              f"{row['peak_self_motion']:.3g} rad/s, time-to-grasp "
-              + (f"{row['grasp_time']:.3g} s" if row["grasp_time"] is not None else "never"))
-    if row["status"] != "ok":
-        return float("inf"), f"the run stopped ({row['status']}) at {row['t_end']:g} s"
-    if key == "steady_ratio":
-        return row["steady_error"] / row["radius"], (
-            f"{row['steady_error']:.4g} m on a circle of radius {row['radius']:.3f} m; "
-            + detail)
-    return row[key], detail
-
-
-def claims():
-    """Two claims per law and arm (the paper's, and :data:`IMPORTED_ARM`): Fig. 2's error
-    and Fig. 3's d_a, with Q held at T = 0.05 s.
-
-    Returns
-    -------
-    list of theory.claims.Claim
-        In group ``"all"``; their measures read :func:`comparison_study`'s data.
-    """
-    out = []
-    for name in ALTERNATIVES:
-        reading = {"law": LABELS[name], "hold": "Q held", "period": 0.05}
-        out.append(Claim(f"compare_{name}_fig2", "p approaches p*", "Fig. 2",
-                         "max ‖p* − p‖ over the last 2 s of 10 s",
-                         partial(_measure, name=name, key="steady_error"), unit="m",
-                         rule="below", threshold=0.1, reading=reading, fmt=".4g",
-                         group="all"))
-        out.append(Claim(f"compare_{name}_fig3", "d_a < 0.1 for t > 2.5 s", "Fig. 3",
-                         "max d_a for t > 2.5 s, at the samples",
-                         partial(_measure, name=name, key="late_d_a"), rule="below",
-                         threshold=CLAIM_LEVEL, reading=reading, fmt=".3g", group="all"))
-    arm_text = f"{IMPORTED_ARM.upper()} (robot.arms.{IMPORTED_ARM}())"
-    for name in ALTERNATIVES:
-        reading = {"law": LABELS[name], "arm": arm_text, "hold": "Q held", "period": 0.05}
-        out.append(Claim(f"compare_{IMPORTED_ARM}_{name}_fig2", "p approaches p* (Fig. 2's "
-                         "0.1 m on a 4 m circle, scaled: 2.5 % of the radius)", "Fig. 2",
-                         "max ‖p* − p‖ over the last 2 s / circle radius",
-                         partial(_measure, name=name, key="steady_ratio",
-                                 study=f"comparison_{IMPORTED_ARM}"),
-                         rule="below", threshold=0.025, reading=reading, fmt=".4g",
-                         group="all"))
-        out.append(Claim(f"compare_{IMPORTED_ARM}_{name}_fig3", "d_a < 0.1 for t > 2.5 s",
-                         "Fig. 3", "max d_a for t > 2.5 s, at the samples",
-                         partial(_measure, name=name, key="late_d_a",
-                                 study=f"comparison_{IMPORTED_ARM}"), rule="below",
-                         threshold=CLAIM_LEVEL, reading=reading, fmt=".3g", group="all"))
-    return out

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from robot.paper import HOLDS
+
 from .style import make_figure
 
 
@@ -23,7 +25,7 @@ def plot(data, axes=None):
     axes[1].legend(fontsize=7, ncol=4)
     for hold, style in (("torque", "-"), ("acceleration", "--")):
         rr = data.runs[hold]
-        tag = "Q held" if hold == "torque" else "θ̈ held"
+        tag = HOLDS[hold]
         axes[2].plot(rr.t, np.linalg.norm(rr.dtheta, axis=1), style, color="C0",
                      label=f"‖θ̇‖, {tag}")
         axes[2].plot(rr.t, rr.null_speed, style, color="C1", label=f"‖(I − J⁺J)θ̇‖, {tag}")

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from robot.paper import HOLDS
+
 from .style import make_figure
 
 RUNS = (("torque", "-", "sampled, Q held"), ("acceleration", "--", "sampled, θ̈ held"),
@@ -36,7 +38,8 @@ def plot(data, axes=None):
                 ylim=(0, 0.4))
     axes[1].legend(fontsize=7)
     if data.sweep:
-        for hold, marker, label in (("torque", "o-", "Q held"), ("acceleration", "s--", "θ̈ held")):
+        for hold, marker in (("torque", "o-"), ("acceleration", "s--")):
+            label = HOLDS[hold]
             pts = [p for p in data.sweep[hold] if p.late_direction is not None]
             ok = [p for p in pts if p.status == "ok"]
             axes[2].plot([p.value for p in ok], [p.late_direction.max for p in ok], marker,

@@ -12,7 +12,7 @@ from robot import kinematics
 from robot.continuous import simulate_continuous
 from robot.controller import VelocityAccelerationController
 from robot.model import ArmModel, paper_robot
-from robot.paper import CLAIM_LEVEL, CLAIM_TIME, THETA0
+from robot.paper import CLAIM_LEVEL, CLAIM_TIME, HOLDS, THETA0
 from robot.parallel import Job, SerialExecutor, run_jobs
 from robot.simulate import simulate
 from robot.studies.mechanism import direction_budget
@@ -31,6 +31,9 @@ SWEEP_PERIODS = (0.05, 0.04, 0.03, 0.025, 0.02, 0.015, 0.01)
 #: the long horizon of the report's last sampled runs (s), and the null-space damping tried
 LONG_HORIZON = 40.0
 NULL_DAMPING = 2.0
+#: the long-horizon runs, by name
+LONG_RUNS = (HOLDS["torque"], HOLDS["acceleration"],
+             f"{HOLDS['torque']}, null-space damping k = {NULL_DAMPING:g}")
 
 
 def sampling_sweep(ctrl, t_final, periods=SWEEP_PERIODS) -> dict:
@@ -93,8 +96,7 @@ def jobs(t_final=10.0, controller=None, variants=True, sweep_periods=True, theor
 
 
 def _long_cases(ctrl, damped):
-    return {"Q held": (ctrl, "torque"), "θ̈ held": (ctrl, "acceleration"),
-            f"Q held, null-space damping k = {NULL_DAMPING:g}": (damped, "torque")}
+    return dict(zip(LONG_RUNS, ((ctrl, "torque"), (ctrl, "acceleration"), (damped, "torque"))))
 
 
 def budget_jobs(ctrl, runs) -> list:

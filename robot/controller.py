@@ -9,12 +9,12 @@ alternatives of :mod:`robot.studies`) is a subclass that replaces one of the hoo
 :meth:`~VelocityAccelerationController.in_dead_zone`,
 :meth:`~VelocityAccelerationController.dead_zone_rates` or
 :meth:`~VelocityAccelerationController.sampled`; a change of what the law sees or what
-its output does (a sensor, a delay, a saturation) is a :class:`ControllerWrapper`.
+its output does (a sensor, a delay, a saturation) is a
+:class:`~robot.sampling.ControllerWrapper`.
 """
 
 from __future__ import annotations
 
-import dataclasses
 from dataclasses import dataclass
 from typing import ClassVar
 
@@ -25,11 +25,11 @@ from theory.hurwitz import check_hurwitz
 from .backends import Dynamics, make_dynamics
 from .model import ArmModel
 from .paper import D_S, HOLDS, LAM1, LAM2, MU1
+from .sampling import ControllerWrapper, SampledLaw
 from .targets import PAPER_CIRCLE
 
 __all__ = ["ControllerSingularity", "VelocityAccelerationController", "ControlOutput",
-           "SampledLaw", "WrappedLaw", "ControllerWrapper", "MIN_GAIN", "CONTINUOUS_MODES",
-           "papers_rules", "replace"]
+           "MIN_GAIN", "CONTINUOUS_MODES", "papers_rules"]
 
 #: the modes of the dead-zone rule in continuous time (:meth:`VelocityAccelerationController.
 #: continuous_gripper_rates`)
@@ -478,89 +478,6 @@ class VelocityAccelerationController:
         return SampledLaw(self, period)
 
 
-class SampledLaw:
-    """One run's law: ``law(k, t, θ, θ̇, φ)`` → the :class:`ControlOutput` of sample k.
-
-    It keeps what a run carries from one sample to the next (the orientation law's mode,
-    and what variants and wrappers add: a frozen n*, a pending output, a sensor's
-    memory). ``grasp_time`` is the time n* was frozen, if a variant froze it.
-    """
-
-    def __init__(self, controller, period, n_star=None):
-        self.controller = controller
-        self.period = period
-        self.n_star = n_star
-        self.grasp_time = None
-        self.was_active = True
-
-    def __call__(self, k, t, theta, dtheta, phi) -> ControlOutput:
-        out = self.controller(t, theta, dtheta, phi, n_star=self.n_star, period=self.period,
-                              was_active=self.was_active)
-        self.was_active = out.active
-        return out
-
-
-class WrappedLaw(SampledLaw):
-    """A sampled law that passes through another one, ``inner`` (the base of the laws of
-    the wrappers: they change its input or its output)."""
-
-    def __init__(self, inner: SampledLaw):
-        self.inner = inner
-
-    @property
-    def grasp_time(self):
-        return self.inner.grasp_time
-
-    def __call__(self, k, t, theta, dtheta, phi) -> ControlOutput:
-        return self.inner(k, t, theta, dtheta, phi)
-
-
-class ControllerWrapper:
-    """A controller seen through something that is not the law: the base of the sensors,
-    delays, saturations and reach policies of the studies. It behaves as the wrapped
-    ``controller`` (its model, target, gains, :attr:`dynamics`) except for
-    :meth:`sampled`, which a wrapper replaces to change what the law sees or what its
-    output does.
-
-    Parameters
-    ----------
-    controller : VelocityAccelerationController or ControllerWrapper
-        The wrapped controller.
-    """
-
-    def __init__(self, controller):
-        self.controller = controller
-
-    def __getattr__(self, name):
-        if name == "controller":            # not yet set (unpickling)
-            raise AttributeError(name)
-        return getattr(self.controller, name)
-
-    @property
-    def law(self) -> VelocityAccelerationController:
-        """The innermost controller: the law itself."""
-        inner = self.controller
-        return inner.law if isinstance(inner, ControllerWrapper) else inner
-
-    def sampled(self, period) -> SampledLaw:
-        """The wrapped controller's sampled law (see
-        :meth:`VelocityAccelerationController.sampled`).
-
-        Parameters
-        ----------
-        period : float
-            The sampling period T (s).
-
-        Returns
-        -------
-        SampledLaw
-        """
-        return self.controller.sampled(period)
-
-    def __repr__(self):
-        return f"{type(self).__name__}({self.controller!r})"
-
-
 #: the methods of the paper's own rule that a run in continuous time relies on
 _PAPERS_RULES = ("reference", "commanded_acceleration", "in_dead_zone", "dead_zone_rates",
                  "gripper_rates", "sampled", "__call__")
@@ -568,9 +485,9 @@ _PAPERS_RULES = ("reference", "commanded_acceleration", "in_dead_zone", "dead_zo
 
 def papers_rules(controller) -> tuple:
     """The methods of :class:`VelocityAccelerationController` that ``controller``'s class
-    replaces among those that fix (4.4)'s reference and (4.9)'s rule: () for the paper's
+    replaces among those that fix (4.4) and (4.9) with its dead zone: () for the paper's
     law. A run that needs the paper's own rule (the continuous sliding mode, the
-    python-control systems) refuses a controller for which this is not empty.
+    python-control systems) refuses a controller by what this returns.
 
     Parameters
     ----------
@@ -586,25 +503,3 @@ def papers_rules(controller) -> tuple:
     cls = type(controller)
     return tuple(name for name in _PAPERS_RULES
                  if getattr(cls, name) is not getattr(VelocityAccelerationController, name))
-
-
-def replace(controller, **fields):
-    """``dataclasses.replace`` for a controller (a wrapper passes the change to the law it
-    wraps and keeps itself).
-
-    Parameters
-    ----------
-    controller : VelocityAccelerationController or ControllerWrapper
-    **fields
-        The fields to replace.
-
-    Returns
-    -------
-    The same kind of object.
-    """
-    if isinstance(controller, ControllerWrapper):
-        clone = object.__new__(type(controller))
-        clone.__dict__.update(controller.__dict__)
-        clone.controller = replace(controller.controller, **fields)
-        return clone
-    return dataclasses.replace(controller, **fields)

@@ -1,7 +1,7 @@
 """The arm description (a parameter object) and the reconstruction of the paper's robot.
 
 The paper's Figure 1 is lost and no geometry, mass or gravity is given. The
-constraints the text sets (NOTES.md, "What the paper does not give"):
+constraints the text sets (docs/reproduction.md, "The robot (reconstruction)"):
 
 * 6 revolute arm joints from a fixed base to the gripper root p;
 * p at distance l from the axis of the last arm joint, perpendicular to it, so that

@@ -21,7 +21,7 @@ import numpy as np
 
 from theory.error_dynamics import ErrorDynamics
 
-from .controller import ControllerWrapper, SampledLaw, WrappedLaw
+from .sampling import ControllerWrapper, SampledLaw, WrappedLaw
 from .model import ArmModel
 from .paper import PERIOD, PHI0, T_FINAL, THETA0
 

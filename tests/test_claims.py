@@ -183,14 +183,27 @@ def test_the_number_check_catches_an_unbacked_number(tmp_path):
 
 @pytest.mark.slow
 def test_committed_claims_are_current(tmp_path):
-    """Recompute the registry's main groups and compare with claims.json as printed."""
+    """Recompute every group of the registry, the studies of ``--all`` included, and compare
+    with the committed claims.json: the same claims, each with the same verdict, text,
+    reading and detail, and its value within 1e-9 (relative) of the committed one."""
+    import json
+    import math
+
     from paper_figures.__main__ import main
-    assert main(["--out", str(tmp_path)]) == 0
-    new, old = from_json(tmp_path / "claims.json"), from_json(GALLERY_JSON)
+    assert main(["--all", "--no-cache", "--out", str(tmp_path)]) == 0
+    new = json.loads((tmp_path / "claims.json").read_text(encoding="utf-8"))
+    old = json.loads(GALLERY_JSON.read_text(encoding="utf-8"))
+    assert sorted(new) == sorted(old)
+    assert {m["group"] for m in new.values()} >= {"theory", "robot", "all"}
     for k, m in new.items():
-        if m.group == "all":
-            continue
-        assert (m.text, m.verdict) == (old[k].text, old[k].verdict), k
+        was = old[k]
+        for field in ("verdict", "reading", "detail", "unit", "rule", "threshold", "group"):
+            assert m[field] == was[field], (k, field, was[field], m[field])
+        a, b = m["value"], was["value"]
+        if isinstance(a, float) and isinstance(b, float) and math.isfinite(b):
+            assert a == pytest.approx(b, rel=1e-9, abs=1e-300), (k, b, a)
+        else:
+            assert a == b, (k, b, a)
 
 
 def test_a_stopped_run_is_not_measured_as_a_result():

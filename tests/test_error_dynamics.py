@@ -9,7 +9,7 @@ from theory.error_dynamics import ErrorDynamics
 
 
 def test_closed_form_free_response():
-    # NOTES.md: e(t) = e0 (2e^-t - e^-2t) + ė0 (e^-t - e^-2t) for λ1 = 3, μ1 = 2
+    # the closed form of (4.5): e(t) = e0 (2e^-t - e^-2t) + ė0 (e^-t - e^-2t) for λ1 = 3, μ1 = 2
     ed = ErrorDynamics((3, 2), dim=3)
     e0 = np.array([0.3, -1.0, 0.5])
     de0 = np.array([2 * np.pi, 0.0, 0.0])
@@ -84,7 +84,8 @@ def test_steady_circle_against_brute_force():
     ss = ed.steady_state_circle(0.05, radius=4.0, omega=np.pi / 2, n_points=50)
     brute = _brute_force_circle((3, 2), 0.05, 4.0, np.pi / 2)
     np.testing.assert_allclose(ss.magnitude, brute, rtol=1e-8)
-    # NOTES.md's estimate |1/((jω)²+λ1 jω+μ1)| R ω³ T/2 ≈ 0.08 at T = 0.05
+    # the first-order estimate: a hold lags by T/2, so the error is about
+    # |1/((jω)²+λ1 jω+μ1)| R ω³ T/2 ≈ 0.08 at T = 0.05
     w = np.pi / 2
     estimate = 4 * w**3 * 0.05 / 2 / abs((1j * w) ** 2 + 3j * w + 2)
     assert ss.at_samples == pytest.approx(estimate, rel=0.02)

@@ -111,12 +111,13 @@ def test_the_six_joint_study_without_modern_robotics_says_how_to_install(monkeyp
     import importlib.util
     from types import SimpleNamespace
 
-    from paper_figures import studies
+    from paper_figures import beyond
+    from paper_figures.claims import CLAIMS
     real = importlib.util.find_spec
     monkeypatch.setattr(importlib.util, "find_spec",
                         lambda name, *a: None if name == "modern_robotics" else real(name, *a))
-    rec = studies.mr_six_joint_study()
+    rec = beyond.mr_six_joint_study()
     assert rec == {"status": "missing"}
-    claim = next(c for c in studies.claims() if c.id == "mr6_theorem31")
+    claim = next(c for c in CLAIMS if c.id == "mr6_theorem31")
     m = claim.evaluate(SimpleNamespace(studies={"mr_six_joint": rec}))
     assert m.verdict == "not measured" and '.[studies]' in m.detail

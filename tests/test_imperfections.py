@@ -168,7 +168,7 @@ def test_the_imperfection_cases_and_their_arguments():
 
 
 def test_the_imperfection_table_lists_every_run_with_its_outcome():
-    from paper_figures.studies import imperfection_table
+    from paper_figures.beyond import imperfection_table
     row = {"label": "", "status": "ok", "t_end": 10.0, "steady_error": 0.1, "late_d_a": 0.2,
            "peak_torque": 3.0, "rms_torque": 1.0, "peak_speed": 2.0, "peak_self_motion": 1.0,
            "grasp_time": None}

@@ -19,8 +19,9 @@ A value that could not be measured (None or NaN: a run too short, a study not ru
 "not measured", whatever the rule. The margin is value − threshold; for "below" and
 "at_most" a negative margin is the room left.
 
-This module knows nothing of the robot or the figures, so :mod:`theory` and its command
-line can use it; the paper's claims are declared in :mod:`paper_figures.claims`.
+This module knows nothing of the robot or the figures: the registry's claims are declared
+in :mod:`paper_figures.claims`, and the notebooks' checks (``notebooks/checks.py``) use the
+same types. Nothing in :mod:`theory` itself makes claims.
 """
 from __future__ import annotations
 

@@ -42,7 +42,7 @@ def _solve_input(system, w, drift: bool = True) -> sp.Matrix:
 
 
 def tracking_law(system, gains) -> sp.Matrix:
-    """The Theorem 3.3 law, (3.8) in corrected form (NOTES.md, erratum 2).
+    """The Theorem 3.3 law, (3.8) in corrected form (docs/errata.md, erratum 2).
 
     Parameters
     ----------
@@ -74,7 +74,7 @@ def tracking_law(system, gains) -> sp.Matrix:
 
 def printed_tracking_law(system, gains, reading: str = "A") -> sp.Matrix:
     """(3.8) as printed: P⁻¹ J₁ [y*^(l) + Σ λ_i (y*^(l-i) − g_{l-i}) − f], under one of the
-    two readings of its ``f`` (NOTES.md, erratum 2).
+    two readings of its ``f`` (docs/errata.md, erratum 2).
 
     ``reading="A"`` (the package's reading): ``f`` is what the print defines just before
     (3.8), ``y^(l) = J x^(l) + f``, i.e. f = φ. The law then lacks −f̃ and leaves the

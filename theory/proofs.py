@@ -86,7 +86,7 @@ def verify_tracking_law(system, gains, law=None, method="auto") -> VerificationR
     .. math:: e^{(l)} + \\lambda_1 e^{(l-1)} + \\dots + \\lambda_l e, \\qquad e = y - y^*,
 
     which is zero for the Theorem 3.3 law. The printed (3.8) leaves ``J f̃``
-    (NOTES.md, erratum 2).
+    (docs/errata.md, erratum 2).
 
     Parameters
     ----------

@@ -4,7 +4,7 @@
 
     x^{(l)} = \\tilde f(x, \\dot x, \\dots, x^{(l-1)}) + P(x)\\,u, \\qquad y = g(x)
 
-(the print's :math:`\\dot x^{(l)}` is :math:`x^{(l)}`, NOTES.md erratum 1).
+(the print's :math:`\\dot x^{(l)}` is :math:`x^{(l)}`; docs/errata.md, erratum 1).
 """
 
 from __future__ import annotations
@@ -173,7 +173,7 @@ class TrackingSystem:
         evaluation at a random point where it can).
     phi : Matrix
         The drift term of y^(l) = J x^(l) + φ (the print names it f, which clashes
-        with f of (3.3); NOTES.md, Theorem 3.3).
+        with f of (3.3); docs/errata.md, erratum 2).
     input_inverse, bias : Matrix or None
         A = P⁻¹ and B = −P⁻¹f̃ when the system was built by :meth:`from_dynamics`
         (the arm's form (4.1)); None otherwise.

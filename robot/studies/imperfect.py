@@ -20,7 +20,7 @@ import dataclasses
 
 import numpy as np
 
-from ..controller import ControllerWrapper, WrappedLaw
+from ..sampling import ControllerWrapper, WrappedLaw
 
 __all__ = ["Measured", "Delayed", "TorqueLimited"]
 

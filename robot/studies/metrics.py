@@ -18,7 +18,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from ..controller import ControllerWrapper, replace
+from ..sampling import ControllerWrapper, replace
 from ..parallel import pmap
 from ..preflight import whole_periods
 from ..paper import CLAIM_LEVEL, CLAIM_TIME, PERIOD, T_FINAL

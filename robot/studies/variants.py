@@ -30,7 +30,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from .. import kinematics
-from ..controller import SampledLaw, VelocityAccelerationController
+from ..controller import VelocityAccelerationController
+from ..sampling import SampledLaw
 
 __all__ = ["NullSpaceDamping", "NoFeedforward", "MidFeedforward", "MidGripper", "Hysteresis",
            "DriftDeadZone", "PrintedStart", "GraspRadius", "variant_of", "compose"]

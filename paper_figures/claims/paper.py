@@ -1,12 +1,5 @@
-"""The paper's claims, declared once: what it says, how this package measures it, the rule.
-
-The report, claims.json and the README's marked blocks are built from :data:`CLAIMS`
-evaluated on :class:`Results` (see :mod:`theory.claims` for the rules). Each measure is
-a module-level function of the results (with :func:`functools.partial` for its
-parameters), so it pickles. Claims of the group ``"all"`` need the studies that only
-``python -m paper_figures --all`` runs; a default run keeps their last values from the
-committed ``paper_figures/gallery/claims.json``.
-"""
+"""The paper's own claims (Sections 3–5): what it says, how this package measures it, the
+rule; and :class:`Results`, what every claim is measured on."""
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -19,9 +12,9 @@ from robot.studies.mechanism import TERMS, dense_direction_error
 from robot.studies.metrics import late_direction_error
 from theory.claims import Claim
 
-from .robot_runs import GRASP_RADIUS, NULL_DAMPING, SWEEP_PERIODS
+from ..robot_runs import GRASP_RADIUS, LONG_RUNS, SWEEP_PERIODS
 
-__all__ = ["Results", "CLAIMS", "claim_ids"]
+__all__ = ["Results", "claims", "CONSTANT_TOL", "REACH_TOL", "BOUND_RTOL"]
 
 #: the tolerance of "the error stays constant" (Theorem 3.1) and of the robot's (4.5) check
 CONSTANT_TOL = 1e-8
@@ -301,7 +294,7 @@ def _robot_claims():
            rule="at_most", threshold=1e-6, reading=cont, fmt=".1e"),
         _c("fig3_grasp", "not in the paper", "not in the paper",
            "max d_a for t > 2.5 s", partial(_late_max, run="grasp"), rule="below",
-           threshold=CLAIM_LEVEL, reading={"hold": "Q held", "period": PERIOD,
+           threshold=CLAIM_LEVEL, reading={"hold": HOLDS["torque"], "period": PERIOD,
                                            "grasp radius": f"{GRASP_RADIUS:g} m"}),
         _c("erratum5_alpha", "α = sin⁻¹√(D_s/2)", "Section 5 (erratum 5)",
            "the exact bound minus the printed α", _alpha_gap, unit="°",
@@ -313,9 +306,9 @@ def _robot_claims():
         _c("density_invariance", "—", "reconstruction",
            "|Δ final ‖p* − p‖| with density 1000 instead of 300 kg/m³",
            partial(_choice_gap, name="density 1000 kg/m³"), unit="m", rule="at_most",
-           threshold=1e-9, reading={"hold": "Q held"}, fmt=".1e"),
+           threshold=1e-9, reading={"hold": HOLDS["torque"]}, fmt=".1e"),
         _c("no_gravity_end", "—", "reconstruction", "‖p* − p‖ at the end without gravity",
-           partial(_choice_end, name="no gravity"), unit="m", reading={"hold": "Q held"},
+           partial(_choice_end, name="no gravity"), unit="m", reading={"hold": HOLDS["torque"]},
            fmt=".4f"),
     ]
     for run, name in HOLDS.items():
@@ -324,7 +317,7 @@ def _robot_claims():
                           "max d_a for t > 2.5 s, at the samples",
                           partial(_sweep_late, hold=run, period=T), rule="below",
                           threshold=CLAIM_LEVEL, reading={"hold": name, "period": T}))
-    for name in ("Q held", "θ̈ held", f"Q held, null-space damping k = {NULL_DAMPING:g}"):
+    for name in LONG_RUNS:
         key = name.replace("θ̈", "thetadd").replace(" ", "_").replace(",", "").replace("=", "")
         out.append(_c(f"long_{key}", "not shown", "not in the paper",
                       "the time the 40 s run reaches", partial(_long_end, name=name), unit="s",
@@ -366,21 +359,11 @@ def _theory_claims():
     ]
 
 
-def _study_claims():
-    """Claims of the ``--all`` studies (filled in by paper_figures.studies)."""
-    from . import studies
-    return studies.claims()
-
-
-CLAIMS = tuple(_theory_claims() + _robot_claims() + _study_claims())
-
-
-def claim_ids():
-    """The identifiers of :data:`CLAIMS`, in registry order.
+def claims():
+    """The paper's claims: Section 3 (group ``"theory"``) and Sections 4–5 (``"robot"``).
 
     Returns
     -------
-    list of str
-        One id per claim (unique; tested).
+    list of theory.claims.Claim
     """
-    return [c.id for c in CLAIMS]
+    return _theory_claims() + _robot_claims()

@@ -1,0 +1,266 @@
+"""The studies behind ``python -m paper_figures --all``, beyond the paper: convergence in T,
+the remedies for the Fig. 3 claim, other reconstructions, the paper's scenario on two real
+arms (UR5, Franka Panda), how the law degrades, and the paper's law against its
+alternatives. The computing is in :mod:`robot.studies` and :mod:`robot.arms`; this module
+runs it and returns plain data, which :mod:`paper_figures.claims.beyond` measures."""
+from __future__ import annotations
+
+import concurrent.futures as cf
+import re
+
+import numpy as np
+
+from robot.arms import ARMS, START_POSTURES, joint_limit_violations, scaled_circle
+from robot.controller import VelocityAccelerationController
+from robot.model import paper_robot
+from robot.paper import HOLDS
+from robot.parallel import pmap
+from robot.preflight import preflight
+from robot.simulate import simulate
+from robot.studies.degradation import (imperfection_study, mismatch_sweep)
+from robot.studies.convergence import path_reach, period_convergence
+from robot.studies.imperfect import Delayed
+from robot.studies.metrics import late_direction_error
+from robot.studies.remedies import remedy_runs
+from robot.tracking_system import theorem32_demo
+from theory.error_dynamics import ErrorDynamics
+
+from .comparison import IMPORTED_ARM, comparison_study
+
+__all__ = ["compute_studies", "imperfection_table", "CONVERGENCE_PERIODS", "RECONSTRUCTIONS",
+           "real_arm_study", "ARM_TEXT"]
+
+CONVERGENCE_PERIODS = (0.05, 0.02, 0.01, 0.005, 0.0025, 0.001)
+#: arms that all satisfy the stated reconstruction rules (6 revolute joints, p at l from
+#: the last axis, the predicted path reached with ≥ 10 % margin): name → paper_robot kwargs
+RECONSTRUCTIONS = {
+    "paper": {},
+    "zyz_gripper": {"gripper": "zyz"},
+    "other_lengths": {"lengths": (0.8, 3.2, 3.6, 0.9, 0.5)},
+}
+RECON_TEXT = {"paper": "paper_robot()",
+              "zyz_gripper": "paper_robot(gripper='zyz'): every gripper joint turns n",
+              "other_lengths": "paper_robot(lengths=(0.8, 3.2, 3.6, 0.9, 0.5))"}
+
+
+def slug(text: str) -> str:
+    return re.sub(r"[^a-z0-9]+", "_", text.lower().replace("λ2", "lam2")
+                  .replace("φ̇", "dphi")).strip("_")
+
+
+ARM_TEXT = {"ur5": "UR5 (robot.arms.ur5())", "panda": "Franka Panda (robot.arms.panda())"}
+#: the degradation study: plant mass factors (the law keeps the nominal model), and the
+#: horizon of the delay runs with the window of their late error (s)
+MASS_FACTORS = (0.7, 0.8, 0.9, 0.95, 1.05, 1.1, 1.2, 1.3)
+DELAY_T, DELAY_WINDOW = 20.0, 2.0
+#: the Theorem 3.2 demo's horizon on the real arms (s)
+ARM_THEOREM32_T = 5.0
+
+
+def real_arm_study(name, t_final=10.0) -> dict:
+    """The paper's scenario on a real arm (robot/arms.py's stated choices): both holds at
+    T = 0.05 s, joint limits, and the Theorem 3.2 demo. Plain data for the claims.
+
+    Parameters
+    ----------
+    name : str
+        A key of :data:`robot.arms.ARMS` (``"ur5"``, ``"panda"``).
+    t_final : float
+        Horizon in seconds.
+
+    Returns
+    -------
+    dict
+        The circle's size, the reach check, per hold the run's status, end error,
+        late d_a and joint-limit violations, and the Theorem 3.2 demo's infimum and
+        bound.
+    """
+    model = ARMS[name]()
+    th0 = START_POSTURES[name]
+    target = scaled_circle(model, th0)
+    c = VelocityAccelerationController(model, target=target)
+    pre = preflight(c, t_final, theta0=th0, phi0=np.zeros(model.gripper_dof))
+    rec = {"dof": model.dof, "radius": target.radius, "height": target.height,
+           "reach_ok": pre["reach"].ok, "reach": pre["reach"].message}
+    for hold in HOLDS:
+        r = simulate(c, t_final, hold=hold, theta0=th0, phi0=np.zeros(model.gripper_dof))
+        late = late_direction_error(r)
+        bad = joint_limit_violations(model, r)
+        rec[hold] = {"status": r.status, "t_end": float(r.t[-1]), "message": r.message,
+                     "end_error": float(r.err[-1]),
+                     "max_d_a": late.max if late else None,
+                     "limits": [[v.joint, v.first_time, v.worst] for v in bad]}
+    demo = theorem32_demo(model, ARM_THEOREM32_T, theta0=th0)
+    cx = demo.counterexample
+    rec["theorem32"] = {"status": cx.status, "infimum": float(cx.infimum),
+                        "bound": float(demo.bound),
+                        "confirmed": float(demo.confirmation.max_deviation)}
+    return rec
+
+
+def reconstruction_study(name, t_final=10.0) -> dict:
+    """One reconstruction of :data:`RECONSTRUCTIONS`: the reach rule and both holds."""
+    model = paper_robot(**RECONSTRUCTIONS[name])
+    c = VelocityAccelerationController(model)
+    rc = path_reach(model, c, t_final)
+    rec = {"reach_margin": rc.margin, "needed": rc.needed, "reach": rc.reach}
+    for hold in HOLDS:
+        r = simulate(c, t_final, hold=hold)
+        late = late_direction_error(r)
+        rec[hold] = {"max_d_a": late.max if late else None, "end_error": float(r.err[-1]),
+                     "status": r.status, "t_end": float(r.t[-1])}
+    return rec
+
+
+def compute_studies(t_final=10.0, convergence_periods=CONVERGENCE_PERIODS, pairs=True,
+                    progress=print, executor=None) -> dict:
+    """Run the five studies on the paper's scenario; returns plain data for the claims.
+    Every run goes to ``executor`` (default the local process pool).
+
+    Parameters
+    ----------
+    t_final : float
+        Horizon of every run, in seconds.
+    convergence_periods : sequence of float
+        The sampling periods of the convergence study (decreasing).
+    pairs : bool
+        Also run the pairs of remedies (one change per family).
+    progress : callable
+        Called with one line of text as each study starts.
+    executor : concurrent.futures.Executor, optional
+        Where the runs go (default :func:`robot.parallel.default_executor`, the
+        local process pool).
+
+    Returns
+    -------
+    dict
+        ``convergence``, ``remedies``, ``reconstructions``, ``real_arms``,
+        ``degradation``, ``comparison`` and ``comparison_ur5``: plain data (numbers,
+        strings, lists) for the claims.
+    """
+    from robot.parallel import SerialExecutor, default_executor
+    executor = executor or default_executor()
+    ctrl = VelocityAccelerationController(paper_robot())
+    tasks = {   # key → (label, the study); each sends its runs to ``executor``
+        "mr_six_joint": ("Theorem 3.1 on Modern Robotics' law, six joints",
+                         lambda: executor.submit(mr_six_joint_study).result()),
+        "remedies": ("remedies", lambda: remedy_runs(ctrl, pairs=pairs, t_final=t_final,
+                                                     executor=executor)),
+        "convergence_torque": ("convergence in T, Q held", lambda: period_convergence(
+            ctrl, convergence_periods, t_final, "torque", executor=executor)),
+        "convergence_acceleration": ("convergence in T, θ̈ held", lambda: period_convergence(
+            ctrl, convergence_periods, t_final, "acceleration", executor=executor)),
+        "reconstructions": ("reconstructions", lambda: dict(zip(RECONSTRUCTIONS, pmap(
+            reconstruction_study, list(RECONSTRUCTIONS), executor, t_final=t_final)))),
+        "real_arms": ("real arms", lambda: dict(zip(ARMS, pmap(
+            real_arm_study, list(ARMS), executor, t_final=t_final)))),
+        "degradation": ("degradation", lambda: degradation_study(ctrl, t_final, executor)),
+        "comparison": ("the paper's law against its alternatives",
+                       lambda: comparison_study(t_final, executor)),
+        f"comparison_{IMPORTED_ARM}": (f"the same on {IMPORTED_ARM.upper()}",
+                                       lambda: comparison_study(t_final, executor,
+                                                                arm=IMPORTED_ARM)),
+    }
+    done = {}
+    if isinstance(executor, SerialExecutor):       # --jobs 1: one after the other, here
+        for key, (label, study) in tasks.items():
+            done[key] = study()
+            progress(f"  {label}: done")
+    else:
+        # the studies run side by side (threads that wait on the one process pool), so the
+        # pool is never idle at the end of one study while the next has runs to start
+        with cf.ThreadPoolExecutor(max_workers=len(tasks)) as threads:
+            futures = {threads.submit(study): key for key, (_, study) in tasks.items()}
+            for future in cf.as_completed(futures):
+                done[futures[future]] = future.result()
+                progress(f"  {tasks[futures[future]][0]}: done")
+    remedies = {f"{slug(row['name'])}_{row['hold']}": row for row in done.pop("remedies")}
+    convergence = {hold: done.pop(f"convergence_{hold}") for hold in HOLDS}
+    return {"convergence": convergence, "remedies": remedies, **done}
+
+
+#: the six-joint Modern Robotics run: horizon (s) and the offset y0 − θ0 of every joint (rad)
+MR6_T, MR6_OFFSET = 2.0, 0.05
+
+
+def mr_six_joint_study() -> dict:
+    """Theorem 3.1 against Modern Robotics' ``ComputedTorque`` (``ddthetalistd = 0``,
+    ``Ki = 0``) on the paper's six-joint arm in its screw-axis form, confirmed by LSODA, and
+    the same function given θ̈_d on that target.
+
+    Returns
+    -------
+    dict
+        ``{"status": "missing"}`` without ``modern_robotics`` (the ``studies`` extra);
+        else ``status``, ``relative_deviation`` (of the error from g(x0) − y0, construction),
+        ``confirmed`` (the separate solve's deviation / ‖e0‖), ``tracking_gap`` (max over t
+        of | ‖e(t)‖ − ‖e0‖(2e^−t − e^−2t) | / ‖e0‖ with θ̈_d) and ``seconds``.
+    """
+    import importlib.util
+    import time
+
+    from robot.studies.foreign_laws import mr_theorem31
+    from robot.paper import THETA0
+    if importlib.util.find_spec("modern_robotics") is None:
+        return {"status": "missing"}
+    t0 = time.perf_counter()
+    offset = np.full(6, MR6_OFFSET)
+    r = mr_theorem31(paper_robot(), THETA0, offset, MR6_T)
+    e0 = float(np.linalg.norm(offset))
+    w = r.confirmation.with_feedforward
+    gap = np.abs(w.error_norm - e0 * (2 * np.exp(-w.t) - np.exp(-2 * w.t))).max() / e0
+    return {"status": r.counterexample.status,
+            "relative_deviation": float(r.counterexample.relative_deviation),
+            "confirmed": float(r.confirmation.max_deviation / e0),
+            "tracking_gap": float(gap), "seconds": time.perf_counter() - t0}
+
+
+def _delay_run(case, ctrl):
+    hold, delay = case
+    r = simulate(Delayed(ctrl) if delay else ctrl, DELAY_T, hold=hold)
+    late = r.t > r.t[-1] - DELAY_WINDOW
+    return {"status": r.status, "t_end": float(r.t[-1]), "late": float(r.err[late].max())}
+
+
+def degradation_study(ctrl, t_final=10.0, executor=None) -> dict:
+    """The paper's law on a plant of other masses (Q held), with a one-period delay, and
+    under the imperfections of :func:`robot.studies.degradation.imperfection_study`."""
+    mismatch = mismatch_sweep(ctrl, MASS_FACTORS, t_final, executor=executor)
+    cases = [(h, d) for h in HOLDS for d in (0, 1)]
+    runs = pmap(_delay_run, cases, executor, ctrl=ctrl)
+    ed0, ed1 = ErrorDynamics((ctrl.lam1, ctrl.mu1)), ErrorDynamics((ctrl.lam1, ctrl.mu1),
+                                                                   delay=1)
+    return {"mismatch": [{"factor": m.factor, "status": m.point.status,
+                          "t_end": m.point.t_end, "late": m.point.final_error, "lost": m.lost}
+                         for m in mismatch],
+            "delay": {f"{h}_{d}": r for (h, d), r in zip(cases, runs)},
+            "theory": {"Tc": (ed0.critical_sampling_period(), ed1.critical_sampling_period()),
+                       "lag": (ed0.steady_state_circle(0.05).at_samples,
+                               ed1.steady_state_circle(0.05).at_samples)},
+            "imperfections": imperfection_study(ctrl, t_final, executor)}
+
+
+def imperfection_table(rec) -> list:
+    """The imperfection study as Markdown lines, one row per run (every seed), with the
+    measures of the comparison (:func:`paper_figures.comparison.table`).
+
+    Parameters
+    ----------
+    rec : dict
+        ``compute_studies()["degradation"]["imperfections"]``.
+
+    Returns
+    -------
+    list of str
+    """
+    from .comparison import table
+    rows = {"nominal": dict(rec["nominal"], label="nominal (exact θ, θ̇, p*, no limit)")}
+    for (family, variant, level, seed), m, _ in rec["cases"]:
+        what = {"joint": f"θ̇ differenced{' + filter' if variant == 'filtered' else ''}, "
+                         f"σ(θ) = {level:g} rad, seed {seed}",
+                "target": f"p* sampled{' + filter' if variant == 'filtered' else ''}, "
+                          f"σ(p*) = {level:g} m, seed {seed}",
+                "torque": f"each Q_i saturated at {level:g} × its nominal peak",
+                "payload": f"payload {level:g} × arm mass"}[family]
+        rows[f"{family}_{variant}_{level}_{seed}"] = dict(m, label=what)
+    return table(rows, first="case")

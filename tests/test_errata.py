@@ -1,0 +1,120 @@
+"""The errata of the print (docs/errata.md) that a computation can decide: for each, the
+equation as printed fails where the corrected one holds, on the same input.
+
+Erratum 2 (the law (3.8)) is decided symbolically in tests/test_proofs.py; these are the
+robot's: (4.4), (4.5) and the angle bound at the end of Section 4."""
+import numpy as np
+import pytest
+from scipy.integrate import solve_ivp
+
+from robot import kinematics as k
+from robot.controller import VelocityAccelerationController
+from robot.model import paper_robot
+from robot.paper import PHI0, THETA0
+
+MODEL = paper_robot()
+# distinct gains (the paper's μ1 = λ2 = 2 could hide a swap)
+CTRL = VelocityAccelerationController(MODEL, lam1=3.5, mu1=2.5)
+
+
+def _state(seed):
+    rng = np.random.default_rng(seed)
+    return THETA0 + rng.normal(scale=0.2, size=6), rng.normal(scale=0.5, size=6)
+
+
+def _printed_4_4(t, theta, dtheta):
+    """(4.4) as printed: Q = A[J⁺(ṗ* + λ1(p̈* − Jθ̇) + μ1(p* − p) − h1) + B]."""
+    dyn = CTRL.dynamics
+    f = dyn.frames(theta, dtheta)
+    J = dyn.jacobian(theta, f)
+    ps, dps, ddps = CTRL.target.jet(t)
+    r = dps + CTRL.lam1 * (ddps - J @ dtheta) + CTRL.mu1 * (ps - f.p) - dyn.h1(theta, dtheta, f)
+    A, B = dyn.mass_and_bias(theta, dtheta)
+    return A @ (J.T @ np.linalg.solve(J @ J.T, r) + B)
+
+
+def _residual_4_5(t, theta, dtheta, Q):
+    """(p̈* − p̈) + λ1(ṗ* − ṗ) + μ1(p* − p) when the arm (4.1) is driven by Q."""
+    dyn = CTRL.dynamics
+    f = dyn.frames(theta, dtheta)
+    J = dyn.jacobian(theta, f)
+    ddtheta = dyn.forward_dynamics(theta, dtheta, Q)
+    p, dp = f.p, J @ dtheta
+    ddp = J @ ddtheta + dyn.h1(theta, dtheta, f)
+    ps, dps, ddps = CTRL.target.jet(t)
+    return (ddps - ddp) + CTRL.lam1 * (dps - dp) + CTRL.mu1 * (ps - p)
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_erratum_3_the_printed_4_4_does_not_give_4_5(seed):
+    theta, dtheta = _state(seed)
+    t = 0.37 * (seed + 1)
+    corrected = CTRL.torques(t, theta, dtheta)[0]
+    assert np.abs(_residual_4_5(t, theta, dtheta, corrected)).max() < 1e-9
+    assert np.abs(_residual_4_5(t, theta, dtheta, _printed_4_4(t, theta, dtheta))).max() > 0.1
+
+
+def test_erratum_4_the_error_obeys_the_second_order_4_5_not_the_printed_first_order():
+    """Driven by the corrected law in continuous time, e = p* − p satisfies
+    ë + λ1 ė + μ1 e = 0 (the corrected (4.5)) and not the printed (1 + λ1) ė + μ1 e = 0."""
+    N = MODEL.dof
+
+    def rhs(t, s):
+        dd = CTRL.commanded_acceleration(t, s[:N], s[N:2 * N])[0]
+        return np.concatenate([s[N:], dd])
+
+    run = solve_ivp(rhs, (0.0, 1.0), np.concatenate([THETA0, np.zeros(N)]), method="DOP853",
+                    rtol=1e-11, atol=1e-11, dense_output=True)
+    h = 1e-3
+    for t in (0.2, 0.5, 0.8):
+        e = [CTRL.target.jet(s)[0] - k.gripper_root(MODEL, run.sol(s)[:N])
+             for s in (t - h, t, t + h)]
+        de, dde = (e[2] - e[0]) / (2 * h), (e[2] - 2 * e[1] + e[0]) / h**2
+        scale = np.abs(e[1]).max() + np.abs(de).max()
+        corrected = dde + CTRL.lam1 * de + CTRL.mu1 * e[1]
+        printed = (1 + CTRL.lam1) * de + CTRL.mu1 * e[1]
+        assert np.abs(corrected).max() < 1e-4 * scale
+        assert np.abs(printed).max() > 0.1 * scale
+
+
+def test_erratum_5_the_dead_zone_allows_twice_the_printed_angle():
+    """For unit vectors at angle ψ, D = ½‖n* − n‖² = 2 sin²(ψ/2): the dead zone D < D_s
+    leaves n as far as ψ = 2 sin⁻¹√(D_s/2) from n*, twice the printed α = sin⁻¹√(D_s/2)."""
+    D_s = CTRL.D_s
+    alpha_printed = np.arcsin(np.sqrt(D_s / 2))
+    rng = np.random.default_rng(5)
+    for psi in (0.5 * alpha_printed, 1.5 * alpha_printed, 1.99 * alpha_printed,
+                2.01 * alpha_printed):
+        n_star = rng.normal(size=3)
+        n_star /= np.linalg.norm(n_star)
+        axis = np.cross(n_star, rng.normal(size=3))
+        axis /= np.linalg.norm(axis)
+        n = np.cos(psi) * n_star + np.sin(psi) * axis
+        D = 0.5 * float((n_star - n) @ (n_star - n))
+        assert D == pytest.approx(2 * np.sin(psi / 2) ** 2, rel=1e-12)
+        in_dead_zone = D < D_s
+        assert in_dead_zone == (psi < 2 * alpha_printed)
+    # the law leaves alone a direction 1.5 α from n*: the printed bound does not hold
+    assert 2 * np.sin(1.5 * alpha_printed / 2) ** 2 < D_s
+
+
+def test_erratum_5_on_the_arm_the_dead_zone_leaves_an_angle_above_the_printed_bound():
+    """A posture of the paper's arm with the gripper 1.5 α_printed off n*: the law (4.9)
+    holds φ̇ = 0 there."""
+    theta = THETA0
+    p = k.gripper_root(MODEL, theta)
+    n, _, _ = k.pointing(MODEL, theta, PHI0)
+    alpha = np.arcsin(np.sqrt(CTRL.D_s / 2))
+    side = np.cross(n, [0.0, 0.0, 1.0])
+    side /= np.linalg.norm(side)
+    n_star = np.cos(1.5 * alpha) * n + np.sin(1.5 * alpha) * side
+
+    class Fixed:
+        def jet(self, t):
+            return np.array([p + 2.0 * n_star, np.zeros(3), np.zeros(3)])
+
+    law = VelocityAccelerationController(MODEL, target=Fixed())
+    dphi, D, active = law.gripper_rates(0.0, theta, np.zeros(6), PHI0)
+    assert not active and np.all(dphi == 0) and D < law.D_s
+    angle = np.arccos(np.clip(n @ n_star, -1, 1))
+    assert angle > alpha * 1.49
