@@ -45,8 +45,8 @@ LIVE_NOTE = ('<p class="live-in-jupyter"><strong>Live in Jupyter:</strong> the s
              'their starting values.</p>')
 
 #: the guide: the pages of docs/, in reading order (a test checks that none is left out)
-GUIDE = ["theory", "open_world", "reproduction", "beyond_the_paper", "course", "performance",
-         "concordance", "status_and_layout"]
+GUIDE = ["theory", "errata", "open_world", "reproduction", "beyond_the_paper", "course",
+         "performance", "concordance", "status_and_layout"]
 DOCS = ROOT / "docs"
 GALLERY = ROOT / "paper_figures" / "gallery"
 

@@ -199,7 +199,8 @@ class VelocityAccelerationController:
         f, J, cond = self.task_jacobian(t, theta, dtheta, frames)
         ps, dps, ddps = self.reference(t, period)
         h = self._dynamics.h1(theta, dtheta, f)
-        # (4.4): θ̈ = J⁺(p̈* + λ1(ṗ* − Jθ̇) + μ1(p* − p) − h1), so that (4.5) holds
+        # (4.4): θ̈ = J⁺(p̈* + λ1(ṗ* − Jθ̇) + μ1(p* − p) − h1), so that (4.5) holds,
+        # (p̈* − p̈) + λ1(ṗ* − ṗ) + μ1(p* − p) = 0 (docs/errata.md, errata 3 and 4)
         r = ddps + self.lam1 * (dps - J @ dtheta) + self.mu1 * (ps - f.p) - h
         dd = J.T @ np.linalg.solve(J @ J.T, r)
         return dd, J, f, cond
