@@ -52,21 +52,61 @@ def execute(nb, folder: Path, timeout: int = 600):
     another process) was using, and a run of the test suite hung now and then with the
     kernel idle and the client still waiting for a reply.
     """
+    import os
     import tempfile
 
     import nbclient
     from jupyter_client.manager import KernelManager
+
+    # figures inline whatever the caller's shell exports (MPLBACKEND=Agg is common in CI
+    # and would leave every plotting cell without an image)
+    env = dict(os.environ, MPLBACKEND=INLINE_BACKEND)
     with tempfile.TemporaryDirectory(prefix="zh-kernel-") as sockets:
         km = KernelManager(kernel_name="python3", transport="ipc",
                            ip=str(Path(sockets) / "kernel"))
         try:
             nbclient.NotebookClient(nb, km=km, timeout=timeout, kernel_name="python3",
-                                    resources={"metadata": {"path": str(folder)}}).execute()
+                                    resources={"metadata": {"path": str(folder)}}
+                                    ).execute(env=env)
         finally:
             # nbclient shuts down only the kernels it started itself
             if km.has_kernel:
                 km.shutdown_kernel(now=True)
+    missing = cells_without_figures(nb)
+    if missing:
+        raise RuntimeError(f"{nb.metadata.get('title', 'notebook')}: the plotting cells "
+                           f"{missing} produced no figure")
     return nb
+
+
+#: the backend the course's kernels plot with
+INLINE_BACKEND = "module://matplotlib_inline.backend_inline"
+#: a code cell that makes a figure contains one of these
+_PLOTTING = ("plt.subplots(", "plt.figure(", "plt.show(")
+
+
+def cells_without_figures(nb) -> list:
+    """The indices of the code cells that make a figure but have no image among their
+    outputs (what an executed notebook shows when the kernel's backend draws nowhere).
+
+    Parameters
+    ----------
+    nb : nbformat.NotebookNode
+        An executed notebook.
+
+    Returns
+    -------
+    list of int
+    """
+    out = []
+    for i, cell in enumerate(nb.cells):
+        if cell.cell_type != "code" or not any(s in cell.source for s in _PLOTTING):
+            continue
+        shown = any(k.startswith("image/") or k == "application/vnd.jupyter.widget-view+json"
+                    for o in cell.get("outputs", []) for k in o.get("data", {}))
+        if not shown:
+            out.append(i)
+    return out
 
 
 def build(out: Path, versions=VERSIONS, run: bool = False, source: Path = HERE) -> list[Path]:

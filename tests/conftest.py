@@ -35,7 +35,8 @@ def pytest_collection_modifyitems(config, items):
 @pytest.fixture(scope="session")
 def executed():
     """Each course notebook in each version, run once in a fresh kernel with
-    ZH_NOTEBOOK_FAST=1: ``executed(path, version)`` (shared by the notebook and site tests)."""
+    ZH_NOTEBOOK_FAST=1 and MPLBACKEND=Agg exported: ``executed(path, version)`` (shared by
+    the notebook and site tests)."""
     import sys
     from pathlib import Path
 
@@ -50,6 +51,9 @@ def executed():
             nb = build.version_of(nbformat.read(path, as_version=4), version)
             with pytest.MonkeyPatch.context() as mp:      # only while the kernel starts
                 mp.setenv("ZH_NOTEBOOK_FAST", "1")
+                # as many shells and CI setups export it: the build must plot inline anyway
+                # (build.execute raises on a plotting cell without a figure)
+                mp.setenv("MPLBACKEND", "Agg")
                 cache[path, version] = build.execute(nb, folder)
         return cache[path, version]
     return get

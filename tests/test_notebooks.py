@@ -148,6 +148,23 @@ def test_a_built_version_runs_from_its_own_folder(tmp_path, monkeypatch):
     assert "registry: critical_period" in text and "PASS · Exercise 02.1" in text
 
 
+def test_figures_show_whatever_backend_the_shell_exports(tmp_path, monkeypatch):
+    """With MPLBACKEND=Agg exported the kernel still plots inline; the build's check finds
+    a plotting cell whose figure went nowhere (here: a kernel forced to Agg)."""
+    import nbformat
+    nb = nbformat.v4.new_notebook(cells=[nbformat.v4.new_code_cell(
+        "import matplotlib.pyplot as plt\nfig, ax = plt.subplots()\nax.plot([0, 1])")])
+    monkeypatch.setenv("MPLBACKEND", "Agg")
+    done = build.execute(nb, tmp_path)
+    assert build.cells_without_figures(done) == []
+    assert any("image/png" in o.get("data", {}) for o in done.cells[0].outputs)
+    forced = nbformat.v4.new_notebook(cells=[nbformat.v4.new_code_cell(
+        "import matplotlib\nmatplotlib.use('Agg')\nimport matplotlib.pyplot as plt\n"
+        "fig, ax = plt.subplots()\nax.plot([0, 1])")])
+    with pytest.raises(RuntimeError, match=r"plotting cells \[0\] produced no figure"):
+        build.execute(forced, tmp_path)
+
+
 def _solution_lines():
     """Every distinctive line of the solution cells, i.e. one that no other cell has (plot
     boilerplate is shared): the student version must not hold any."""
