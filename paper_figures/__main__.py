@@ -188,8 +188,16 @@ def main(argv=None):
             "# The paper's law under imperfections (Q held, T = 0.05 s, 10 s)\n\n"
             + "\n".join(imperfection_table(studies["degradation"]["imperfections"])) + "\n",
             encoding="utf-8")
+        from .beyond import robustness_table
+        rb = studies["robustness"]
+        (out / "robustness.md").write_text(
+            "# Every imperfection on five laws (Q held, T = 0.05 s, 10 s)\n\n"
+            f"A: the worst ‖p* − p‖ over the last 2 s below {rb['bound']:g} m (the package's "
+            f"Fig. 2 bound); R: at most {rb['factor']:g} × the same law's nominal run; a run "
+            "that stops fails both.\n\n"
+            + "\n".join(robustness_table(rb)) + "\n", encoding="utf-8")
         print(f"studies done ({time.perf_counter() - t1:.1f} s); comparison.png, "
-              f"comparison.md and imperfections.md written")
+              f"comparison.md, imperfections.md and robustness.md written")
     groups = {g for g, d in (("theory", theory_data), ("robot", robot_data), ("all", studies))
               if d is not None}
     if groups:

@@ -13,22 +13,24 @@ import numpy as np
 from robot.arms import ARMS, START_POSTURES, joint_limit_violations, scaled_circle
 from robot.controller import VelocityAccelerationController
 from robot.model import paper_robot
-from robot.paper import HOLDS
+from robot.paper import APPROACH_BOUND, APPROACH_RATIO, HOLDS
 from robot.parallel import pmap
 from robot.preflight import preflight
 from robot.simulate import simulate
 from robot.studies.degradation import (imperfection_study, mismatch_sweep)
 from robot.studies.convergence import path_reach, period_convergence
 from robot.studies.imperfect import Delayed
-from robot.studies.metrics import late_direction_error
+from robot.studies.metrics import approach, late_direction_error
 from robot.studies.remedies import remedy_runs
+from robot.studies.robustness import LAW_LABELS, LAWS, robustness_study
 from robot.tracking_system import theorem32_demo
+
 from theory.error_dynamics import ErrorDynamics
 
 from .comparison import IMPORTED_ARM, comparison_study
 
-__all__ = ["compute_studies", "imperfection_table", "CONVERGENCE_PERIODS", "RECONSTRUCTIONS",
-           "real_arm_study", "ARM_TEXT"]
+__all__ = ["compute_studies", "imperfection_table", "robustness_table", "case_text",
+           "CONVERGENCE_PERIODS", "RECONSTRUCTIONS", "real_arm_study", "ARM_TEXT"]
 
 CONVERGENCE_PERIODS = (0.05, 0.02, 0.01, 0.005, 0.0025, 0.001)
 #: arms that all satisfy the stated reconstruction rules (6 revolute joints, p at l from
@@ -88,13 +90,17 @@ def real_arm_study(name, t_final=10.0) -> dict:
         bad = joint_limit_violations(model, r)
         rec[hold] = {"status": r.status, "t_end": float(r.t[-1]), "message": r.message,
                      "end_error": float(r.err[-1]),
+                     "approach": approach(r, APPROACH_RATIO * target.radius)._asdict()
+                     if r.ok else None,
                      "max_d_a": late.max if late else None,
                      "limits": [[v.joint, v.first_time, v.worst] for v in bad]}
     demo = theorem32_demo(model, ARM_THEOREM32_T, theta0=th0)
-    cx = demo.counterexample
+    cx, cf = demo.counterexample, demo.confirmation
     rec["theorem32"] = {"status": cx.status, "infimum": float(cx.infimum),
                         "bound": float(demo.bound),
-                        "confirmed": float(demo.confirmation.max_deviation)}
+                        "solve_infimum": float(np.linalg.norm(cf.without_feedforward.error,
+                                                              axis=-1).min()),
+                        "full_law_end": float(cf.with_feedforward.error_norm[-1])}
     return rec
 
 
@@ -108,6 +114,7 @@ def reconstruction_study(name, t_final=10.0) -> dict:
         r = simulate(c, t_final, hold=hold)
         late = late_direction_error(r)
         rec[hold] = {"max_d_a": late.max if late else None, "end_error": float(r.err[-1]),
+                     "approach": approach(r, APPROACH_BOUND)._asdict() if r.ok else None,
                      "status": r.status, "t_end": float(r.t[-1])}
     return rec
 
@@ -135,8 +142,8 @@ def compute_studies(t_final=10.0, convergence_periods=CONVERGENCE_PERIODS, pairs
     -------
     dict
         ``convergence``, ``remedies``, ``reconstructions``, ``real_arms``,
-        ``degradation``, ``comparison`` and ``comparison_ur5``: plain data (numbers,
-        strings, lists) for the claims.
+        ``degradation``, ``robustness``, ``comparison`` and ``comparison_ur5``: plain data
+        (numbers, strings, lists) for the claims.
     """
     from robot.parallel import SerialExecutor, default_executor
     executor = executor or default_executor()
@@ -155,6 +162,8 @@ def compute_studies(t_final=10.0, convergence_periods=CONVERGENCE_PERIODS, pairs
         "real_arms": ("real arms", lambda: dict(zip(ARMS, pmap(
             real_arm_study, list(ARMS), executor, t_final=t_final)))),
         "degradation": ("degradation", lambda: degradation_study(ctrl, t_final, executor)),
+        "robustness": ("the degradation on five laws",
+                       lambda: robustness_study(ctrl, t_final, executor=executor)),
         "comparison": ("the paper's law against its alternatives",
                        lambda: comparison_study(t_final, executor)),
         f"comparison_{IMPORTED_ARM}": (f"the same on {IMPORTED_ARM.upper()}",
@@ -264,3 +273,65 @@ def imperfection_table(rec) -> list:
                 "payload": f"payload {level:g} × arm mass"}[family]
         rows[f"{family}_{variant}_{level}_{seed}"] = dict(m, label=what)
     return table(rows, first="case")
+
+
+def case_text(case) -> str:
+    """A case of :func:`robot.studies.robustness.robustness_cases` in a few words.
+
+    Parameters
+    ----------
+    case : tuple
+        ``(family, variant, level)``.
+
+    Returns
+    -------
+    str
+    """
+    family, variant, level = case
+    if family == "mass":
+        return f"plant masses × {level:g}"
+    if family == "payload":
+        return f"payload {level:g} × the arm's mass"
+    if family == "torque":
+        return f"torques limited to {level:g} × the law's peak"
+    if family == "delay":
+        return "a one-period delay"
+    what = "θ̇ from differenced θ" if family == "joint" else "p* known by its samples"
+    return f"{what}, {'raw' if variant == 'raw' else 'filtered'}, σ = {level:g}"
+
+
+def robustness_table(rec) -> list:
+    """The lines of ``robustness.md``: one row per imperfection, one column per law; each
+    cell the late error (or where the run stopped, with its self-motion speed and cond J
+    there) and its verdicts under the absolute (A) and relative (R) rules.
+
+    Parameters
+    ----------
+    rec : dict
+        What :func:`robot.studies.robustness.robustness_study` returns.
+
+    Returns
+    -------
+    list of str
+    """
+    laws = [law for law in LAWS if law in rec["nominal"]]
+
+    def cell(r, lost_abs, lost_rel):
+        if r["status"] != "ok":
+            what = (f"{r['status']} at {r['t_end']:g} s (self-motion "
+                    f"{r['self_motion_end']:.3g} rad/s, cond J {r['cond_end']:.3g})")
+        else:
+            what = f"{r['late']:.3g} m"
+        return f"{what}; A {'✗' if lost_abs else '✓'} R {'✗' if lost_rel else '✓'}"
+
+    head = ["| case | " + " | ".join(LAW_LABELS[law] for law in laws) + " |",
+            "|---|" + "---|" * len(laws)]
+    nominal = ["| nominal | " + " | ".join(
+        f"{rec['nominal'][law]['late']:.3g} m" for law in laws) + " |"]
+    rows, by_case = [], {}
+    for case, law, r, la, lr in rec["cases"]:
+        by_case.setdefault(tuple(case), {})[law] = cell(r, la, lr)
+    for case, cells in by_case.items():
+        rows.append(f"| {case_text(case)} | " + " | ".join(cells[law] for law in laws) + " |")
+    return head + nominal + rows
+

@@ -10,6 +10,7 @@ from __future__ import annotations
 import re
 from pathlib import Path
 
+from robot.studies.remedies import REMEDIES
 from theory.claims import from_json
 
 from .report import claims_table
@@ -29,6 +30,18 @@ def _prefix(ms, p):
     return [k for k in ms if k.startswith(p)]
 
 
+#: the single changes of the remedy study (and the paper's law itself)
+_SINGLE_CHANGES = {"the paper's law"} | {r.name for r in REMEDIES}
+
+
+def _pairs_that_hold(ms):
+    """The pairs of changes that make the Fig. 3 claim hold in at least one hold (their rows
+    in both holds are shown)."""
+    return {m.reading["change"] for k, m in ms.items() if k.startswith("remedy_")
+            and m.reading.get("change") not in _SINGLE_CHANGES and "change" in m.reading
+            and m.verdict == "holds"}
+
+
 BLOCKS = {
     "headline": (lambda ms: ["theorem33_corrected", "erratum2_reading_a", "theorem31_constant",
                              "theorem31_feedforward", "theorem32_two_link", "fig2_end_torque",
@@ -36,8 +49,9 @@ BLOCKS = {
                              "theorem32_robot"],
                  ("claim", "measured", "reading", "verdict")),
     "beyond": (lambda ms: ["compare_paper_fig3", "compare_joint_space_fig2",
-                           "compare_joint_space_fig3", "compare_no_feedforward_fig2",
-                           "degr_joint_filtered_0", "degr_torque_0_95", "degr_payload_0_0001"],
+                           "compare_joint_space_fig3", "robust_paper_absolute",
+                           "robust_joint_space_absolute", "robust_paper_stopped",
+                           "robust_paper_damped_stopped"],
                ("reading", "measured", "verdict")),
     "mr6": (lambda ms: ["mr6_theorem31", "mr6_feedforward"], ("claim", "reading", "measured",
                                                               "verdict")),
@@ -58,11 +72,11 @@ BLOCKS = {
     "sweep": (lambda ms: _prefix(ms, "fig3_acceleration_T") + _prefix(ms, "fig3_torque_T"),
               ("reading", "value", "verdict")),
     "remedies": (lambda ms: [k for k in _prefix(ms, "remedy_")
-                             if " + " not in ms[k].reading.get("change", "")],
+                             if ms[k].reading.get("change") in _SINGLE_CHANGES],
                  ("reading", "measured", "verdict")),
-    "remedy_pairs_that_hold": (lambda ms: [k for k in _prefix(ms, "remedy_")
-                                           if " + " in ms[k].reading.get("change", "")
-                                           and ms[k].verdict == "holds"],
+    "remedy_pairs_that_hold": (lambda ms: ["remedy_pairs_count"] + [
+        k for k in _prefix(ms, "remedy_") if k != "remedy_pairs_count"
+        and ms[k].reading.get("change") in _pairs_that_hold(ms)],
                                ("reading", "measured", "verdict")),
     "convergence": (lambda ms: _prefix(ms, "order_"), ("measured", "reading", "value")),
     "reconstructions": (lambda ms: _prefix(ms, "recon_"), ("claim", "reading", "value",
@@ -71,6 +85,7 @@ BLOCKS = {
                                                     "verdict")),
     "degradation": (lambda ms: _prefix(ms, "degr_"), ("reading", "measured", "value",
                                                       "verdict")),
+    "robustness": (lambda ms: _prefix(ms, "robust_"), ("reading", "measured", "value")),
     "comparison": (lambda ms: [k for k in _prefix(ms, "compare_")
                                if not k.startswith("compare_ur5_")],
                    ("claim", "reading", "measured", "verdict")),

@@ -27,12 +27,15 @@ def pendulum_counterexample(t_final=10.0) -> dict:
 
 
 def two_link_counterexample(t_final=10.0) -> dict:
-    """The Theorem 3.2 two-link run."""
+    """The Theorem 3.2 two-link run and its confirmation (the law fed the constructed target
+    in a separate Radau solve, and the full law (3.8) on the same target)."""
     arm = two_link_arm()
     law_a = damped_law(arm.system, arm.gains, (2.5, 1.2))
     ws = workspace_untrackable_target(arm.system, law_a, arm.shift, arm.x0, t_final,
                                       arm.parameter_values, known_bound=arm.workspace_bound)
-    return {"theorem32": ws, "arm": arm}
+    cf = confirm_untrackable(arm.system, ws, law_a, arm.system.tracking_law(arm.gains),
+                             parameter_values=arm.parameter_values)
+    return {"theorem32": ws, "confirmation32": cf, "arm": arm}
 
 
 def compute_counterexamples(t_final=10.0):
@@ -92,22 +95,24 @@ def plot_error_dynamics(gains=(3, 2), T_values=(0.05, 0.3, 0.6), ax=None):
 SYMBOLIC_EXAMPLES = ("pendulum", "first_order", "third_order")
 
 
-def symbolic_checks(names=SYMBOLIC_EXAMPLES):
+def symbolic_checks(names=SYMBOLIC_EXAMPLES, printed=None):
     """Theorem 3.3 for the corrected (3.8) and both readings of the printed one, per example:
     ``{name: {"corrected": bool, "A": bool, "A_is_J_drift": bool, "B": bool}}`` (True: the
     residual of the error equation is identically zero; for reading A, whether it equals
-    J f̃ exactly)."""
+    J f̃ exactly). ``printed(system, gains, reading)`` gives the law checked as the print's
+    (default :meth:`theory.system.TrackingSystem.printed_tracking_law`; a test passes the
+    corrected law there to show the erratum claims flip)."""
     import sympy as sp
+    printed = printed or (lambda s, gains, reading: s.printed_tracking_law(gains, reading))
     out = {}
     for name in names:
         ex = ALL_EXAMPLES[name]()
         s = ex.system
-        res_a = s.verify_tracking_law(ex.gains, s.printed_tracking_law(ex.gains, "A"))
+        res_a = s.verify_tracking_law(ex.gains, printed(s, ex.gains, "A"))
         gap = (res_a.residual - s.J * s.drift).applyfunc(lambda e: sp.simplify(sp.cancel(e)))
         out[name] = {"corrected": s.verify_tracking_law(ex.gains).holds, "A": res_a.holds,
                      "A_is_J_drift": gap == sp.zeros(*gap.shape),
-                     "B": s.verify_tracking_law(ex.gains,
-                                                s.printed_tracking_law(ex.gains, "B")).holds}
+                     "B": s.verify_tracking_law(ex.gains, printed(s, ex.gains, "B")).holds}
     return out
 
 

@@ -206,6 +206,23 @@ def test_committed_claims_are_current(tmp_path):
             assert a == b, (k, b, a)
 
 
+def test_a_value_is_printed_with_the_digits_its_side_of_the_threshold_needs():
+    """0.100213 against 0.1 with ".3g" reads "0.1": it must read 0.1002; and in claims.json
+    every printed value sits on the same side of its threshold as the value itself."""
+    from theory.claims import format_against
+    assert format_against(0.100213, ".3g", 0.1) == "0.1002"
+    assert format_against(0.0999996, ".4f", 0.1) == "0.0999996"
+    assert format_against(0.25, ".3g", 0.1) == "0.25"          # already clear: unchanged
+    import math
+    for k, m in from_json(GALLERY_JSON).items():
+        if m.threshold is None or m.value is None or not math.isfinite(m.value) \
+                or m.fmt.endswith("d") or m.value == m.threshold:
+            continue
+        shown = float(m.text.split()[0])
+        assert shown != m.threshold and (shown > m.threshold) == (m.value > m.threshold), \
+            (k, m.text, m.threshold)
+
+
 def test_a_stopped_run_is_not_measured_as_a_result():
     """A diverged run's d_a must not count as the claim holding."""
     from types import SimpleNamespace

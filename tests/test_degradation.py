@@ -7,12 +7,12 @@ from robot import dynamics
 from robot.controller import VelocityAccelerationController
 from robot.studies.degradation import (LOSS_FACTOR, mismatch_sweep, scaled_plant,  # noqa: F401
                                tracking_lost)
+from robot.paper import THETA0 as CTRL_THETA0
 from robot.studies.imperfect import Delayed
 from robot.studies.metrics import SweepPoint
 from robot.model import paper_robot
 from robot.parallel import SerialExecutor
 from robot.simulate import simulate
-from theory import ErrorDynamics
 
 MODEL = paper_robot()
 CTRL = VelocityAccelerationController(MODEL)
@@ -54,15 +54,24 @@ def test_mismatch_sweep_on_this_reconstruction():
 
 
 def test_a_one_period_delay():
-    """θ̈ held with the controls one period late: the late error grows by two orders of
-    magnitude, to the order of the idealised loop with the same delay
-    (ErrorDynamics(delay=1)); the default is no delay."""
+    """θ̈ held with the controls one period late, against a loop written here: the same
+    states, and a log that measures each sample's own state. The delay raises the late
+    error by more than an order of magnitude; the default is no delay."""
+    from robot import kinematics
     now = simulate(CTRL, 20.0, hold="acceleration")
     late = simulate(Delayed(CTRL), 20.0, hold="acceleration")
     assert late.status == "ok"
+    T, th, dth, pending = 0.05, CTRL_THETA0.copy(), np.zeros(6), None
+    for k in range(len(late.t)):
+        np.testing.assert_allclose(late.theta[k], th, rtol=0, atol=1e-9)
+        p = kinematics.gripper_root(CTRL.model, th)
+        assert late.err[k] == pytest.approx(np.linalg.norm(CTRL.target.jet(k * T)[0] - p),
+                                            rel=1e-9, abs=1e-12)
+        dd = CTRL.commanded_acceleration(k * T, th, dth)[0]
+        act, pending = (dd if pending is None else pending), dd
+        th, dth = th + dth * T + 0.5 * act * T * T, dth + act * T
     e_now, e_late = now.err[now.t > 18].max(), late.err[late.t > 18].max()
-    theory_lag = ErrorDynamics((3, 2), delay=1).steady_state_circle(0.05).at_samples
-    assert e_late > 50 * e_now and 0.5 < e_late / theory_lag < 2.0
+    assert e_late > 10 * e_now
     np.testing.assert_array_equal(simulate(CTRL, 1.0, hold="acceleration").theta,
                                   now.theta[:21])
     # the first period acts at once, the second with the controls of t = 0 again

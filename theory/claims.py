@@ -66,6 +66,39 @@ def format_value(value, fmt: str) -> str:
     return format(value, fmt)
 
 
+def format_against(value, fmt: str, threshold=None) -> str:
+    """``value`` formatted with ``fmt``, with as many more digits as it takes for the printed
+    number to sit on the same side of ``threshold`` as the value itself (so 0.100213 with
+    ".3g" against 0.1 prints 0.1002, not a "0.1" that reads as equal to the bound).
+
+    Parameters
+    ----------
+    value : float or None
+        The value.
+    fmt : str
+        Its format spec (".3g", ".4f", ".1e", "d", …).
+    threshold : float, optional
+        The bound the value is judged against.
+
+    Returns
+    -------
+    str
+    """
+    text = format_value(value, fmt)
+    if (threshold is None or value is None or fmt.endswith("d") or not math.isfinite(value)
+            or value == threshold or not fmt[:1] == "." or not fmt[1:-1].isdigit()):
+        return text
+    side = math.copysign(1.0, value - threshold)
+    digits, kind = int(fmt[1:-1]), fmt[-1]
+    while digits < 17:
+        shown = float(text)
+        if shown != threshold and math.copysign(1.0, shown - threshold) == side:
+            return text
+        digits += 1
+        text = format(value, f".{digits}{kind}")
+    return text
+
+
 @dataclass(frozen=True)
 class Claim:
     """One statement of the paper (or a result of this package) and how it is measured.
@@ -156,8 +189,9 @@ class Measurement:
 
     @property
     def text(self) -> str:
-        """The value as printed, with its unit."""
-        v = format_value(self.value, self.fmt)
+        """The value as printed, with its unit (with the digits its side of the threshold
+        needs: :func:`format_against`)."""
+        v = format_against(self.value, self.fmt, self.threshold)
         return f"{v} {self.unit}".strip() if self.value is not None else v
 
     def as_dict(self) -> dict:

@@ -8,16 +8,20 @@ from __future__ import annotations
 from functools import partial
 
 from robot.arms import ARMS
-from robot.paper import CLAIM_LEVEL, HOLDS, PERIOD
+from robot.paper import (APPROACH_BOUND, APPROACH_RATIO, APPROACH_WINDOW, CLAIM_LEVEL,
+                         HOLDS, PERIOD)
 from robot.studies.alternatives import ALTERNATIVES
 from robot.studies.comparison import LABELS
 from robot.studies.degradation import IMPERFECTIONS, LOSS_FACTOR, imperfection_cases
-from robot.studies.remedies import remedy_list
+from robot.studies.metrics import Approach
+from robot.studies.remedies import REMEDIES, remedy_list
+from robot.studies.robustness import LAW_LABELS, LAWS
 from theory.claims import Claim
 
-from ..beyond import (ARM_TEXT, ARM_THEOREM32_T, MASS_FACTORS, MR6_OFFSET,
+from ..beyond import (ARM_TEXT, case_text, ARM_THEOREM32_T, MASS_FACTORS, MR6_OFFSET,
                       MR6_T, RECON_TEXT, RECONSTRUCTIONS, slug)
 from ..comparison import IMPORTED_ARM
+from .paper import SOLVE_RTOL
 
 __all__ = ["claims"]
 
@@ -44,6 +48,58 @@ def _remedy(results, key):
                                   f"{row['t_end']:g} s")
 
 
+def _pair_count(results):
+    """How many of the pair runs of the remedy study make the Fig. 3 claim hold (each pair
+    in both holds; one representative per family of change)."""
+    rows = _get(results, "remedies")
+    if rows is None:
+        return None, "run python -m paper_figures --all"
+    single = {r.name for r in REMEDIES}
+    pairs = {k: r for k, r in rows.items() if r["name"] not in single
+             and r["name"] != "the paper's law"}
+    held = sorted(f"{r['name']} ({HOLDS[r['hold']]})" for r in pairs.values()
+                  if r["status"] == "ok" and r["max_d_a_dense"] < CLAIM_LEVEL)
+    names = {r["name"] for r in pairs.values()}
+    return len(held), (f"{len(held)} of {len(pairs)} pair runs ({len(names)} pairs × "
+                       f"{len(HOLDS)} holds): {'; '.join(held) or 'none'}")
+
+
+def _robust(results, law, rule):
+    """How many imperfections a law loses under one rule ("absolute", "relative"), or how
+    many of its runs stop ("stopped", with the self-motion speed and cond J there)."""
+    rec = _get(results, "robustness")
+    if rec is None:
+        return None, "run python -m paper_figures --all"
+    rows = [(tuple(c), r, la, lr) for c, name, r, la, lr in rec["cases"] if name == law]
+    if rule == "stopped":
+        hit = [(c, r) for c, r, _, _ in rows if r["status"] != "ok"]
+        if not hit:
+            return 0, f"none of {len(rows)}"
+        return len(hit), (f"{len(hit)} of {len(rows)}: {'; '.join(case_text(c) for c, _ in hit)};"
+                          f" self-motion at the stop "
+                          f"{min(r['self_motion_end'] for _, r in hit):.3g}–"
+                          f"{max(r['self_motion_end'] for _, r in hit):.3g} rad/s, cond J "
+                          f"{min(r['cond_end'] for _, r in hit):.3g}–"
+                          f"{max(r['cond_end'] for _, r in hit):.3g}")
+    lost = [c for c, r, la, lr in rows if (la if rule == "absolute" else lr)]
+    kept = [c for c, r, la, lr in rows if not (la if rule == "absolute" else lr)]
+    which, listed = ("kept", kept) if len(kept) <= len(lost) else ("lost", lost)
+    return len(lost), (f"{len(lost)} of {len(rows)} lost (nominal late error "
+                       f"{rec['nominal'][law]['late']:.3g} m); {which}: "
+                       f"{'; '.join(case_text(c) for c in listed) or 'none'}")
+
+
+def _payload_scale(results):
+    rec = _get(results, "robustness")
+    if rec is None:
+        return None, "run python -m paper_figures --all"
+    smallest = min(c[2] for c, *_ in rec["cases"] if c[0] == "payload") * rec["arm_mass"]
+    return smallest / rec["operational_mass"], (
+        f"the smallest payload, {smallest:.3g} kg ({smallest / rec['arm_mass']:g} of the arm's "
+        f"{rec['arm_mass']:.4g} kg), against the smallest operational-space mass at p over the "
+        f"nominal run, {rec['operational_mass']:.3g} kg")
+
+
 def _order(results, hold, which):
     c = _get(results, "convergence", hold)
     if c is None:
@@ -52,8 +108,8 @@ def _order(results, hold, which):
     succ = " → ".join(f"{o:.2f}" for o in c["successive"])
     value = c["slope"] if which == "slope" else (c["successive"][-1] if c["successive"]
                                                  else None)
-    return value, (f"‖e_T − e_c‖ at 10 s for T = {errs} (‖e_c‖ = {c['continuous']:.3g} m); "
-                   f"successive orders {succ}")
+    return value, (f"RMS of ‖e_T − e_c‖ over the last {APPROACH_WINDOW:g} s for T = {errs} "
+                   f"(‖e_c‖(10 s) = {c['continuous']:.3g} m); successive orders {succ}")
 
 
 def _recon(results, name, key, hold=None):
@@ -65,6 +121,9 @@ def _recon(results, name, key, hold=None):
     row = rec[hold]
     if row["status"] != "ok":
         return None, f"the run stopped ({row['status']}) at {row['t_end']:g} s"
+    if key == "approach":
+        a = Approach(**row["approach"])
+        return a.late_max, a.describe()
     return row[key], f"status {row['status']} at {row['t_end']:g} s"
 
 
@@ -76,10 +135,11 @@ def _arm(results, name, key, hold=None):
         th = rec["theorem32"]
         if th["status"] != "ok":
             return None, f"the run stopped ({th['status']})"
-        return th["infimum"] / th["bound"], (
-            f"inf ‖e‖ = {th['infimum']:.6g} m, a = 2 × 0.1 m = {th['bound']:.3g} m over "
-            f"{ARM_THEOREM32_T:g} s; the full law on the same target tracks it to "
-            f"{th['confirmed']:.2g} m")
+        return th["solve_infimum"] / th["bound"], (
+            f"a = 2l = {th['bound']:.3g} m, over {ARM_THEOREM32_T:g} s: a Radau solve of (3.3) "
+            f"fed the constructed target; the construction's own infimum "
+            f"{th['infimum']:.12g} m; the full law on the same target: "
+            f"{th['full_law_end']:.2g} m at the end")
     row = rec[hold]
     if key == "limits":
         names = ", ".join(f"{j} ({w:.2f} rad beyond, from {t:.2f} s)"
@@ -88,9 +148,10 @@ def _arm(results, name, key, hold=None):
     if row["status"] != "ok":
         # on a real arm the stop is the result: the claim fails (value ∞), and says why
         return float("inf"), f"the run stopped ({row['status']}) at {row['t_end']:g} s"
-    if key == "end_error_ratio":
-        return row["end_error"] / rec["radius"], (
-            f"‖p* − p‖ = {row['end_error']:.4g} m on a circle of radius {rec['radius']:.3f} m")
+    if key == "approach_ratio":
+        a = Approach(**row["approach"])
+        return a.late_max / rec["radius"], (
+            f"{a.describe()}, on a circle of radius {rec['radius']:.3f} m")
     return row[key], f"status {row['status']} at {row['t_end']:g} s"
 
 
@@ -116,8 +177,10 @@ def _delay(results, hold):
         return late["t_end"], (f"the delayed run stopped ({late['status']}) at "
                                f"{late['t_end']:g} s; without the delay it reaches "
                                f"{now['t_end']:g} s")
-    return late["late"], (f"without the delay {now['late']:.4g} m; the idealised sampled loop "
-                          f"predicts {lag[1]:.4g} m with the delay, {lag[0]:.4g} m without")
+    return late["late"], (f"{late['late'] / now['late']:.3g} × the run without the delay "
+                          f"({now['late']:.4g} m); the idealised sampled loop, which holds p̈ "
+                          f"instead of θ̈, predicts {lag[1]:.4g} m with the delay and "
+                          f"{lag[0]:.4g} m without")
 
 
 def _mr6(results, key):
@@ -180,11 +243,15 @@ def claims():
             out.append(Claim(f"remedy_{key}", "d_a < 0.1 for t > 2.5 s", "Fig. 3",
                              "max d_a for t > 2.5 s, at and between the samples",
                              partial(_remedy, key=key), rule="below", threshold=CLAIM_LEVEL,
-                             reading={"change": name, "hold": hname, "period": 0.05},
+                             reading={"change": name, "hold": hname, "period": PERIOD},
                              group="all"))
+    out.append(Claim("remedy_pairs_count", "not in the paper", "Fig. 3",
+                     "pair runs of the remedy study in which d_a < 0.1 for t > 2.5 s",
+                     _pair_count, rule="new", reading={"period": PERIOD}, fmt="d",
+                     group="all"))
     for hold, hname in HOLDS.items():
-        for which, text in (("slope", "slope of log ‖e_T − e_c‖(10 s) against log T "
-                                      "(e_c: continuous time)"),
+        for which, text in (("slope", "slope of log RMS ‖e_T − e_c‖ (last 2 s) against "
+                                      "log T (e_c: continuous time)"),
                             ("last", "observed order between the two smallest T")):
             out.append(Claim(f"order_{hold}_{which}", "not in the paper", "Fig. 2",
                              text, partial(_order, hold=hold, which=which),
@@ -199,10 +266,11 @@ def claims():
         for hold, hname in HOLDS.items():
             r = dict(reading, hold=hname)
             out.append(Claim(f"recon_{name}_fig2_{hold}", "p approaches p*", "Fig. 2",
-                             "‖p* − p‖ at the end", partial(_recon, name=name, key="end_error",
-                                                            hold=hold),
-                             unit="m", rule="below", threshold=0.1, reading=r, fmt=".4f",
-                             group="all"))
+                             f"worst ‖p* − p‖ over the last {APPROACH_WINDOW:g} s (the bound "
+                             f"is the package's)",
+                             partial(_recon, name=name, key="approach", hold=hold),
+                             unit="m", rule="below", threshold=APPROACH_BOUND, reading=r,
+                             fmt=".4f", group="all"))
             out.append(Claim(f"recon_{name}_fig3_{hold}", "d_a < 0.1 for t > 2.5 s", "Fig. 3",
                              "max d_a for t > 2.5 s, at the samples",
                              partial(_recon, name=name, key="max_d_a", hold=hold),
@@ -210,17 +278,19 @@ def claims():
     for name in ARMS:
         reading = {"arm": ARM_TEXT[name], "period": PERIOD}
         out.append(Claim(f"arm_{name}_theorem32", "‖e‖ ≥ a for all t",
-                         "Theorem 3.2", "inf ‖e‖ / a, p* = p(θ̃ + Δ), Δ = (0, …, 0, π)",
+                         "Theorem 3.2", "inf ‖e‖ / a in an independent solve, p* = p(θ̃ + Δ), "
+                         "Δ = (0, …, 0, π)",
                          partial(_arm, name=name, key="theorem32"), rule="at_least",
-                         threshold=1 - 1e-9, reading={"arm": ARM_TEXT[name]}, fmt=".12f",
+                         threshold=1 - SOLVE_RTOL, reading={"arm": ARM_TEXT[name]}, fmt=".12f",
                          group="all"))
         for hold, hname in HOLDS.items():
             r = dict(reading, hold=hname)
-            out.append(Claim(f"arm_{name}_fig2_{hold}", "p approaches p* (Fig. 2's 0.1 m on a "
-                             "4 m circle, scaled: 2.5 % of the radius)", "Fig. 2",
-                             "‖p* − p‖ at 10 s / circle radius",
-                             partial(_arm, name=name, key="end_error_ratio", hold=hold),
-                             rule="below", threshold=0.025, reading=r, fmt=".5f",
+            out.append(Claim(f"arm_{name}_fig2_{hold}", "p approaches p* (the package's "
+                             "bound, 2.5 % of the circle's radius)", "Fig. 2",
+                             f"worst ‖p* − p‖ over the last {APPROACH_WINDOW:g} s / circle "
+                             "radius",
+                             partial(_arm, name=name, key="approach_ratio", hold=hold),
+                             rule="below", threshold=APPROACH_RATIO, reading=r, fmt=".5f",
                              group="all"))
             out.append(Claim(f"arm_{name}_fig3_{hold}", "d_a < 0.1 for t > 2.5 s", "Fig. 3",
                              "max d_a for t > 2.5 s, at the samples",
@@ -242,13 +312,28 @@ def claims():
                          else "the time the 20 s run reaches",
                          partial(_delay, hold=hold), unit="m" if hold == "acceleration"
                          else "s", rule="new",
-                         reading={"delay": "one period", "hold": hname, "period": 0.05},
+                         reading={"delay": "one period", "hold": hname, "period": PERIOD},
                          fmt=".4g", group="all"))
     out.append(Claim("degr_delay_Tc", "not in the paper", "robustness",
                      "T_c of the idealised loop with a one-period delay / without",
                      _delay_tc, rule="new", reading={"gains": "(3, 2)"}, fmt=".3f",
                      group="all"))
     out += _imperfection_claims()
+    for law in LAWS:
+        reading = {"law": LAW_LABELS[law], "hold": HOLDS["torque"], "period": PERIOD}
+        for rule, text in (("absolute", f"imperfections under which the worst ‖p* − p‖ over "
+                                         f"the last {APPROACH_WINDOW:g} s is not below the "
+                                         f"package's bound"),
+                           ("relative", f"imperfections under which it exceeds "
+                                         f"{LOSS_FACTOR:g} × the law's nominal run"),
+                           ("stopped", "imperfections under which the run stops")):
+            out.append(Claim(f"robust_{law}_{rule}", "not in the paper", "robustness", text,
+                             partial(_robust, law=law, rule=rule), rule="new",
+                             reading=reading, fmt="d", group="all"))
+    out.append(Claim("robust_payload_scale", "not in the paper", "robustness",
+                     "the smallest payload / the smallest operational-space mass at p",
+                     _payload_scale, rule="new", reading={"arm": "paper_robot()"}, fmt=".3g",
+                     group="all"))
     reading = {"law": "Modern Robotics' ComputedTorque, ddthetalistd = 0, Ki = 0",
                "arm": "paper_robot() in screw-axis form (6 joints)"}
     out.append(Claim("mr6_theorem31", "the error stays at g(x0) − y0", "Theorem 3.1",
@@ -323,9 +408,9 @@ def comparison_claims():
     for name in ALTERNATIVES:
         reading = {"law": LABELS[name], "hold": HOLDS["torque"], "period": PERIOD}
         out.append(Claim(f"compare_{name}_fig2", "p approaches p*", "Fig. 2",
-                         "max ‖p* − p‖ over the last 2 s of 10 s",
+                         f"worst ‖p* − p‖ over the last {APPROACH_WINDOW:g} s of 10 s",
                          partial(_measure, name=name, key="steady_error"), unit="m",
-                         rule="below", threshold=0.1, reading=reading, fmt=".4g",
+                         rule="below", threshold=APPROACH_BOUND, reading=reading, fmt=".4g",
                          group="all"))
         out.append(Claim(f"compare_{name}_fig3", "d_a < 0.1 for t > 2.5 s", "Fig. 3",
                          "max d_a for t > 2.5 s, at the samples",
@@ -335,12 +420,12 @@ def comparison_claims():
     for name in ALTERNATIVES:
         reading = {"law": LABELS[name], "arm": arm_text, "hold": HOLDS["torque"],
                    "period": PERIOD}
-        out.append(Claim(f"compare_{IMPORTED_ARM}_{name}_fig2", "p approaches p* (Fig. 2's "
-                         "0.1 m on a 4 m circle, scaled: 2.5 % of the radius)", "Fig. 2",
-                         "max ‖p* − p‖ over the last 2 s / circle radius",
+        out.append(Claim(f"compare_{IMPORTED_ARM}_{name}_fig2", "p approaches p* (the "
+                         "package's bound, 2.5 % of the circle's radius)", "Fig. 2",
+                         f"worst ‖p* − p‖ over the last {APPROACH_WINDOW:g} s / circle radius",
                          partial(_measure, name=name, key="steady_ratio",
                                  study=f"comparison_{IMPORTED_ARM}"),
-                         rule="below", threshold=0.025, reading=reading, fmt=".4g",
+                         rule="below", threshold=APPROACH_RATIO, reading=reading, fmt=".4g",
                          group="all"))
         out.append(Claim(f"compare_{IMPORTED_ARM}_{name}_fig3", "d_a < 0.1 for t > 2.5 s",
                          "Fig. 3", "max d_a for t > 2.5 s, at the samples",

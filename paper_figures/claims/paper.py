@@ -7,21 +7,26 @@ from functools import partial
 
 import numpy as np
 
-from robot.paper import CLAIM_LEVEL, CLAIM_TIME, HOLDS, PERIOD
+from robot.paper import (APPROACH_BOUND, APPROACH_WINDOW, CLAIM_LEVEL, CLAIM_TIME, HOLDS,
+                         PERIOD)
 from robot.studies.mechanism import TERMS, dense_direction_error
-from robot.studies.metrics import late_direction_error
+from robot.studies.metrics import approach, late_direction_error
 from theory.claims import Claim
 
 from ..robot_runs import GRASP_RADIUS, LONG_RUNS, SWEEP_PERIODS
 
-__all__ = ["Results", "claims", "CONSTANT_TOL", "REACH_TOL", "BOUND_RTOL"]
+__all__ = ["Results", "claims", "CONSTANT_TOL", "REACH_TOL", "BOUND_RTOL", "SOLVE_RTOL",
+           "constant_error_deviation", "bound_ratio", "printed_alpha", "dead_zone_angle"]
 
 #: the tolerance of "the error stays constant" (Theorem 3.1) and of the robot's (4.5) check
 CONSTANT_TOL = 1e-8
-#: "p approaches p*": the final ‖p* − p‖ below this (m), about a gripper's size
-REACH_TOL = 0.1
+#: "p approaches p*": the package's bound (robot.paper.APPROACH_BOUND; the paper gives none)
+REACH_TOL = APPROACH_BOUND
 #: a bound holds when the infimum is at least bound × (1 − BOUND_RTOL) (rounding)
 BOUND_RTOL = 1e-9
+#: the same for a bound measured by an independent solve (Radau, rtol = atol = 1e-10: its
+#: error over a horizon of seconds reaches about 1e-9 of the state)
+SOLVE_RTOL = 1e-8
 
 
 @dataclass(frozen=True)
@@ -52,9 +57,51 @@ def _printed_reading_a(results):
                           f"equal to J f̃ exactly in {'all' if exact else 'not all'}")
 
 
+def constant_error_deviation(run, e0):
+    """Theorem 3.1's measure on a closed-loop run: max_t ‖e(t) − e0‖ / max(1, ‖e0‖), 0 when
+    the law keeps the error where the constructed target put it.
+
+    Parameters
+    ----------
+    run : theory.closed_loop.ClosedLoopResponse
+        A solve of (3.3) driven by the target (``error`` = y − y*, one row per time).
+    e0 : array (m,)
+        The error the construction predicts, g(x0) − y0.
+
+    Returns
+    -------
+    float
+    """
+    e0 = np.asarray(e0, dtype=float)
+    dev = np.linalg.norm(np.asarray(run.error) - e0, axis=-1)
+    return float(dev.max() / max(1.0, float(np.linalg.norm(e0))))
+
+
+def bound_ratio(run, bound):
+    """Theorem 3.2's measure on a closed-loop run: inf_t ‖e(t)‖ / a (≥ 1 when the law never
+    comes closer to the target than the bound a).
+
+    Parameters
+    ----------
+    run : theory.closed_loop.ClosedLoopResponse
+        A solve of (3.3) driven by the target.
+    bound : float
+        a.
+
+    Returns
+    -------
+    float
+    """
+    return float(np.linalg.norm(np.asarray(run.error), axis=-1).min() / bound)
+
+
 def _theorem31_deviation(results):
-    cx = results.theory["theorem31"]
-    return cx.relative_deviation, f"pendulum, damped law without ÿ*, over {cx.t[-1]:g} s"
+    cx, cf = results.theory["theorem31"], results.theory["confirmation"]
+    run = cf.without_feedforward
+    return constant_error_deviation(run, cx.error[0]), (
+        f"pendulum, damped law without ÿ*, over {run.t[-1]:g} s: a Radau solve of (3.3) "
+        f"from x̃(0) fed the constructed target; the construction's own deviation "
+        f"{cx.relative_deviation:.1e}")
 
 
 def _feedforward_decay(results):
@@ -71,8 +118,13 @@ def _feedforward_decay(results):
 
 
 def _theorem32_infimum(results):
-    ws = results.theory["theorem32"]
-    return ws.infimum, f"two-link arm; y* off g(x̃ + Δ) by {ws.target_consistency:.1e}"
+    ws, cf = results.theory["theorem32"], results.theory["confirmation32"]
+    run = cf.without_feedforward
+    return bound_ratio(run, ws.known_bound), (
+        f"two-link arm, a = {ws.known_bound:g} m, over {run.t[-1]:g} s: a Radau solve of (3.3) "
+        f"from x̃(0) fed the constructed target; the construction's own infimum "
+        f"{ws.infimum:.12f} m; the full law (3.8) on the same target: "
+        f"{cf.with_feedforward.error_norm[-1]:.1e} m at the end")
 
 
 def _critical_period(results):
@@ -93,11 +145,13 @@ def _stopped(r):
     return None if r.status == "ok" else f"the run stopped ({r.status}): {r.message}"
 
 
-def _end_error(results, run):
+def _approach(results, run):
     r = results.robot.runs[run]
     if _stopped(r):
         return None, _stopped(r)
-    return r.err[-1], f"at t = {r.t[-1]:g} s, from {r.err[0]:.3f} m at 0 s; status {r.status}"
+    a = approach(r, REACH_TOL, APPROACH_WINDOW)
+    return a.late_max, f"{a.describe()}; from {r.err[0]:.3f} m at 0 s, {r.err[-1]:.4f} m at " \
+        f"{r.t[-1]:g} s"
 
 
 def _prediction_gap(results):
@@ -114,6 +168,8 @@ def _late_max(results, run):
     if late is None:
         return None, "run shorter than 2.5 s"
     detail = f"fraction of samples above 0.1: {late.fraction_above:.2f}"
+    if run == "continuous":
+        detail += "; " + _initial_direction(results)
     if run == "grasp":
         detail += (f"; n* frozen at t = {r.grasp_time:g} s" if r.grasp_time is not None
                    else "; never inside the radius")
@@ -131,11 +187,26 @@ def _dense_max(results, run):
     return dense, f"at the samples {at_samples:.3f}; 10 Gauss nodes per period"
 
 
+def _initial_direction(results):
+    """What the continuous-time Fig. 3 claim rests on: while (4.9) is active d_a falls as
+    d_a(0) e^(−λ2 t/2), and once D reaches D_s it slides there (d_a = √(2 D_s) < 0.1); so
+    the claim holds exactly when d_a(0) < 0.1 e^(λ2 · 2.5 s / 2), a number this arm's
+    geometry, θ0 and φ0 fix."""
+    r = results.robot.runs["continuous"]
+    lam2 = results.robot.controller.lam2
+    limit = CLAIM_LEVEL * np.exp(lam2 * CLAIM_TIME / 2)
+    return (f"it rests on d_a(0) = {r.d_a[0]:.3f} (this arm, θ0, φ0): with d_a(0) above "
+            f"0.1 e^(λ2 · 2.5 s / 2) = {limit:.3f} it would fail")
+
+
 def _angle(results, run):
     late = late_direction_error(results.robot.runs[run])
     if late is None:
         return None, "run shorter than 2.5 s"
-    return float(np.degrees(2 * np.arcsin(late.max / 2))), "2 sin⁻¹(d_a/2) at max d_a"
+    detail = "2 sin⁻¹(d_a/2) at max d_a"
+    if run == "continuous":
+        detail += "; " + _initial_direction(results)
+    return float(np.degrees(2 * np.arcsin(late.max / 2))), detail
 
 
 def _switch_time_gap(results):
@@ -148,20 +219,61 @@ def _switch_time_gap(results):
     return abs(t - closed), f"switch at {t:.4f} s, closed form ln(D(0)/D_s)/λ2 = {closed:.4f} s"
 
 
-def _alpha_gap(results):
-    D_s = results.robot.controller.D_s
-    printed = np.degrees(np.arcsin(np.sqrt(D_s / 2)))
-    exact = np.degrees(2 * np.arcsin(np.sqrt(D_s / 2)))
-    return exact - printed, f"printed {printed:.2f}°, exact 2 sin⁻¹√(D_s/2) = {exact:.2f}°"
+def printed_alpha(D_s):
+    """The angle bound as printed at the end of Section 4, sin⁻¹√(D_s/2) (rad).
+
+    Parameters
+    ----------
+    D_s : float
+        The dead zone.
+
+    Returns
+    -------
+    float
+    """
+    return float(np.arcsin(np.sqrt(D_s / 2)))
+
+
+def dead_zone_angle(controller, tol=1e-12):
+    """The largest angle between n and n* that the controller's dead zone leaves alone,
+    found by bisection on the law itself (its ``in_dead_zone`` at D = ½‖n* − n‖² of unit
+    vectors at that angle): what the bound should be.
+
+    Parameters
+    ----------
+    controller : VelocityAccelerationController
+    tol : float
+        The bisection's tolerance (rad).
+
+    Returns
+    -------
+    float
+    """
+    def inside(psi):
+        n_star, n = np.array([1.0, 0.0, 0.0]), np.array([np.cos(psi), np.sin(psi), 0.0])
+        return controller.in_dead_zone(0.5 * float((n_star - n) @ (n_star - n)), True)
+    lo, hi = 0.0, np.pi
+    while hi - lo > tol:
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if inside(mid) else (lo, mid)
+    return lo
+
+
+def _alpha_gap(results, printed=printed_alpha):
+    ctrl = results.robot.controller
+    bound, alpha = np.degrees(dead_zone_angle(ctrl)), np.degrees(printed(ctrl.D_s))
+    return bound - alpha, (f"printed {alpha:.2f}°; the law's dead zone reaches "
+                           f"{bound:.2f}° (= 2 sin⁻¹√(D_s/2))")
 
 
 def _robot_theorem32(results):
     demo = results.robot.theorem32
     cx, cf = demo.counterexample, demo.confirmation
-    return cx.infimum, (f"over {cx.t[-1]:g} s; separate Radau solve off by "
-                        f"{cf.max_deviation:.1e}; the full law: "
-                        f"{cf.with_feedforward.error_norm[-1]:.1e} m at "
-                        f"{cf.with_feedforward.t[-1]:g} s")
+    run = cf.without_feedforward
+    return bound_ratio(run, demo.bound), (
+        f"a = 2l = {demo.bound:g} m, over {run.t[-1]:g} s: a Radau solve of (3.3) fed the "
+        f"constructed target; the construction's own infimum {cx.infimum:.12f} m; the full "
+        f"law: {cf.with_feedforward.error_norm[-1]:.1e} m at {cf.with_feedforward.t[-1]:g} s")
 
 
 def _sweep_late(results, hold, period):
@@ -251,7 +363,8 @@ def _robot_claims():
         reading = {"hold": name, "period": PERIOD, "reconstruction": "paper_robot()",
                    "integrator": "DOP853 1e-10 per period" if run == "torque" else "exact"}
         out.append(_c(f"fig2_end_{run}", "p approaches p*", "Fig. 2",
-                      "‖p* − p‖ at the end of the run", partial(_end_error, run=run), unit="m",
+                      f"worst ‖p* − p‖ over the last {APPROACH_WINDOW:g} s of the run (the "
+                      f"bound is the package's)", partial(_approach, run=run), unit="m",
                       rule="below", threshold=REACH_TOL, reading=reading, fmt=".4f"))
         out.append(_c(f"fig3_{run}", "d_a < 0.1 for t > 2.5 s", "Fig. 3",
                       "max d_a for t > 2.5 s, at the samples", partial(_late_max, run=run),
@@ -278,7 +391,7 @@ def _robot_claims():
                           f"share of the {term} term in ΔD over those periods",
                           partial(_budget_share, run=run, term=term), reading=reading,
                           fmt=".2f"))
-    cont = {"hold": "continuous time, sliding at D = D_s", "reconstruction": "any"}
+    cont = {"hold": "continuous time, sliding at D = D_s", "reconstruction": "paper_robot()"}
     out += [
         _c("fig2_continuous_prediction", "(4.5) holds whatever the robot", "(4.5)",
            "max |‖e‖ − the (4.5) prediction|", _prediction_gap, unit="m", rule="at_most",
@@ -296,12 +409,12 @@ def _robot_claims():
            "max d_a for t > 2.5 s", partial(_late_max, run="grasp"), rule="below",
            threshold=CLAIM_LEVEL, reading={"hold": HOLDS["torque"], "period": PERIOD,
                                            "grasp radius": f"{GRASP_RADIUS:g} m"}),
-        _c("erratum5_alpha", "α = sin⁻¹√(D_s/2)", "Section 5 (erratum 5)",
-           "the exact bound minus the printed α", _alpha_gap, unit="°",
+        _c("erratum5_alpha", "α = sin⁻¹√(D_s/2)", "end of Section 4 (erratum 5)",
+           "the angle the law's dead zone allows minus the printed α", _alpha_gap, unit="°",
            rule="erratum", threshold=1e-9, reading={"D_s": 0.0018}, fmt=".2f"),
         _c("theorem32_robot", "‖p* − p‖ ≥ a = 2l", "Theorem 3.2, Section 4",
-           "inf ‖p* − p‖, (4.4) without p̈*, p* = p(θ̃ + Δ)", _robot_theorem32, unit="m",
-           rule="at_least", threshold=1.0 * (1 - BOUND_RTOL),
+           "inf ‖p* − p‖ / 2l in an independent solve, (4.4) without p̈*, p* = p(θ̃ + Δ)",
+           _robot_theorem32, rule="at_least", threshold=1 - SOLVE_RTOL,
            reading={"reconstruction": "paper_robot() (l = 0.5 m)"}, fmt=".10f"),
         _c("density_invariance", "—", "reconstruction",
            "|Δ final ‖p* − p‖| with density 1000 instead of 300 kg/m³",
@@ -340,15 +453,17 @@ def _theory_claims():
            partial(_symbolic_failures, key="B"), rule="erratum", threshold=0,
            reading={"reading": "B: f = J f̃ + φ"}, fmt="d", group="theory"),
         _c("theorem31_constant", "the error stays at g(x0) − y0", "Theorem 3.1",
-           "max |e(t) − (g(x0) − y0)| / max(1, |g(x0) − y0|)", _theorem31_deviation,
-           rule="at_most", threshold=CONSTANT_TOL, reading={"integrator": "DOP853 1e-12"},
+           "max ‖e(t) − (g(x0) − y0)‖ / max(1, ‖g(x0) − y0‖) in an independent solve",
+           _theorem31_deviation, rule="at_most", threshold=CONSTANT_TOL,
+           reading={"integrator": "Radau 1e-10 (the construction: DOP853 1e-12)"},
            fmt=".1e", group="theory"),
         _c("theorem31_feedforward", "adding y*^(l) tracks the same target", "Theorem 3.3",
            "decay rate of ‖e‖ over the second half of the run / the slowest pole's",
            _feedforward_decay, rule="at_least", threshold=0.9,
            reading={"integrator": "Radau 1e-10"}, fmt=".3f", group="theory"),
-        _c("theorem32_two_link", "‖y − y*‖ ≥ a = 2 l2", "Theorem 3.2", "inf ‖y − y*‖",
-           _theorem32_infimum, unit="m", rule="at_least", threshold=1.2 * (1 - BOUND_RTOL),
+        _c("theorem32_two_link", "‖y − y*‖ ≥ a = 2 l2", "Theorem 3.2",
+           "inf ‖y − y*‖ / a in an independent solve", _theorem32_infimum, rule="at_least",
+           threshold=1 - SOLVE_RTOL,
            reading={"system": "two-link arm, l2 = 0.6 m"}, fmt=".12f", group="theory"),
         _c("critical_period", "not discussed", "not in the paper",
            "T_c of the idealised sampled loop, λ1 = 3, μ1 = 2", _critical_period, unit="s",

@@ -13,7 +13,7 @@ from theory.error_dynamics import ErrorDynamics
 from .. import kinematics
 from ..controller import VelocityAccelerationController
 from ..model import ArmModel
-from ..paper import T_FINAL, THETA0
+from ..paper import APPROACH_WINDOW, T_FINAL, THETA0
 from ..parallel import pmap
 from ..simulate import simulate
 
@@ -47,19 +47,25 @@ def observed_orders(periods, errors):
     return successive, float(slope)
 
 
-def _convergence_run(T, controller, t_final, hold, theta0, e_c):
+def _convergence_run(T, controller, t_final, hold, theta0, e0, window):
     r = simulate(controller, t_final, period=T, hold=hold, theta0=theta0)
-    e_T = r.p_star[-1] - r.p[-1]
-    return (float(np.linalg.norm(e_T - e_c)) if r.ok else np.nan), r.status
+    if not r.ok:
+        return np.nan, r.status
+    late = r.t >= r.t[-1] - window - 1e-12
+    e_c = ErrorDynamics((controller.lam1, controller.mu1), dim=3).free_error(e0, r.t[late])
+    gap = (r.p_star - r.p)[late] - e_c
+    return float(np.sqrt(np.mean(np.sum(gap**2, axis=1)))), r.status
 
 
 def period_convergence(controller, periods, t_final=T_FINAL, hold="torque", theta0=THETA0,
-                       executor=None):
-    """How the sampled run approaches continuous time as T → 0: for each period the
-    distance at ``t_final`` between the sampled error e_T = p* − p and the continuous-time
-    error e_c of (4.5) (exact, from :class:`theory.ErrorDynamics`; a run that stops gives
-    NaN), and the observed orders of that distance. The runs go to ``executor`` (default
-    the local process pool).
+                       executor=None, window=APPROACH_WINDOW):
+    """How the sampled run approaches continuous time as T → 0: for each period the RMS,
+    over the samples of the last ``window`` seconds, of the distance between the sampled
+    error e_T = p* − p and the continuous-time error e_c of (4.5) (exact, from
+    :class:`theory.ErrorDynamics`; a run that stops gives NaN), and the observed orders of
+    that distance. A window, not one instant: the run is not stationary, and at a single
+    time the distance can pass near zero. The runs go to ``executor`` (default the local
+    process pool).
 
     Parameters
     ----------
@@ -76,6 +82,8 @@ def period_convergence(controller, periods, t_final=T_FINAL, hold="torque", thet
     executor : concurrent.futures.Executor, optional
         Where the runs go (default :func:`robot.parallel.default_executor`, the
         local process pool).
+    window : float
+        The final window (s).
 
     Returns
     -------
@@ -88,7 +96,7 @@ def period_convergence(controller, periods, t_final=T_FINAL, hold="torque", thet
     e0 = np.vstack([jet0[0] - kinematics.gripper_root(controller.model, theta0), jet0[1]])
     e_c = ed.free_error(e0, np.array([t_final]))[0]
     runs = pmap(_convergence_run, list(periods), executor, controller=controller,
-                t_final=t_final, hold=hold, theta0=theta0, e_c=e_c)
+                t_final=t_final, hold=hold, theta0=theta0, e0=e0, window=window)
     gaps = np.array([g for g, _ in runs])
     status = [st for _, st in runs]
     good = np.isfinite(gaps)

@@ -7,7 +7,8 @@ its output does, for :func:`robot.simulate.simulate` (none of this is in the pap
   state, p, p*, ‖p* − p‖ and d_a.
 * :class:`Delayed`: a computation delay of one period: the controls computed from the
   samples at t_k act on [t_{k+1}, t_{k+2}); on the first period the controls of t = 0 act
-  at once. The log holds, per sample, the controls that act in the period that follows.
+  at once. The log holds, per sample, the state at t_k and the controls that act in the
+  period that follows.
 * :class:`TorqueLimited`: ``|Q_i| ≤ limit_i``, applied to the torques the law computes, so the
   log holds the applied, saturated Q (a saturating plant would log the command instead).
 
@@ -104,9 +105,10 @@ class _DelayedLaw(WrappedLaw):
         out = self.inner(k, t, theta, dtheta, phi)
         acting = out if self.pending is None else self.pending
         self.pending = out
-        # the log's p* is this sample's; p, J and D are those the acting controls were
-        # computed from
-        return dataclasses.replace(acting, p_star=out.p_star)
+        # act with the previous sample's controls; what the log measures (p, p*, J, D,
+        # cond J) is this sample's state
+        return dataclasses.replace(out, Q=acting.Q, ddtheta=acting.ddtheta, dphi=acting.dphi,
+                                   active=acting.active)
 
 
 class TorqueLimited(ControllerWrapper):

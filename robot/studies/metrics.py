@@ -27,7 +27,7 @@ from ..simulate import simulate
 
 __all__ = ["GraspCriterion", "time_to_grasp", "kept_fraction", "accuracy", "sweep",
            "SweepPoint", "sweep_table", "scenario",
-           "LateDirection", "late_direction_error", "measure_point"]
+           "LateDirection", "late_direction_error", "measure_point", "Approach", "approach"]
 
 #: the paper's Fig. 3 claim (Section 5): d_a < 0.1 for t > 2.5 s
 
@@ -148,6 +148,70 @@ def accuracy(result: SimulationResult, window: float = 2.0):
         raise ValueError(f"window must be > 0 seconds, got {window!r}")
     late = result.t >= result.t[-1] - window
     return float(result.err[late].max()), float(result.d_a[late].max())
+
+
+class Approach(NamedTuple):
+    """How p approaches p* (Fig. 2's "p gradually approaches p*", measured one way)."""
+
+    late_max: float            # worst ‖p* − p‖ over the last ``window`` seconds (m)
+    settled: float | None      # from this sample on ‖p* − p‖ stays below the bound (s)
+    first: float | None        # the first sample below the bound (s)
+    exceedances: int           # samples above the bound after ``first``
+    window: float
+    bound: float
+
+    def describe(self) -> str:
+        """The measure in words (for a claim's detail).
+
+        Returns
+        -------
+        str
+        """
+        if self.first is None:
+            return (f"worst over the last {self.window:g} s {self.late_max:.4g} m; never "
+                    f"below {self.bound:g} m")
+        tail = (f"first below {self.bound:g} m at {self.first:g} s, then {self.exceedances} "
+                f"samples above it" if self.exceedances else
+                f"below {self.bound:g} m from {self.first:g} s on")
+        stays = ("" if self.settled is None or not self.exceedances
+                 else f", below it for good from {self.settled:g} s")
+        return f"worst over the last {self.window:g} s {self.late_max:.4g} m; {tail}{stays}"
+
+
+def approach(result, bound, window: float = 2.0) -> Approach:
+    """The one measure of "p approaches p*" that every Fig. 2 claim uses: the worst
+    ‖p* − p‖ over the last ``window`` seconds of the run, with when it first and finally
+    stays below ``bound`` and how many samples exceed it after the first approach.
+
+    Parameters
+    ----------
+    result : SimulationResult
+        A finished run.
+    bound : float
+        The bound (m).
+    window : float
+        The final window (s).
+
+    Returns
+    -------
+    Approach
+    """
+    if not window > 0:
+        raise ValueError(f"window must be > 0 seconds, got {window!r}")
+    if not bound > 0:
+        raise ValueError(f"bound must be > 0 (metres), got {bound!r}")
+    t, err = np.asarray(result.t), np.asarray(result.err)
+    late = t >= t[-1] - window - 1e-12
+    below = err < bound
+    first = int(np.argmax(below)) if below.any() else None
+    above_after = 0 if first is None else int((~below[first:]).sum())
+    if below[-1]:
+        last_above = np.nonzero(~below)[0]
+        settled = float(t[last_above[-1] + 1]) if last_above.size else float(t[0])
+    else:
+        settled = None
+    return Approach(float(err[late].max()), settled, None if first is None else float(t[first]),
+                    above_after, float(window), float(bound))
 
 
 @dataclass(frozen=True)

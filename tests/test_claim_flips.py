@@ -1,0 +1,205 @@
+"""Claims that can fail: for each family of claims (one measure function), a change of the
+*input* (the law, the gains, the initial state, the print), not of the measured value, that
+flips its verdict through the real measure; for a family whose rule is "new result", the
+value moves as the change says it must. A perturbed run that stops is no flip: every
+perturbation here runs to its end.
+
+``FLIPPED`` lists the families shown here; the registry check at the end lists every other
+family by name, so a new family has to be placed in one list or the other."""
+from functools import partial
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+
+from paper_figures.claims import CLAIMS
+from robot.continuous import simulate_continuous
+from robot.controller import VelocityAccelerationController
+from robot.model import paper_robot
+from robot.paper import PHI0
+from robot.simulate import simulate
+
+MODEL = paper_robot()
+CTRL = VelocityAccelerationController(MODEL)
+BY_ID = {c.id: c for c in CLAIMS}
+
+
+def _family(claim):
+    m = claim.measure
+    return getattr(m, "func", m).__name__
+
+
+def _verdict(cid, results):
+    return BY_ID[cid].evaluate(results).verdict
+
+
+# --- Theorems 3.1 and 3.2: the independent solve fed the full law (3.8) ---------------------
+
+@pytest.fixture(scope="module")
+def theory():
+    from paper_figures.theory_figures import compute_counterexamples
+    return compute_counterexamples(10.0)
+
+
+def test_theorem31_flips_when_the_law_is_given_the_targets_lth_derivative(theory):
+    assert _verdict("theorem31_constant", SimpleNamespace(theory=theory)) == "holds"
+    cf = theory["confirmation"]
+    fed = dict(theory, confirmation=SimpleNamespace(
+        without_feedforward=cf.with_feedforward, with_feedforward=cf.with_feedforward))
+    m = BY_ID["theorem31_constant"].evaluate(SimpleNamespace(theory=fed))
+    assert m.verdict == "does not hold" and m.value > 0.1     # the target is caught
+
+
+def test_theorem32_flips_when_the_law_is_given_the_targets_lth_derivative(theory):
+    assert _verdict("theorem32_two_link", SimpleNamespace(theory=theory)) == "holds"
+    cf = theory["confirmation32"]
+    fed = dict(theory, confirmation32=SimpleNamespace(
+        without_feedforward=cf.with_feedforward, with_feedforward=cf.with_feedforward))
+    m = BY_ID["theorem32_two_link"].evaluate(SimpleNamespace(theory=fed))
+    assert m.verdict == "does not hold" and m.value < 0.01
+
+
+def test_theorem32_on_the_robot_flips_with_the_full_law():
+    from robot.tracking_system import theorem32_demo
+    demo = theorem32_demo(MODEL, 2.0)
+    robot = SimpleNamespace(theorem32=demo)
+    assert _verdict("theorem32_robot", SimpleNamespace(robot=robot)) == "holds"
+    cf = demo.confirmation
+    fed = SimpleNamespace(counterexample=demo.counterexample, bound=demo.bound,
+                          confirmation=SimpleNamespace(without_feedforward=cf.with_feedforward,
+                                                       with_feedforward=cf.with_feedforward))
+    assert _verdict("theorem32_robot", SimpleNamespace(robot=SimpleNamespace(theorem32=fed))) \
+        == "does not hold"
+
+
+# --- the errata: the corrected print in place of the printed one ---------------------------
+
+def test_erratum2_flips_when_the_print_is_corrected():
+    from paper_figures.theory_figures import symbolic_checks
+    printed = symbolic_checks(["pendulum"])
+    fixed = symbolic_checks(["pendulum"], printed=lambda s, gains, reading: s.tracking_law(gains))
+    assert _verdict("erratum2_reading_a", SimpleNamespace(theory={"symbolic": printed})) \
+        == "print corrected"
+    assert _verdict("erratum2_reading_a", SimpleNamespace(theory={"symbolic": fixed})) \
+        == "holds as printed"
+    assert _verdict("theorem33_corrected", SimpleNamespace(theory={"symbolic": printed})) \
+        == "holds"
+    # the corrected law checked with one gain changed: Theorem 3.3's claim then fails
+    from theory.examples import pendulum
+    ex = pendulum()
+    wrong = ex.system.verify_tracking_law(ex.gains, ex.system.tracking_law((ex.gains[0] + 1,
+                                                                           ex.gains[1])))
+    assert not wrong.holds
+
+
+def test_erratum5_flips_when_the_print_is_corrected():
+    from paper_figures.claims.paper import _alpha_gap
+    results = SimpleNamespace(robot=SimpleNamespace(controller=CTRL))
+    assert _verdict("erratum5_alpha", results) == "print corrected"
+    corrected = partial(_alpha_gap, printed=lambda D_s: 2 * np.arcsin(np.sqrt(D_s / 2)))
+    claim = BY_ID["erratum5_alpha"]
+    from dataclasses import replace
+    assert replace(claim, measure=corrected).evaluate(results).verdict == "holds as printed"
+
+
+# --- Fig. 2: a plant far from the model ----------------------------------------------------
+
+def test_fig2_flips_on_a_plant_far_from_the_model():
+    """With Q held the gains cut tenfold diverge (no flip, a stop); a plant 5 % heavier than
+    the law's model runs to the end and misses the bound."""
+    from robot.studies.degradation import scaled_plant
+
+    def results(run):
+        return SimpleNamespace(robot=SimpleNamespace(runs={"torque": run}))
+    assert _verdict("fig2_end_torque", results(simulate(CTRL, 10.0))) == "holds"
+    heavy = simulate(CTRL, 10.0, plant=scaled_plant(MODEL, 1.05))
+    assert heavy.ok
+    m = BY_ID["fig2_end_torque"].evaluate(results(heavy))
+    assert m.verdict == "does not hold" and m.value > 0.1 and "worst over the last 2 s" in m.detail
+
+
+# --- Fig. 3 in continuous time: an initial d_a above 0.1 e^(λ2 · 2.5 / 2) -------------------
+
+def _pointing_away(angle):
+    """φ0 that turns n by ``angle`` away from n*(0) (about the gripper's second axis)."""
+    return PHI0 + np.array([0.0, angle, 0.0])
+
+
+def test_fig3_continuous_flips_with_an_initial_direction_error_above_its_limit():
+    def results(phi0):
+        run = simulate_continuous(CTRL, 3.0, phi0=phi0)
+        return run, SimpleNamespace(robot=SimpleNamespace(runs={"continuous": run},
+                                                          controller=CTRL))
+    run0, nominal = results(PHI0)
+    assert _verdict("fig3_continuous", nominal) == "holds"
+    limit = 0.1 * np.exp(CTRL.lam2 * 2.5 / 2)
+    assert run0.d_a[0] < limit
+    for angle in np.linspace(0.3, 2.5, 12):
+        run, far = results(_pointing_away(angle))
+        if run.ok and run.d_a[0] > limit * 1.05:
+            break
+    else:
+        pytest.fail("no φ0 gave d_a(0) above the limit")
+    m = BY_ID["fig3_continuous"].evaluate(far)
+    assert m.verdict == "does not hold", (run.d_a[0], m.value)
+    assert "d_a(0)" in m.detail
+
+
+# --- the degradation across laws: the perturbation removed ----------------------------------
+
+def test_robustness_counts_move_with_the_perturbation():
+    from robot.studies.robustness import robustness_run
+    nominal = robustness_run(None, "paper", CTRL, 10.0)
+    heavy = robustness_run(("mass", "", 0.95), "paper", CTRL, 10.0)
+    assert nominal["status"] == "ok" and heavy["status"] == "diverged"
+
+    def study(rec):
+        return SimpleNamespace(studies={"robustness": {
+            "nominal": {"paper": nominal}, "cases": [(("mass", "", 0.95), "paper", rec,
+                                                      not rec["late"] < 0.1,
+                                                      not rec["late"] <= 10 * nominal["late"])],
+            "bound": 0.1, "factor": 10.0}})
+    for rule, with_it in (("stopped", 1), ("absolute", 1), ("relative", 1)):
+        assert BY_ID[f"robust_paper_{rule}"].evaluate(study(heavy)).value == with_it
+        assert BY_ID[f"robust_paper_{rule}"].evaluate(study(nominal)).value == 0
+
+
+def test_the_delay_claim_moves_with_the_delay():
+    from paper_figures.claims.beyond import _delay
+    from robot.studies.imperfect import Delayed
+    T = 20.0
+
+    def rec(r):
+        late = r.t > r.t[-1] - 2.0
+        return {"status": r.status, "t_end": float(r.t[-1]), "late": float(r.err[late].max())}
+    now = rec(simulate(CTRL, T, hold="acceleration"))
+    late = rec(simulate(Delayed(CTRL), T, hold="acceleration"))
+    lag = ((0.08, 0.26),)
+    results = SimpleNamespace(studies={"degradation": {"delay": {
+        "acceleration_0": now, "acceleration_1": late}, "theory": {"lag": lag[0]}}})
+    value, _ = _delay(results, "acceleration")
+    assert value == late["late"] and value > 10 * now["late"]
+    same = SimpleNamespace(studies={"degradation": {"delay": {
+        "acceleration_0": now, "acceleration_1": now}, "theory": {"lag": lag[0]}}})
+    assert _delay(same, "acceleration")[0] == now["late"]
+
+
+# --- the registry: every family is here or named below -------------------------------------
+
+FLIPPED = {"_theorem31_deviation", "_theorem32_infimum", "_robot_theorem32",
+           "_printed_reading_a", "_symbolic_failures", "_alpha_gap", "_approach",
+           "_late_max", "_robust", "_delay"}
+#: families without a flip test yet (issue 22 stays open for them)
+NOT_YET = {"_feedforward_decay", "_critical_period", "_steady_lag", "_dense_max", "_angle",
+           "_joint_speed", "_budget_closure", "_budget_start_in_dead_zone", "_budget_share",
+           "_prediction_gap", "_switch_time_gap", "_choice_gap", "_choice_end", "_sweep_late",
+           "_long_end", "_remedy", "_pair_count", "_order", "_recon", "_arm", "_mass",
+           "_delay_tc", "_imperfection", "_mr6", "_measure", "_payload_scale"}
+
+
+def test_every_claim_family_is_flipped_here_or_named_as_not_yet():
+    families = {_family(c) for c in CLAIMS}
+    assert FLIPPED <= families, FLIPPED - families
+    assert not FLIPPED & NOT_YET
+    assert families == FLIPPED | NOT_YET, (families - FLIPPED - NOT_YET,
+                                           (FLIPPED | NOT_YET) - families)
