@@ -2,14 +2,15 @@
 ``docs/`` (the guide: the long analysis the README links to, the concordance among them)
 and an API reference, with Sphinx and myst-nb.
 
-    python notebooks/build_site.py --out site                     # the teacher version
-    python notebooks/build_site.py --out site --version student   # no solutions on any page
+    python notebooks/build_site.py --out site                     # site/teacher/html
+    python notebooks/build_site.py --out site --version student   # site/student/html
 
-The pages are written under ``OUT/html`` (open ``OUT/html/index.html``); the generated
-Sphinx sources are kept in ``OUT/src``. The notebooks come from :mod:`build` (the same
-student or teacher version as ``python notebooks/build.py``), run top to bottom once here,
-and are then rendered without running again. Three things make the pages work with no
-network:
+Each version goes to a folder of its own, ``OUT/VERSION`` (a marker file says which), so
+one build never replaces the other's pages: open ``OUT/VERSION/html/index.html``; the
+generated Sphinx sources are kept in ``OUT/VERSION/src``. The notebooks come from
+:mod:`build` (the same student or teacher version as ``python notebooks/build.py``), run
+top to bottom once here, and are then rendered without running again. Four things make the
+pages work with no network:
 
 * MathJax comes from the ``jupyter-server-mathjax`` package and is copied into the site;
 * a slider (an ipywidgets output, whose JavaScript would come from a CDN) is replaced by
@@ -279,9 +280,10 @@ def _index(version: str, lessons: list[str]) -> str:
     return f"""# Zhang & Huang (1985): the course
 
 The six lessons of the course on *A Feedback Tracking System for Robot* (Zhang Hongtao and
-Huang Lin, 1985), executed, in the {label}. Each lesson is a Jupyter notebook of the
-repository's `notebooks/` folder; run it live with `pip install -e ".[notebooks]"` and
-`jupyter lab notebooks/`.
+Huang Lin, 1985), executed, in the {label}. To run them live:
+`pip install -e ".[notebooks]"`, `python notebooks/build.py --out course`, then
+`jupyter lab course/{version}/` (the repository's `notebooks/` folder is the teacher's
+source, solutions included).
 
 ```{{toctree}}
 :maxdepth: 1
@@ -371,9 +373,43 @@ def write_sources(src: Path, version: str = "teacher", execute: bool = True,
     return {"lessons": [p.name for p in paths], "widgets": widgets, "execute_s": t_exec}
 
 
+def site_folder(out: Path, version: str) -> Path:
+    """Where the site of ``version`` is built inside ``out``: ``out/VERSION``, so the teacher
+    and the student sites never share a folder. Refuses an ``out`` that is itself the
+    folder of a built version, and a folder marked as the other version's.
+
+    Parameters
+    ----------
+    out : Path
+        The output folder the user named.
+    version : {"teacher", "student"}
+
+    Returns
+    -------
+    Path
+    """
+    if version not in build.VERSIONS:
+        raise ValueError(f"version must be one of {build.VERSIONS}, got {version!r}")
+    out = Path(out)
+    if (out / MARKER).exists():
+        raise SystemExit(f"{out} holds the {(out / MARKER).read_text().strip()} site; pass the "
+                         f"folder above it (the site goes to OUT/{version}/)")
+    root = out / version
+    marker = root / MARKER
+    if marker.exists() and marker.read_text().strip() != version:
+        raise SystemExit(f"{root} holds the {marker.read_text().strip()} site: not replacing it "
+                         f"with the {version} one")
+    return root
+
+
+#: the file that says which version a site folder holds
+MARKER = "SITE_VERSION"
+
+
 def build_site(out: Path, version: str = "teacher", execute: bool = True,
                runner=None) -> dict:
-    """Build the site of one version: sources under ``out/src``, pages under ``out/html``.
+    """Build the site of one version: sources under ``out/VERSION/src``, pages under
+    ``out/VERSION/html`` (:func:`site_folder`).
 
     Parameters
     ----------
@@ -389,11 +425,13 @@ def build_site(out: Path, version: str = "teacher", execute: bool = True,
     -------
     dict
         What :func:`write_sources` returns, with ``sphinx_s``, ``warnings`` (the number of
-        Sphinx warnings and errors, listed in ``out/sphinx-warnings.txt``) and ``html``
-        (the folder).
+        Sphinx warnings and errors, listed in ``out/VERSION/sphinx-warnings.txt``) and
+        ``html`` (the folder).
     """
     from sphinx.cmd.build import build_main
-    out = Path(out)
+    out = site_folder(out, version)
+    out.mkdir(parents=True, exist_ok=True)
+    (out / MARKER).write_text(version + "\n", encoding="utf-8")
     info = write_sources(out / "src", version, execute, runner)
     html = out / "html"
     if html.exists():
@@ -414,7 +452,8 @@ def build_site(out: Path, version: str = "teacher", execute: bool = True,
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(prog="python notebooks/build_site.py", description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--out", type=Path, required=True, help="output folder")
+    parser.add_argument("--out", type=Path, required=True,
+                        help="output folder (the site goes to OUT/VERSION/html)")
     parser.add_argument("--version", choices=build.VERSIONS, default="teacher")
     parser.add_argument("--no-execute", action="store_true",
                         help="render the notebooks without running them (no outputs)")
@@ -424,7 +463,8 @@ def main(argv=None) -> int:
     print(f"{len(info['lessons'])} lessons ({args.version}), {info['widgets']} sliders made "
           f"static; notebooks run in {info['execute_s']:.1f} s, sphinx in "
           f"{info['sphinx_s']:.1f} s, {time.perf_counter() - t0:.1f} s in all; "
-          f"{info['warnings']} Sphinx warnings or errors ({args.out / 'sphinx-warnings.txt'})")
+          f"{info['warnings']} Sphinx warnings or errors "
+          f"({info['html'].parent / 'sphinx-warnings.txt'})")
     print(f"open {info['html'] / 'index.html'}")
     return 0
 

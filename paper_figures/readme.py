@@ -66,8 +66,9 @@ BLOCKS = {
                             "erratum5_alpha", "theorem32_robot"],
                 ("claim", "measured", "reading", "verdict")),
     "mechanism": (lambda ms: [i for run in ("acceleration", "torque") for i in
-                              [f"budget_dead_zone_{run}"] + [f"budget_{t}_{run}" for t in
-                              ("task", "target", "null", "law", "hold")]],
+                              [f"excursions_{run}", f"budget_dead_zone_{run}"]
+                              + [f"budget_{t}_{run}" for t in
+                                 ("task", "target", "null", "law", "hold")]],
                   ("measured", "reading", "value")),
     "sweep": (lambda ms: _prefix(ms, "fig3_acceleration_T") + _prefix(ms, "fig3_torque_T"),
               ("reading", "value", "verdict")),

@@ -145,6 +145,18 @@ def test_fig3_continuous_flips_with_an_initial_direction_error_above_its_limit()
     assert "d_a(0)" in m.detail
 
 
+def test_the_excursion_count_vanishes_without_sampling():
+    """The Fig. 3 excursions are events of the sampled run: the continuous-time run of the
+    same law and state has none."""
+    def count(run, name):
+        robot = SimpleNamespace(runs={name: run}, controller=CTRL)
+        return BY_ID[f"excursions_{name}"].evaluate(SimpleNamespace(robot=robot)).value
+    assert count(simulate(CTRL, 10.0), "torque") > 0
+    cont = simulate_continuous(CTRL, 10.0)
+    robot = SimpleNamespace(runs={"torque": cont}, controller=CTRL)
+    assert BY_ID["excursions_torque"].evaluate(SimpleNamespace(robot=robot)).value == 0
+
+
 # --- the degradation across laws: the perturbation removed ----------------------------------
 
 def test_robustness_counts_move_with_the_perturbation():
@@ -188,7 +200,7 @@ def test_the_delay_claim_moves_with_the_delay():
 
 FLIPPED = {"_theorem31_deviation", "_theorem32_infimum", "_robot_theorem32",
            "_printed_reading_a", "_symbolic_failures", "_alpha_gap", "_approach",
-           "_late_max", "_robust", "_delay"}
+           "_late_max", "_robust", "_delay", "_excursions"}
 #: families without a flip test yet (issue 22 stays open for them)
 NOT_YET = {"_feedforward_decay", "_critical_period", "_steady_lag", "_dense_max", "_angle",
            "_joint_speed", "_budget_closure", "_budget_start_in_dead_zone", "_budget_share",

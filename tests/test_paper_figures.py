@@ -16,11 +16,16 @@ def test_main_command_writes_figures_and_report(tmp_path):
         pdf = (tmp_path / f"{name}.pdf").read_bytes()
         assert pdf.startswith(b"%PDF") and b"CreationDate" not in pdf
     report = (tmp_path / "report.md").read_text()
-    # the Theorem 3.2 rows report the infimum, which must equal 2 l2 = 1.2 and 2l = 1 m
-    inf = float(re.search(r"inf ‖y − y\*‖: \*\*([0-9.]+) m", report).group(1))
-    assert abs(inf - 1.2) < 1e-9
-    inf = float(re.search(r"p\* = p\(θ̃ \+ Δ\): \*\*([0-9.]+) m", report).group(1))
-    assert abs(inf - 1.0) < 1e-9
+    # the Theorem 3.2 rows report inf ‖e‖ / a of the independent solve (a = 2 l2 = 1.2 m on the
+    # two-link arm, 2l = 1 m on the robot) and the construction's own infimum in the detail
+    ratio = float(re.search(r"inf ‖y − y\*‖ / a in an independent solve: \*\*([0-9.]+)\*\*",
+                            report).group(1))
+    assert abs(ratio - 1.0) < 1e-8
+    own = float(re.search(r"the construction's own infimum ([0-9.]+) m; the full law \(3\.8\)",
+                          report).group(1))
+    assert abs(own - 1.2) < 1e-9
+    ratio = float(re.search(r"p\* = p\(θ̃ \+ Δ\): \*\*([0-9.]+)\*\*", report).group(1))
+    assert abs(ratio - 1.0) < 1e-8
     # every table row has as many cells as its header (no stray "|" inside a cell)
     for table in re.findall(r"((?:^\|.*\n)+)", report, flags=re.M):
         rows = table.splitlines()

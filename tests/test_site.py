@@ -43,6 +43,23 @@ def _chromium():
     pytest.skip("no headless Chromium on this machine (apt-get install chromium)")
 
 
+def test_the_two_versions_cannot_share_a_folder(tmp_path):
+    """Teacher and student sites go to OUT/teacher and OUT/student; a build refuses a folder
+    that holds the other version's site, or that is itself a built version's folder."""
+    teacher = build_site.site_folder(tmp_path, "teacher")
+    student = build_site.site_folder(tmp_path, "student")
+    assert teacher != student and teacher.parent == student.parent == tmp_path
+    teacher.mkdir()
+    (teacher / build_site.MARKER).write_text("teacher\n")
+    with pytest.raises(SystemExit, match="holds the teacher site; pass the folder above it"):
+        build_site.site_folder(teacher, "student")
+    student.mkdir()
+    (student / build_site.MARKER).write_text("teacher\n")
+    with pytest.raises(SystemExit, match="not replacing it with the student one"):
+        build_site.site_folder(tmp_path, "student")
+    assert build_site.site_folder(tmp_path, "teacher") == teacher     # its own: rebuilt
+
+
 @pytest.fixture(scope="module")
 def sites(tmp_path_factory, executed):
     """The teacher and the student site, from the notebooks the notebook tests ran."""

@@ -9,7 +9,7 @@ import numpy as np
 
 from robot.paper import (APPROACH_BOUND, APPROACH_WINDOW, CLAIM_LEVEL, CLAIM_TIME, HOLDS,
                          PERIOD)
-from robot.studies.mechanism import TERMS, dense_direction_error
+from robot.studies.mechanism import TERMS, dense_direction_error, excursions
 from robot.studies.metrics import approach, late_direction_error
 from theory.claims import Claim
 
@@ -346,6 +346,21 @@ def _budget_start_in_dead_zone(results, run):
     return float(np.mean(~b.active[ex])), f"of {int(ex.sum())} periods"
 
 
+def _excursions(results, run):
+    r = results.robot.runs[run]
+    if _stopped(r):
+        return None, _stopped(r)
+    ev = excursions(r, CLAIM_LEVEL, CLAIM_TIME)
+    if not ev:
+        return 0, "none"
+    lengths = [e.samples for e in ev]
+    return len(ev), (f"{sum(lengths)} samples above 0.1 in {len(ev)} excursions of "
+                     f"{min(lengths)}–{max(lengths)} samples (peak {max(e.peak for e in ev):.3f});"
+                     f" {sum(e.after_dead_zone for e in ev)} of {len(ev)} start after a sample in "
+                     f"the dead zone; at every sample above 0.1 (4.9) is active, by "
+                     f"construction (D > D_s there)")
+
+
 def _budget_closure(results, run):
     b = results.robot.budgets.get(run)
     if b is None:
@@ -391,6 +406,9 @@ def _robot_claims():
                           f"share of the {term} term in ΔD over those periods",
                           partial(_budget_share, run=run, term=term), reading=reading,
                           fmt=".2f"))
+        out.append(_c(f"excursions_{run}", "not in the paper", "Fig. 3 mechanism",
+                      "excursions of d_a to 0.1 or above after 2.5 s, at the samples",
+                      partial(_excursions, run=run), reading=reading, fmt="d"))
     cont = {"hold": "continuous time, sliding at D = D_s", "reconstruction": "paper_robot()"}
     out += [
         _c("fig2_continuous_prediction", "(4.5) holds whatever the robot", "(4.5)",

@@ -20,6 +20,7 @@ cannot see.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
@@ -27,9 +28,10 @@ from theory.integrate import SolverSettings, integrate
 
 from .. import kinematics
 from ..controller import VelocityAccelerationController
+from ..paper import CLAIM_LEVEL, CLAIM_TIME
 
 __all__ = ["TERMS", "DirectionBudget", "direction_budget", "dense_direction_error",
-           "period_states"]
+           "period_states", "Excursion", "excursions"]
 
 #: the terms of Ḋ, in the order of the module docstring
 TERMS = ("target", "task", "null", "law", "hold")
@@ -94,6 +96,44 @@ def _terms_at(controller, t, theta, dtheta, phi, dphi_held):
     return (np.array([-float(n @ dns), -float(ns @ (dn_dth @ task)),
                       -float(ns @ (dn_dth @ (dtheta - task))), -float(b @ law_rate),
                       -float(b @ (dphi_held - law_rate))]), np.sqrt(2.0 * D))
+
+
+class Excursion(NamedTuple):
+    """A run of consecutive samples with d_a at or above a level."""
+
+    start: float            # the first sample above (s)
+    samples: int            # how many samples in a row
+    peak: float             # the largest d_a among them
+    after_dead_zone: bool   # the sample before it was in the dead zone (φ̇ = 0 held after it)
+
+
+def excursions(result, level=CLAIM_LEVEL, t_from=CLAIM_TIME) -> list:
+    """Every excursion of d_a to ``level`` or above after ``t_from``, at the samples of a run:
+    the events behind Fig. 3's claim failing.
+
+    Parameters
+    ----------
+    result : SimulationResult
+        A run.
+    level : float
+        The d_a level (the claim's 0.1).
+    t_from : float
+        Only samples after this time (s).
+
+    Returns
+    -------
+    list of Excursion
+    """
+    idx = np.nonzero((result.t > t_from) & (result.d_a >= level))[0]
+    if not idx.size:
+        return []
+    out = []
+    for group in np.split(idx, np.nonzero(np.diff(idx) > 1)[0] + 1):
+        k = int(group[0])
+        out.append(Excursion(float(result.t[k]), int(group.size),
+                             float(result.d_a[group].max()),
+                             bool(k > 0 and not result.active[k - 1])))
+    return out
 
 
 @dataclass(frozen=True)
