@@ -5,12 +5,15 @@ Run: python benchmarks/bench_robot.py [--main-command]   (prints numbers; nothin
 default (parallel, empty cache) and a rerun (cache warm), in the same invocation, and
 prints the ratios (the machine's speed varies 2–2.5× between days; ratios do not).
 Pinocchio's times for the same robot (from the exported URDF) are printed when it is
-installed. "cold" is a fresh process's first run, including the one-off generation of
-robot.codegen's code (reported separately); "warm" is the same run again.
+installed, and the scenario's wall time is compared with the loop a Pinocchio user would
+write (benchmarks/plain_pinocchio.py), median and spread of interleaved rounds. "cold" is
+a fresh process's first run, including the one-off generation of robot.codegen's code
+(reported separately); "warm" is the same run again.
 """
 import subprocess
 import sys
 import time
+from pathlib import Path
 
 import numpy as np
 
@@ -111,32 +114,48 @@ def main():
         main_command()
 
 
-def loop_table(m, with_pinocchio):
-    """The paper's 10-s scenario (Q held, T = 0.05 s) on each backend, law and plant: warm
-    best of 5, and the ratio to the same loop on Pinocchio (its kinematics and dynamics)."""
-    rows = {}
+def loop_table(m, with_pinocchio, repeats=7):
+    """The paper's 10-s scenario (Q held, T = 0.05 s) against the loop a Pinocchio user would
+    write (benchmarks/plain_pinocchio.py): every implementation once per round, ``repeats``
+    rounds interleaved (the machine's speed drifts; interleaving shares the drift), the
+    median and the spread (min–max) of each, and the median's ratio to the plain loop's."""
+    runs = {}
     for name in ("generated", "llvm") + (("pinocchio",) if with_pinocchio else ()):
         try:
             c = VelocityAccelerationController(m, backend=name)
         except ImportError:
             continue
-        simulate(c, 0.5)
-        best = np.inf
-        for _ in range(5):
+        simulate(c, 0.5)                              # code built, caches warm
+        runs[name] = (lambda c=c: simulate(c, 10.0))
+    if with_pinocchio:
+        sys.path.insert(0, str(Path(__file__).parent))
+        from plain_pinocchio import plain_loop
+        runs = {"plain": lambda: plain_loop(m), **runs}
+    times = {name: [] for name in runs}
+    last = {}
+    for _ in range(repeats):
+        for name, fn in runs.items():
             t0 = time.perf_counter()
-            r = simulate(c, 10.0)
-            best = min(best, time.perf_counter() - t0)
-        rows[name] = (best, r)
-    ref = rows.get("pinocchio", (np.nan,))[0]
-    print(f"\npaper scenario, 10 s, Q held, T = 0.05 s (warm, best of 5):\n"
-          f"  {'implementation':46s} {'wall [s]':>9s} {'ratio to Pinocchio':>19s} "
-          f"{'evaluations':>12s} {'‖p* − p‖(10 s)':>15s}")
-    labels = {"generated": "the package, generated pure-Python code",
+            last[name] = fn()
+            times[name].append(time.perf_counter() - t0)
+    ref = np.median(times["plain"]) if "plain" in times else np.nan
+    labels = {"plain": "the plain Pinocchio loop (reference)",
+              "generated": "the package, generated pure-Python code",
               "llvm": "the package, optional LLVM extra",
-              "pinocchio": "the same law and loop on Pinocchio (backend)"}
-    for name, (wall, r) in rows.items():
-        print(f"  {labels[name]:46s} {wall:9.3f} {wall / ref:18.2f}× {r.nfev:12d} "
-              f"{r.err[-1]:15.6f}")
+              "pinocchio": "the package's loop on its Pinocchio backend"}
+    print(f"\npaper scenario, 10 s, Q held, T = 0.05 s ({repeats} interleaved rounds):\n"
+          f"  {'implementation':46s} {'median [s]':>10s} {'spread [s]':>15s} "
+          f"{'ratio':>7s} {'evaluations':>12s} {'‖p* − p‖(10 s)':>15s}")
+    for name, ts in times.items():
+        out = last[name]
+        err, nfev = (out[0][-1], out[1]) if name == "plain" else (out.err[-1], out.nfev)
+        med = np.median(ts)
+        print(f"  {labels[name]:46s} {med:10.3f} {min(ts):7.3f}–{max(ts):<7.3f} "
+              f"{med / ref:6.2f}× {nfev:12d} {err:15.6f}")
+    if "generated" in times and "plain" in times:
+        print("  what the pure-Python run spends its time on: A and B from the generated code "
+              "at every plant evaluation (the plain loop's pin.aba does not build A), and the "
+              "law's per-sample kinematics; the LLVM row shows the same loop with compiled code")
 
 
 def _timed(args, env=None):

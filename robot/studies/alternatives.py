@@ -5,7 +5,7 @@ Q held), and all five turn the gripper with the paper's (4.9) and its dead zone:
 
 (a) ``paper``: the law (4.4), θ̈ = J⁺(p̈* + λ1(ṗ* − Jθ̇) + μ1(p* − p) − h1);
 (b) ``no_feedforward``: the same without p̈* (:class:`~robot.studies.variants.NoFeedforward`):
-    a law of the form (3.2), Theorem 3.1 in practice;
+    a law of the form (3.2), the class Theorem 3.1 is about;
 (c) ``resolved_rate``: resolved-rate (velocity) control, θ̇_ref = J⁺(ṗ* + K e), with the
     arm's joint-velocity loop modelled as Q = A(θ) K_v (θ̇_ref − θ̇) + B(θ, θ̇)
     (:class:`ResolvedRateController`);

@@ -1,0 +1,27 @@
+"""The benchmark's reference (benchmarks/plain_pinocchio.py), the loop a Pinocchio user
+would write, runs the same scenario as the package: the same errors at every sample and
+the same number of plant evaluations, so a speed ratio compares like with like."""
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+pytest.importorskip("pinocchio")
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benchmarks"))
+from plain_pinocchio import plain_loop  # noqa: E402
+
+from robot.controller import VelocityAccelerationController  # noqa: E402
+from robot.model import paper_robot  # noqa: E402
+from robot.simulate import simulate  # noqa: E402
+
+
+def test_the_plain_loop_is_the_packages_scenario():
+    model = paper_robot()
+    err, nfev = plain_loop(model, t_final=3.0)
+    run = simulate(VelocityAccelerationController(model), 3.0)
+    assert nfev == run.nfev and err.shape == run.err.shape
+    np.testing.assert_allclose(err, run.err, rtol=0, atol=1e-9)
+    # and it is not vacuous: another gain gives another run
+    other = simulate(VelocityAccelerationController(model, lam1=3.5), 3.0)
+    assert np.abs(other.err - err).max() > 1e-3
