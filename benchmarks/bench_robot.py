@@ -152,10 +152,18 @@ def loop_table(m, with_pinocchio, repeats=7):
         med = np.median(ts)
         print(f"  {labels[name]:46s} {med:10.3f} {min(ts):7.3f}–{max(ts):<7.3f} "
               f"{med / ref:6.2f}× {nfev:12d} {err:15.6f}")
-    if "generated" in times and "plain" in times:
-        print("  what the pure-Python run spends its time on: A and B from the generated code "
-              "at every plant evaluation (the plain loop's pin.aba does not build A), and the "
-              "law's per-sample kinematics; the LLVM row shows the same loop with compiled code")
+    if "generated" in times:
+        # what dominates the pure-Python run, measured here: the plant's forward dynamics
+        # (A and B built and solved at every evaluation; pin.aba builds no A)
+        from robot.codegen import compiled_dynamics
+        gen = compiled_dynamics(m)
+        th, dth, Q = np.random.default_rng(1).normal(size=(3, m.dof))
+        us = per_call(lambda: gen.forward_dynamics_unchecked(th, dth, Q))
+        nfev = last["generated"].nfev
+        plant = us * 1e-6 * nfev
+        print(f"  in the pure-Python run the plant's generated forward dynamics takes {us:.1f} µs "
+              f"a call × {nfev} calls = {plant:.3f} s, {plant / np.median(times['generated']):.0%} "
+              f"of its median; the rest is the law's step and the integrator")
 
 
 def _timed(args, env=None):
