@@ -26,7 +26,7 @@ DROP = {"student": "solution", "teacher": "student"}
 
 
 def notebooks(folder: Path = HERE) -> list[Path]:
-    """The lessons, in order (``01_…ipynb`` … ``05_…ipynb``)."""
+    """The lessons, in order (``01_…ipynb`` … ``06_…ipynb``)."""
     return sorted(folder.glob("[0-9][0-9]_*.ipynb"))
 
 

@@ -80,7 +80,8 @@ author = "the project"
 extensions = ["myst_nb", "sphinx.ext.autodoc", "sphinx.ext.mathjax", "numpydoc"]
 myst_enable_extensions = ["dollarmath", "amsmath", "tasklist"]
 nb_execution_mode = "off"                # executed once by notebooks/build_site.py
-nb_output_stderr = "remove"
+nb_output_stderr = "show"                # a warning is a fault (tests/test_notebooks.py)
+html_show_copyright = False
 html_theme = "classic"
 html_static_path = ["_static"]
 html_js_files = ["site_checks.js"]
@@ -246,6 +247,11 @@ def _alt_texts(nb) -> None:
         if any(k.startswith("image/") for o in outputs for k in o.get("data", {})):
             cell.metadata.setdefault("mystnb", {})["image"] = {"alt": alt}
         for out in outputs:
+            from markdown_it import MarkdownIt      # myst-nb's own Markdown parser
+            markdown = out.get("data", {}).get("text/markdown")
+            if markdown and "text/html" not in out["data"]:     # a table renders as one
+                out["data"]["text/html"] = MarkdownIt("commonmark").enable("table").render(
+                    "".join(markdown))
             html = out.get("data", {}).get("text/html")
             if html:
                 html = offline_html("".join(html))

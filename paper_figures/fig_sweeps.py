@@ -91,7 +91,7 @@ def plot_sweep(points, xlabel, axes, label=None, log=False, logx=False):
         _edge_marks(ax, [p.value for p in stopped],
                     [f"{prefix}{p.value:g}: {p.outcome}" for p in stopped],
                     dict(marker="x", color="C3", ms=8, mew=2))
-        if never or stopped or label:
+        if ax.get_legend_handles_labels()[0]:          # a legend only for what is drawn
             ax.legend(fontsize=7)
     return {"finished": [p.value for p in fin], "stopped": [p.value for p in stopped],
             "never_grasped": [p.value for p in never]}

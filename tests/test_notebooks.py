@@ -187,6 +187,15 @@ def _text(nb):
 
 
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=IDS)
+def test_no_cell_writes_a_warning_or_an_error(path, executed):
+    """Nothing on stderr in either version (the site shows stderr: a warning is a fault)."""
+    for version in ("teacher", "student"):
+        for i, cell in enumerate(executed(path, version).cells):
+            for out in cell.get("outputs", []):
+                assert out.get("name") != "stderr", (version, i, out.get("text", "")[:300])
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=IDS)
 def test_teacher_version_runs_and_passes_every_check(path, executed):
     text = _text(executed(path, "teacher"))
     for ex in (e for e in checks.EXERCISES if e[:2] == path.stem[:2]):

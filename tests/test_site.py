@@ -190,6 +190,16 @@ def test_sliders_are_static_figures_marked_live_in_jupyter(sites):
     assert "_anim_img" in player and "▶" in player and "fa fa-play" not in player
 
 
+def test_markdown_outputs_render_as_tables_and_the_footer_says_nothing_false(sites):
+    """Lesson 06's comparison table, a Markdown output, is an HTML table on the site (not a
+    paragraph of pipes); no page carries an empty copyright line."""
+    page = _html(sites, "teacher", "lessons/06_beyond_the_paper.html")
+    assert re.search(r"<table.*?</table>", page, flags=re.S)
+    assert "| law |" not in page
+    for version in ("teacher", "student"):
+        assert "Copyright" not in _html(sites, version, "index.html")
+
+
 def test_the_student_site_shows_no_solution(sites):
     def text(version):
         return "\n".join(p.read_text(encoding="utf-8")
