@@ -229,6 +229,12 @@ def _ex_01_2():
             return Result("01.2", "TRY AGAIN", f"the law should be a sympy Matrix (or a list) "
                           f"of {system.n} expression(s), got {type(answer).__name__}")
         law = sp.Matrix(answer)
+        # the student's own symbols count by name (sp.Symbol('c') for the system's c, whose
+        # assumptions may differ)
+        known = {s.name: s for s in set().union(*map(set, system.x), *map(set, system.y_star),
+                                                 system.parameters)}
+        law = law.subs({s: known[s.name] for s in law.free_symbols
+                        if s.name in known and s is not known[s.name]})
         if law.shape != (system.n, 1):
             return Result("01.2", "TRY AGAIN", f"the law should have {system.n} row(s), "
                           f"got shape {law.shape}")
@@ -266,12 +272,23 @@ def _ex_01_3():
         return 2 * l2 * math.sin(angle / 2)      # a chord of the circle of radius l2
 
     def grade(answer, l2, angle=math.pi / 2):
-        return compare_number("01.3", answer, expected(l2, angle), rtol=1e-6, unit="m",
-                              hints=[(2 * l2, "that is the bound for Δ = (0, π); here the "
-                                      "elbow turns by π/2"),
-                                     (l2, "the tip moves along a chord of the circle of "
-                                      "radius l2, not its radius")],
-                              explain="a = 2 l2 sin(π/4) = √2 l2, whatever q.")
+        # a hand computation: four significant digits pass (the prompt says so)
+        exp = expected(l2, angle)
+        result = compare_number("01.3", answer, exp, rtol=5e-4, unit="m",
+                                hints=[(2 * l2, "that is the bound for Δ = (0, π); here the "
+                                        "elbow turns by π/2"),
+                                       (l2, "the tip moves along a chord of the circle of "
+                                        "radius l2, not its radius"),
+                                       (2 * l2 * math.sin(45.0), "sin takes radians: the "
+                                        "half-angle is π/4, not 45"),
+                                       (2 * l2 * math.sin(90.0 / 2), "sin takes radians: the "
+                                        "half-angle is π/4, not 45")],
+                                explain="a = 2 l2 sin(π/4) = √2 l2, whatever q.")
+        if result.verdict == "TRY AGAIN" and answer is not None and \
+                compare_number("01.3", answer, exp, rtol=2e-2).verdict == "PASS":
+            return Result("01.3", "TRY AGAIN", f"{float(np.asarray(answer, dtype=float)):.6g} m "
+                          f"is close: give four significant digits")
+        return result
     return expected, grade
 
 
@@ -476,6 +493,13 @@ def _ex_05_1():
 
     def grade(answer, controller, t_final, period=0.01):
         strict, default = _times(controller, t_final, period)
+        if answer is None:
+            return Result("05.1", "NO ANSWER", "replace `answer = None` by your result (a "
+                          "time_to_grasp of None means no grasp: answer math.inf then)")
+        if strict != math.inf and isinstance(answer, (int, float)) and math.isinf(answer):
+            return Result("05.1", "TRY AGAIN", "under the strict criterion the run does grasp:"
+                          " apply GraspCriterion(radius=0.01, direction=0.08, dwell=1.0) to "
+                          "the run at T = 0.01 s")
         if strict == math.inf:
             ok = isinstance(answer, float) and answer == math.inf
             return Result("05.1", "PASS" if ok else "TRY AGAIN",

@@ -170,6 +170,36 @@ def test_own_law_check():
     assert r.verdict == "TRY AGAIN" and "stopped" in r.message, r
 
 
+@pytest.mark.parametrize("answer", [0.8485, 0.84853, 0.6 * math.sqrt(2),
+                                    np.float32(0.6 * math.sqrt(2)), 1.2 * math.sin(math.pi / 4)])
+def test_the_chord_check_takes_every_right_form(answer):
+    """01.3 by hand: four significant digits pass, as its prompt says."""
+    assert check("01.3", answer, **CONTEXT["01.3"]).passed
+
+
+@pytest.mark.parametrize("answer, words", [
+    (2 * 0.6 * np.sin(45), "sin takes radians"),          # degrees for radians
+    (0.85, "give four significant digits"),               # too few digits
+    (0.6, "chord"), (1.2, "Δ = (0, π)")])
+def test_the_chord_check_names_the_usual_slips(answer, words):
+    r = check("01.3", answer, **CONTEXT["01.3"])
+    assert r.verdict == "TRY AGAIN" and words in r.message, r
+
+
+def test_own_law_check_takes_the_students_own_symbols():
+    """A law built from sp.Symbol('c'), sp.Symbol('g_L'): the system's own symbols carry
+    assumptions (positive=True), the student's do not; they count by name."""
+    x, dx, ys = SYS.x[0][0], SYS.x[1][0], SYS.y_star[0][0]
+    y, dy, dys = SYS.output[0], SYS.g[1][0], SYS.y_star[1][0]
+    c, g_L = sp.Symbol("c"), sp.Symbol("g_L")           # the student's, no assumptions
+    # a law that cancels the pendulum's drift −c ẋ − g_L sin x, then a PD term
+    good = sp.Matrix([(c * dx + g_L * sp.sin(x) - 8 * (y - ys) - 4 * (dy - dys))
+                      / (2 + sp.cos(x))])
+    assert {c, g_L} <= good.free_symbols and not {c, g_L} & set(SYS.parameters)
+    r = check("01.2", good, **CONTEXT["01.2"])
+    assert r.passed, r
+
+
 def test_strict_criterion_check():
     ctx = CONTEXT["05.1"]
     right = checks.EXERCISES["05.1"].expected(**ctx)
@@ -179,6 +209,12 @@ def test_strict_criterion_check():
     default = time_to_grasp(simulate(CTRL, 10.0, period=0.01, hold="acceleration"))
     r = check("05.1", default, **ctx)
     assert r.verdict == "TRY AGAIN" and "default criterion" in r.message
+    # the prompt allows math.inf where there is no grasp: here there is one, and the hint
+    # says which criterion to apply; time_to_grasp's own None is told how to answer
+    r = check("05.1", math.inf, **ctx)
+    assert r.verdict == "TRY AGAIN" and "does grasp" in r.message
+    r = check("05.1", None, **ctx)
+    assert r.verdict == "NO ANSWER" and "math.inf" in r.message
 
 
 def test_orientation_rate_check():
