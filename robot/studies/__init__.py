@@ -8,6 +8,7 @@
 ``alternatives``       four other laws on the paper's scenario
 ``comparison``         the five laws measured side by side
 ``degradation``        model mismatch, payloads, estimates, torque limits
+``robustness``         every imperfection on five laws, under two rules
 ``remedies``           what would make the Fig. 3 claim hold at T = 0.05 s
 ``convergence``        the sampled run as T → 0; the reconstruction rule
 ``mechanism``          the Fig. 3 excursions split into their causes
