@@ -157,6 +157,55 @@ def test_the_excursion_count_vanishes_without_sampling():
     assert BY_ID["excursions_torque"].evaluate(SimpleNamespace(robot=robot)).value == 0
 
 
+def test_fig3_at_a_short_period_and_the_angle_flip_with_a_wider_dead_zone():
+    """θ̈ held at T = 0.01 s the Fig. 3 claim holds, and the continuous angle stays below 6°;
+    a dead zone of D_s = 0.01 lets d_a sit at √(2 D_s) = 0.14, and both flip."""
+    from robot.studies.metrics import sweep
+    from robot.parallel import SerialExecutor
+    wide = VelocityAccelerationController(MODEL, D_s=0.01)
+
+    def swept(ctrl):
+        pts = sweep(ctrl, "period", [0.01], t_final=10.0, hold="acceleration",
+                    executor=SerialExecutor())
+        return SimpleNamespace(robot=SimpleNamespace(sweep={"acceleration": pts}))
+    assert _verdict("fig3_acceleration_T0.01", swept(CTRL)) == "holds"
+    assert _verdict("fig3_acceleration_T0.01", swept(wide)) == "does not hold"
+
+    def cont(ctrl):
+        return SimpleNamespace(robot=SimpleNamespace(
+            runs={"continuous": simulate_continuous(ctrl, 3.0)}, controller=ctrl))
+    assert _verdict("angle_continuous", cont(CTRL)) == "holds"
+    assert _verdict("angle_continuous", cont(wide)) == "does not hold"
+
+
+def test_the_dense_fig3_claim_flips_with_the_pair_that_gives_it():
+    """Between the samples too, the paper's law misses Fig. 3 with Q held, and null-space
+    damping with the drift-cancelling dead zone meets it (the remedy pair that holds)."""
+    from robot.studies.mechanism import direction_budget
+    from robot.studies.variants import DriftDeadZone, NullSpaceDamping, variant_of
+
+    def results(ctrl):
+        run = simulate(ctrl, 10.0)
+        return SimpleNamespace(robot=SimpleNamespace(
+            runs={"torque": run}, budgets={"torque": direction_budget(ctrl, run)}))
+    assert _verdict("fig3_dense_torque", results(CTRL)) == "does not hold"
+    pair = variant_of(CTRL, NullSpaceDamping, DriftDeadZone, null_damping=2.0)
+    assert _verdict("fig3_dense_torque", results(pair)) == "holds"
+
+
+def test_the_long_run_reaches_its_horizon_only_with_damping():
+    """The time the 40-s Q-held run reaches: short of 40 s for the paper's law, 40 s with
+    null-space damping (the value moves as the change says)."""
+    from robot.studies.variants import NullSpaceDamping, variant_of
+    undamped = simulate(CTRL, 40.0)
+    damped = simulate(variant_of(CTRL, NullSpaceDamping, null_damping=2.0), 40.0)
+    for name, run, reaches in (("long_Q_held", undamped, False),
+                               ("long_Q_held", damped, True)):
+        robot = SimpleNamespace(long={"Q held": run})
+        value = BY_ID[name].evaluate(SimpleNamespace(robot=robot)).value
+        assert (value == 40.0) == reaches, value
+
+
 # --- the degradation across laws: the perturbation removed ----------------------------------
 
 def test_robustness_counts_move_with_the_perturbation():
@@ -200,12 +249,13 @@ def test_the_delay_claim_moves_with_the_delay():
 
 FLIPPED = {"_theorem31_deviation", "_theorem32_infimum", "_robot_theorem32",
            "_printed_reading_a", "_symbolic_failures", "_alpha_gap", "_approach",
-           "_late_max", "_robust", "_delay", "_excursions"}
+           "_late_max", "_robust", "_delay", "_excursions", "_sweep_late", "_angle",
+           "_dense_max", "_long_end"}
 #: families without a flip test yet (issue 22 stays open for them)
-NOT_YET = {"_feedforward_decay", "_critical_period", "_steady_lag", "_dense_max", "_angle",
+NOT_YET = {"_feedforward_decay", "_critical_period", "_steady_lag",
            "_joint_speed", "_budget_closure", "_budget_start_in_dead_zone", "_budget_share",
-           "_prediction_gap", "_switch_time_gap", "_choice_gap", "_choice_end", "_sweep_late",
-           "_long_end", "_remedy", "_pair_count", "_order", "_recon", "_arm", "_mass",
+           "_prediction_gap", "_switch_time_gap", "_choice_gap", "_choice_end",
+           "_remedy", "_pair_count", "_order", "_recon", "_arm", "_mass",
            "_delay_tc", "_imperfection", "_mr6", "_measure", "_payload_scale"}
 
 
