@@ -270,18 +270,7 @@ class StopOutOfReach(ControllerWrapper):
 
     reach = "stop"
 
-    def sampled(self, period) -> SampledLaw:
-        """The wrapped law, after a reach check at every sample.
-
-        Parameters
-        ----------
-        period : float
-            The sampling period T (s).
-
-        Returns
-        -------
-        SampledLaw
-        """
+    def sampled(self, period) -> SampledLaw:      # the wrapped law, checked at every sample
         return _ReachChecked(self.controller.sampled(period), self.model, self.target)
 
 
