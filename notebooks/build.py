@@ -14,6 +14,7 @@ folder gets a copy of ``checks.py``, which the notebooks import.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import copy
 import shutil
 import sys
@@ -44,34 +45,47 @@ def version_of(nb, version: str):
     return out
 
 
-def execute(nb, folder: Path, timeout: int = 600):
-    """Run ``nb`` top to bottom in a fresh kernel with ``folder`` as its working directory.
+@contextlib.contextmanager
+def kernel():
+    """A kernel manager for one fresh kernel, and the environment to start it with;
+    shuts the kernel down on exit.
 
     The kernel talks over IPC sockets in a folder of its own, not over TCP ports on
     localhost: with TCP, a new kernel can be given a port that a kernel just shut down (or
     another process) was using, and a run of the test suite hung now and then with the
-    kernel idle and the client still waiting for a reply.
+    kernel idle and the client still waiting for a reply. The kernel manager is the
+    asynchronous one: with the synchronous one, nbclient waits on the kernel's output
+    channel with no time limit, and a cell that loops without printing never times out.
+    The kernel plots inline whatever the caller's shell exports (``MPLBACKEND=Agg`` is
+    common in CI and would leave every plotting cell without an image).
     """
     import os
     import tempfile
 
-    import nbclient
-    from jupyter_client.manager import KernelManager
+    from jupyter_client.manager import AsyncKernelManager
+    from jupyter_core.utils import run_sync
 
-    # figures inline whatever the caller's shell exports (MPLBACKEND=Agg is common in CI
-    # and would leave every plotting cell without an image)
     env = dict(os.environ, MPLBACKEND=INLINE_BACKEND)
     with tempfile.TemporaryDirectory(prefix="zh-kernel-") as sockets:
-        km = KernelManager(kernel_name="python3", transport="ipc",
-                           ip=str(Path(sockets) / "kernel"))
+        km = AsyncKernelManager(kernel_name="python3", transport="ipc",
+                                ip=str(Path(sockets) / "kernel"))
         try:
-            nbclient.NotebookClient(nb, km=km, timeout=timeout, kernel_name="python3",
-                                    resources={"metadata": {"path": str(folder)}}
-                                    ).execute(env=env)
+            yield km, env
         finally:
             # nbclient shuts down only the kernels it started itself
             if km.has_kernel:
-                km.shutdown_kernel(now=True)
+                run_sync(km.shutdown_kernel)(now=True)
+
+
+def execute(nb, folder: Path, timeout: int = 600):
+    """Run ``nb`` top to bottom in a fresh kernel (:func:`kernel`) with ``folder`` as its
+    working directory; raises if a plotting cell shows no figure."""
+    import nbclient
+
+    with kernel() as (km, env):
+        nbclient.NotebookClient(nb, km=km, timeout=timeout, kernel_name="python3",
+                                resources={"metadata": {"path": str(folder)}}
+                                ).execute(env=env)
     missing = cells_without_figures(nb)
     if missing:
         raise RuntimeError(f"{nb.metadata.get('title', 'notebook')}: the plotting cells "

@@ -130,6 +130,10 @@ nav.course-nav a { font-weight: bold; }
 p.live-in-jupyter { background: #fff6d5; border-left: 4px solid #e0a800; padding: 0.4em; }
 div.body img { max-width: 100%; height: auto; }
 div.body td, div.body p { text-align: left; }
+div.body { overflow-wrap: break-word; }
+div.body div.math, div.body .MathJax_Display, div.body div.output, div.body pre,
+div.body div.cell_output { max-width: 100%; overflow-x: auto; overflow-y: hidden; }
+div.body dl dt { overflow-wrap: anywhere; }
 '''
 
 # What the browser did, written onto <body> for a test to read from the DOM.
@@ -216,19 +220,38 @@ def static_widgets(nb) -> int:
     return count
 
 
+def _icon(shapes: str) -> str:
+    """An inline SVG icon (drawn in the button's text colour, needing no font)."""
+    return (f'<svg class="zh-icon" width="14" height="14" viewBox="0 0 16 16" '
+            f'fill="currentColor" aria-hidden="true" focusable="false">{shapes}</svg>')
+
+
+_BAR_L, _BAR_R = '<rect x="1" y="2" width="2" height="12"/>', \
+    '<rect x="13" y="2" width="2" height="12"/>'
 #: matplotlib's animation player draws its buttons with Font Awesome from a CDN: the site
-#: drops that stylesheet and writes the buttons as plain characters
-PLAYER_BUTTONS = {"fa fa-minus": "−", "fa fa-fast-backward": "⏮", "fa fa-step-backward": "⏴",
-                  "fa fa-play fa-flip-horizontal": "◀", "fa fa-pause": "⏸", "fa fa-play": "▶",
-                  "fa fa-step-forward": "⏵", "fa fa-fast-forward": "⏭", "fa fa-plus": "+"}
+#: drops that stylesheet and draws the buttons as inline SVG (characters such as ⏮ ⏸ ⏭ have
+#: no glyph in the fonts of many Linux machines, Debian's among them)
+PLAYER_BUTTONS = {
+    "fa fa-minus": _icon('<rect x="3" y="7" width="10" height="2"/>'),
+    "fa fa-fast-backward": _icon(_BAR_L + '<path d="M9 2 L3 8 L9 14 Z M15 2 L9 8 L15 14 Z"/>'),
+    "fa fa-step-backward": _icon(_BAR_L + '<path d="M13 2 L4 8 L13 14 Z"/>'),
+    "fa fa-play fa-flip-horizontal": _icon('<path d="M12 2 L3 8 L12 14 Z"/>'),
+    "fa fa-pause": _icon('<rect x="3" y="2" width="3.5" height="12"/>'
+                         '<rect x="9.5" y="2" width="3.5" height="12"/>'),
+    "fa fa-play": _icon('<path d="M4 2 L13 8 L4 14 Z"/>'),
+    "fa fa-step-forward": _icon(_BAR_R + '<path d="M3 2 L12 8 L3 14 Z"/>'),
+    "fa fa-fast-forward": _icon(_BAR_R + '<path d="M1 2 L7 8 L1 14 Z M7 2 L13 8 L7 14 Z"/>'),
+    "fa fa-plus": _icon('<rect x="3" y="7" width="10" height="2"/>'
+                        '<rect x="7" y="3" width="2" height="10"/>'),
+}
 
 
 def offline_html(html: str) -> str:
     """An HTML output with no stylesheet from the network (the animation player's icons
-    become characters)."""
+    become inline SVG)."""
     html = re.sub(r'<link[^>]*href="(?:https?:)?//[^"]*"[^>]*>', "", html)
-    for cls, char in PLAYER_BUTTONS.items():
-        html = html.replace(f'<i class="{cls}"></i>', char)
+    for cls, icon in PLAYER_BUTTONS.items():
+        html = html.replace(f'<i class="{cls}"></i>', icon)
     return html
 
 
@@ -270,6 +293,9 @@ def _guide(src: Path) -> None:
     gallery.mkdir(parents=True)
     for image in sorted(GALLERY.glob("*.png")) + sorted(GALLERY.glob("*.gif")):
         shutil.copy2(image, gallery / image.name)
+    # the reproduction report, where lesson 04 links it (../paper_figures/gallery/report.md
+    # from a lesson, in the repository and on the site alike)
+    shutil.copy2(GALLERY / "report.md", gallery / "report.md")
 
 
 def _api_page(package: str, modules: list[str]) -> str:
@@ -281,7 +307,7 @@ def _api_page(package: str, modules: list[str]) -> str:
 
 def _index(version: str, lessons: list[str]) -> str:
     toc = "\n".join(f"lessons/{name}" for name in lessons)
-    guide = "\n".join(f"guide/{name}" for name in GUIDE)
+    guide = "\n".join([f"guide/{name}" for name in GUIDE] + ["paper_figures/gallery/report"])
     label = "teacher version, with the worked solutions" if version == "teacher" else \
         "student version: the exercises have answer cells and checks, no solutions"
     return f"""# Zhang & Huang (1985): the course

@@ -88,12 +88,16 @@ def _as_array(answer, shape):
 
 
 def compare_number(exercise, answer, expected, rtol=1e-3, atol=0.0, unit="", hints=(),
-                   explain=""):
+                   explain="", digits=None):
     """Grade a number (or an array) against ``expected``; returns a :class:`Result`.
 
     ``hints``: exercise-specific wrong answers, pairs (value, hint), tried before the
-    generic :data:`SLIPS`. ``explain``: a sentence added to a PASS.
+    generic :data:`SLIPS`. ``explain``: a sentence added to a PASS. ``digits``: a value
+    computed by hand passes with this many significant digits (the prompt says so), and
+    one within 2 % but with fewer digits is told to give more.
     """
+    if digits is not None:
+        rtol = max(rtol, 0.6 * 10.0 ** (1 - digits))
     if answer is None:
         return Result(exercise, "NO ANSWER", "replace `answer = None` by your result")
     exp = np.asarray(expected, dtype=float)
@@ -108,12 +112,19 @@ def compare_number(exercise, answer, expected, rtol=1e-3, atol=0.0, unit="", hin
         (f" {unit}" if unit else "")
     if close(a, exp):
         return Result(exercise, "PASS", f"{shown}. {explain}".strip())
-    for value, hint in hints:
-        if close(a, np.asarray(value, dtype=float)):
-            return Result(exercise, "TRY AGAIN", f"{shown}: {hint}")
-    for factor, hint in SLIPS:
-        if close(a, factor * exp) and not close(factor * exp, exp):
-            return Result(exercise, "TRY AGAIN", f"{shown}: {hint}")
+    # the exercise's own wrong answers, then the generic slips; where several are within
+    # the tolerance (a small angle in radians is nearly d_a itself), the nearest one
+    candidates = [(np.asarray(value, dtype=float), hint) for value, hint in hints]
+    candidates += [(factor * exp, hint) for factor, hint in SLIPS
+                   if not close(factor * exp, exp)]
+    near = [(float(np.max(np.abs(a - v) / np.maximum(np.abs(v), 1e-300))), k, hint)
+            for k, (v, hint) in enumerate(candidates) if v.shape == a.shape and close(a, v)]
+    if near:
+        return Result(exercise, "TRY AGAIN", f"{shown}: {min(near)[2]}")
+    if digits is not None and np.allclose(a, exp, rtol=2e-2, atol=atol):
+        words = {2: "two", 3: "three", 4: "four", 5: "five", 6: "six"}.get(digits, digits)
+        return Result(exercise, "TRY AGAIN", f"{shown} is close: give {words} significant "
+                      f"digits")
     return Result(exercise, "TRY AGAIN", f"{shown} is not it; re-read the exercise's hint")
 
 
@@ -129,19 +140,87 @@ class Exercise:
     grade: Callable[..., Result]
     context: tuple = field(default=())      # names of the keyword arguments it needs
     placeholder: str = "replace `answer = None` by your result"
+    #: the inputs as the lesson builds them (lengths, the model, the controller, …): what
+    #: ``notebooks/grade.py`` grades with, whatever the student's kernel holds
+    reference: Callable[[], dict] = dict
+    points: float = 1.0
+
+    def grade_reference(self, answer) -> Result:
+        """Grade ``answer`` with the exercise's own inputs (:attr:`reference`)."""
+        if answer is None:
+            return Result(self.id, "NO ANSWER", self.placeholder)
+        return self.grade(answer, **self.reference())
 
 
 EXERCISES: dict[str, Exercise] = {}
 
 
-def _exercise(id, title, context=(), placeholder=Exercise.placeholder):
+def _exercise(id, title, context=(), placeholder=Exercise.placeholder, reference=dict):
     """Register the pair (``expected(**context)``, ``grade(answer, **context)``) as
-    exercise ``id``; ``placeholder`` is what NO ANSWER says."""
+    exercise ``id``; ``placeholder`` is what NO ANSWER says; ``reference()`` gives the
+    context as the lesson builds it."""
     def wrap(pair):
         expected, grade = pair
-        EXERCISES[id] = Exercise(id, title, expected, grade, tuple(context), placeholder)
+        EXERCISES[id] = Exercise(id, title, expected, grade, tuple(context), placeholder,
+                                 reference)
         return pair
     return wrap
+
+
+# --- the inputs each lesson passes to its checks (what the grader uses) ---------------------
+
+def _paper_controller():
+    from robot.controller import VelocityAccelerationController
+    from robot.model import paper_robot
+    return VelocityAccelerationController(paper_robot())
+
+
+def _pendulum_context():
+    from theory.examples import pendulum
+    ex = pendulum()
+    return dict(system=ex.system, x0=ex.x0, y0=ex.y0, parameter_values=ex.parameter_values)
+
+
+def _two_link_context():
+    from theory.examples import two_link_arm
+    return dict(l2=two_link_arm().workspace_bound / 2)        # a = 2 l2 for Δ = (0, π)
+
+
+def _gravity_context():
+    from robot.model import paper_robot
+    th, _ = np.random.default_rng(0).normal(size=(2, 6))    # lesson 03's random state
+    return dict(model=paper_robot(), theta=th)
+
+
+def _free_fall_context():
+    """Lesson 03's state: the arm falling freely from θ0 at rest, at 0.3 × 2 s."""
+    from scipy.integrate import solve_ivp
+
+    from robot import dynamics
+    from robot.model import paper_robot
+    from robot.paper import THETA0
+    model = paper_robot()
+
+    def free_motion(t, s):
+        return np.concatenate([s[6:], dynamics.forward_dynamics(model, s[:6], s[6:],
+                                                                np.zeros(6))])
+    t_end = 2.0
+    sol = solve_ivp(free_motion, (0, t_end), np.concatenate([THETA0, np.zeros(6)]),
+                    method="DOP853", rtol=1e-10, atol=1e-10, dense_output=True)
+    state = sol.sol(0.3 * t_end)
+    return dict(model=model, theta=state[:6], dtheta=state[6:])
+
+
+def _scenario_context(**extra):
+    """The paper's controller, and ``extra`` (the horizon, …)."""
+    def context():
+        return dict(controller=_paper_controller(), **extra)
+    return context
+
+
+def _model_and_controller():
+    ctrl = _paper_controller()
+    return dict(model=ctrl.model, controller=ctrl)
 
 
 def check(exercise_id: str, answer, **context) -> Result:
@@ -211,7 +290,8 @@ def _ex_01_1():
     return expected, grade
 
 
-_exercise("01.1", "the constant error of a PD law on a parabola")(_ex_01_1())
+_exercise("01.1", "the constant error of a PD law on a parabola",
+          reference=lambda: dict(c=1.5, mu1=4.0))(_ex_01_1())
 
 
 def _ex_01_2():
@@ -262,7 +342,7 @@ def _ex_01_2():
 
 
 _exercise("01.2", "your own law, and its untrackable target",
-          context=("system", "x0", "y0", "parameter_values"),
+          context=("system", "x0", "y0", "parameter_values"), reference=_pendulum_context,
           placeholder="replace `answer = None` by your law, a sympy Matrix of one "
                       "expression in x, ẋ, y*, ẏ*")(_ex_01_2())
 
@@ -274,7 +354,7 @@ def _ex_01_3():
     def grade(answer, l2, angle=math.pi / 2):
         # a hand computation: four significant digits pass (the prompt says so)
         exp = expected(l2, angle)
-        result = compare_number("01.3", answer, exp, rtol=5e-4, unit="m",
+        return compare_number("01.3", answer, exp, rtol=1e-6, digits=4, unit="m",
                                 hints=[(2 * l2, "that is the bound for Δ = (0, π); here the "
                                         "elbow turns by π/2"),
                                        (l2, "the tip moves along a chord of the circle of "
@@ -284,15 +364,11 @@ def _ex_01_3():
                                        (2 * l2 * math.sin(90.0 / 2), "sin takes radians: the "
                                         "half-angle is π/4, not 45")],
                                 explain="a = 2 l2 sin(π/4) = √2 l2, whatever q.")
-        if result.verdict == "TRY AGAIN" and answer is not None and \
-                compare_number("01.3", answer, exp, rtol=2e-2).verdict == "PASS":
-            return Result("01.3", "TRY AGAIN", f"{float(np.asarray(answer, dtype=float)):.6g} m "
-                          f"is close: give four significant digits")
-        return result
     return expected, grade
 
 
-_exercise("01.3", "the bound a for Δ = (0, π/2)", context=("l2",))(_ex_01_3())
+_exercise("01.3", "the bound a for Δ = (0, π/2)", context=("l2",),
+          reference=_two_link_context)(_ex_01_3())
 
 
 # --- notebook 02 ----------------------------------------------------------------------------
@@ -309,7 +385,13 @@ def _ex_02_1():
         return compare_number("02.1", answer, r, rtol=1e-6,
                               hints=[(-r, "the sign is wrong: that is minus the largest real "
                                       "part; which root is the problem, the one furthest "
-                                      "right?")],
+                                      "right?"),
+                                     (float(np.roots([1, *gains]).real.min()),
+                                      "that is the real root, the stable one; the largest "
+                                      "real part belongs to the complex pair"),
+                                     (float(np.abs(np.roots([1, *gains]).imag).max()),
+                                      "that is the imaginary part of the complex pair; the "
+                                      "answer is its real part")],
                               explain="a complex pair in the right half-plane: not Hurwitz "
                               "(the Hurwitz determinant λ1λ2 − λ3 = −1 < 0 says so too).")
     return expected, grade
@@ -365,14 +447,17 @@ def _ex_03_1():
         return 2 * last_link        # Δ = π about the last axis mirrors p across it
 
     def grade(answer, last_link=0.8):
-        return compare_number("03.1", answer, expected(last_link), rtol=1e-9, unit="m",
+        return compare_number("03.1", answer, expected(last_link), rtol=1e-6, unit="m",
                               hints=[(1.0, "that is the paper arm's 2l; build the arm with "
-                                      "l6 = 0.8")],
+                                      "l6 = 0.8"),
+                                     (last_link, "that is the last link's length l; the "
+                                      "turn by π mirrors p across the axis: 2l")],
                               explain="2l, at every configuration.")
     return expected, grade
 
 
-_exercise("03.1", "the 2l property of another arm")(_ex_03_1())
+_exercise("03.1", "the 2l property of another arm",
+          reference=lambda: dict(last_link=0.8))(_ex_03_1())
 
 
 def _ex_03_2():
@@ -381,13 +466,18 @@ def _ex_03_2():
         return dynamics.bias_forces(model, np.asarray(theta, float), np.zeros(model.dof))
 
     def grade(answer, model, theta):
-        return compare_number("03.2", answer, expected(model, theta), rtol=1e-5, atol=1e-6,
-                              unit="N·m",
+        e = expected(model, theta)
+        return compare_number("03.2", answer, e, rtol=1e-5, atol=1e-6, unit="N·m",
+                              hints=[(np.zeros_like(e), "zeros are B(θ, 0) of a weightless "
+                                      "arm; with gravity, B(θ, 0) is gravity's torque"),
+                                     (e[::-1], "the six numbers are in reverse order: joint 1 "
+                                      "first")],
                               explain="B(θ, 0) = ∂V/∂θ: at rest only gravity is left.")
     return expected, grade
 
 
-_exercise("03.2", "B(θ, 0) as the gradient of V", context=("model", "theta"))(_ex_03_2())
+_exercise("03.2", "B(θ, 0) as the gradient of V", context=("model", "theta"),
+          reference=_gravity_context)(_ex_03_2())
 
 
 def _ex_03_3():
@@ -398,13 +488,40 @@ def _ex_03_3():
                                            np.zeros(model.dof)) @ np.asarray(dtheta, float))
 
     def grade(answer, model, theta, dtheta):
+        from robot import dynamics
+        kinetic = dynamics.kinetic_energy(model, np.asarray(theta, float),
+                                          np.asarray(dtheta, float))
         return compare_number("03.3", answer, expected(model, theta, dtheta), rtol=1e-4,
-                              unit="W", explain="dT/dt = −B(θ, 0)·θ̇ = −dV/dt.")
+                              unit="W", hints=[(kinetic, "that is T itself, in joules; the "
+                                                "exercise asks its rate dT/dt")],
+                              explain="dT/dt = −B(θ, 0)·θ̇ = −dV/dt.")
     return expected, grade
 
 
 _exercise("03.3", "the power balance dT/dt = −dV/dt",
-          context=("model", "theta", "dtheta"))(_ex_03_3())
+          context=("model", "theta", "dtheta"), reference=_free_fall_context)(_ex_03_3())
+
+
+# --- runs the checks share --------------------------------------------------------------
+
+#: the runs of the simulation checks, for the objects they were made for, so that a check's
+#: expected answer and its grading, and a second try, need one set of runs
+_RUNS: list = []
+
+
+def _remembered(fn):
+    """``fn(*args)`` computed once for the same arguments (objects compared by identity,
+    the arguments kept alive with the result; the last 8 calls are kept)."""
+    def wrapped(*args):
+        for f, a, value in _RUNS:
+            if f is fn and len(a) == len(args) and all(x is y or (
+                    isinstance(x, (int, float, str, tuple)) and type(x) is type(y) and x == y)
+                    for x, y in zip(a, args)):
+                return value
+        value = fn(*args)
+        _RUNS[:] = [*_RUNS[-7:], (fn, args, value)]
+        return value
+    return wrapped
 
 
 # --- notebook 04 ----------------------------------------------------------------------------
@@ -415,7 +532,7 @@ def _ex_04_1():
 
     def grade(answer, d_a=0.1):
         e = expected(d_a)
-        return compare_number("04.1", answer, e, rtol=1e-5, unit="°",
+        return compare_number("04.1", answer, e, rtol=1e-6, digits=4, unit="°",
                               hints=[(math.degrees(math.asin(d_a)), "sin ψ = d_a is the "
                                       "perpendicular distance; ‖n* − n‖ is the chord, "
                                       "2 sin(ψ/2)"),
@@ -443,34 +560,46 @@ def _ex_04_2():
         e = expected(model, controller, lam2)
         return compare_number("04.2", answer, e, rtol=1e-3, unit="s",
                               hints=[(2 * e, "a factor of 2 too late: that is the time for "
-                                      "λ2 = 2, the paper's gain; use λ2 = 4")],
+                                      "λ2 = 2, the paper's gain; use λ2 = 4"),
+                                     (lam2 * e, "that is ln(D(0)/D_s); divide by λ2")],
                               explain="D(t) = D(0) e^{−λ2 t} until D = D_s.")
     return expected, grade
 
 
 _exercise("04.2", "the first switch for λ2 = 4",
-          context=("model", "controller"))(_ex_04_2())
+          context=("model", "controller"), reference=_model_and_controller)(_ex_04_2())
 
 
 
 def _ex_04_3():
-    def expected(controller, t_final):
+    @_remembered
+    def _ends(controller, t_final):
         from robot.simulate import simulate
         from robot.studies.variants import NullSpaceDamping, variant_of
-        r = simulate(variant_of(controller, NullSpaceDamping, null_damping=2.0), t_final,
-                     hold="torque")
-        return float(r.err[-1])
+        damped = simulate(variant_of(controller, NullSpaceDamping, null_damping=2.0), t_final,
+                          hold="torque")
+        paper = simulate(controller, t_final, hold="torque")
+        return float(damped.err[-1]), float(paper.err[-1]), float(damped.err.max())
+
+    def expected(controller, t_final):
+        return _ends(controller, t_final)[0]
 
     def grade(answer, controller, t_final):
-        e = expected(controller, t_final)
+        e, undamped, worst = _ends(controller, t_final)
         return compare_number("04.3", answer, e, rtol=1e-6, unit="m",
+                              hints=[(undamped, "that is the paper's run, without damping; "
+                                      "use variant_of(ctrl, NullSpaceDamping, "
+                                      "null_damping=2.0)"),
+                                     (worst, "that is the largest error of the damped run; "
+                                      "the exercise asks the one at the end, err[-1]")],
                               explain="the damping removes the self-motion that made the "
                               "Coriolis torques turn inside each period.")
     return expected, grade
 
 
 _exercise("04.3", "the Q-held error with null-space damping k = 2",
-          context=("controller", "t_final"))(_ex_04_3())
+          context=("controller", "t_final"),
+          reference=_scenario_context(t_final=10.0))(_ex_04_3())
 
 
 # --- notebook 05 ----------------------------------------------------------------------------
@@ -479,20 +608,23 @@ STRICT = dict(radius=0.01, direction=0.08, dwell=1.0)
 
 
 def _ex_05_1():
+    @_remembered
     def _times(controller, t_final, period):
         from robot.studies.metrics import GraspCriterion, time_to_grasp
         from robot.preflight import whole_periods
         from robot.simulate import simulate
         run = simulate(controller, whole_periods(t_final, period), period=period,
                        hold="acceleration")
+        paper_period = simulate(controller, t_final, hold="acceleration")
         return [math.inf if t is None else t for t in
-                (time_to_grasp(run, GraspCriterion(**STRICT)), time_to_grasp(run))]
+                (time_to_grasp(run, GraspCriterion(**STRICT)), time_to_grasp(run),
+                 time_to_grasp(paper_period, GraspCriterion(**STRICT)))]
 
     def expected(controller, t_final, period=0.01):
         return _times(controller, t_final, period)[0]
 
     def grade(answer, controller, t_final, period=0.01):
-        strict, default = _times(controller, t_final, period)
+        strict, default, at_paper_period = _times(controller, t_final, period)
         if answer is None:
             return Result("05.1", "NO ANSWER", "replace `answer = None` by your result (a "
                           "time_to_grasp of None means no grasp: answer math.inf then)")
@@ -505,21 +637,27 @@ def _ex_05_1():
             return Result("05.1", "PASS" if ok else "TRY AGAIN",
                           "no grasp under the strict criterion" if ok else
                           "under the strict criterion there is no grasp: answer math.inf")
-        return compare_number("05.1", answer, strict, rtol=1e-9, unit="s",
-                              hints=[(default, "that is the time-to-grasp under the default "
-                                      "criterion; use r = 0.01 m, d = 0.08 and a dwell of "
-                                      "1 s")])
+        hints = [(default, "that is the time-to-grasp under the default criterion; use "
+                  "r = 0.01 m, d = 0.08 and a dwell of 1 s")]
+        if at_paper_period != math.inf:
+            hints.append((at_paper_period, "that is the run at the paper's T = 0.05 s; the "
+                          "exercise asks T = 0.01 s"))
+        # sample times: a float32 or a rounded print of one passes, the next sample does not
+        return compare_number("05.1", answer, strict, rtol=1e-6, unit="s",
+                              hints=hints + [(strict + period, "one period late: the grasp "
+                                              "time is the first sample of the dwell")])
     return expected, grade
 
 
 _exercise("05.1", "time-to-grasp under a stricter criterion",
-          context=("controller", "t_final"),
+          context=("controller", "t_final"), reference=_scenario_context(t_final=10.0),
           placeholder="replace `answer = None` by the time-to-grasp in seconds (math.inf if "
                       "there is none)")(_ex_05_1())
 
 
 def _ex_05_2():
-    def expected(controller, t_final, values=(1.0, 2.0, 4.0, 8.0)):
+    @_remembered
+    def _grasps(controller, t_final, values):
         import dataclasses
 
         from robot.studies.metrics import time_to_grasp
@@ -530,22 +668,30 @@ def _ex_05_2():
                          hold="acceleration")
             ttg = time_to_grasp(r)
             best[lam2] = math.inf if ttg is None else ttg
+        return best
+
+    def expected(controller, t_final, values=(1.0, 2.0, 4.0, 8.0)):
+        best = _grasps(controller, t_final, tuple(values))
         return min(best, key=best.get)
 
     def grade(answer, controller, t_final, values=(1.0, 2.0, 4.0, 8.0)):
-        e = expected(controller, t_final, values)
+        best = _grasps(controller, t_final, tuple(values))
+        e = min(best, key=best.get)
         wrong = [(max(values), "the largest λ2 makes d_a fall fastest, but time-to-grasp waits "
                   "for the sampled saw-tooth of d_a to stay below d for a whole dwell"),
                  (2.0, "2 is the paper's λ2; did you time the runs, or assume the paper's "
-                  "choice is the best?")]
+                  "choice is the best?"),
+                 (max(best, key=best.get), "that λ2 grasps last, not first"),
+                 (best[e], "that is the earliest time-to-grasp; the answer is the λ2 that "
+                  "gives it")]
         return compare_number("05.2", answer, e, rtol=1e-9,
                               hints=[w for w in wrong if w[0] != e],
                               explain="the fastest decay is not the earliest grasp.")
     return expected, grade
 
 
-_exercise("05.2", "the λ2 with the earliest grasp", context=("controller", "t_final"))(
-    _ex_05_2())
+_exercise("05.2", "the λ2 with the earliest grasp", context=("controller", "t_final"),
+          reference=_scenario_context(t_final=10.0))(_ex_05_2())
 
 
 #: the design task of notebook 05: grasp within this time on the paper's scenario
@@ -600,6 +746,7 @@ def _ex_05_3():
 
 
 _exercise("05.3", "design: grasp within the deadline", context=("controller",),
+          reference=_scenario_context(),
           placeholder="set `answer = dict(lam1=…, mu1=…, lam2=…, T=…)`")(_ex_05_3())
 
 
@@ -629,7 +776,8 @@ def _ex_06_1():
 
 
 _exercise("06.1", "the acceleration of python-control's untrackable target",
-          context=("poles", "x0", "y0"))(_ex_06_1())
+          context=("poles", "x0", "y0"),
+          reference=lambda: dict(poles=(-2.0, -3.0), x0=0.5, y0=0.0))(_ex_06_1())
 
 
 def _ex_06_2():
@@ -641,7 +789,7 @@ def _ex_06_2():
 
     def grade(answer, lam1, mu1, radius, omega):
         e = expected(lam1, mu1, radius, omega)
-        return compare_number("06.2", answer, e, rtol=1e-3, unit="m",
+        return compare_number("06.2", answer, e, rtol=1e-6, digits=4, unit="m",
                               hints=[(_amp(lam1, mu1, 1.0, omega), "that is the lag per metre "
                                       "of radius: multiply by R"),
                                      (_amp(lam1, mu1, radius, omega, sign=+1.0),
@@ -654,23 +802,15 @@ def _ex_06_2():
 
 
 _exercise("06.2", "the steady lag of (4.4) without p̈*",
-          context=("lam1", "mu1", "radius", "omega"))(_ex_06_2())
-
-
-#: the runs of 06.3, kept for the controller object they were made for (its expected answer
-#: and its grading then need one set of runs, not two)
-_LOST_RUNS: list = []
+          context=("lam1", "mu1", "radius", "omega"),
+          reference=lambda: dict(lam1=4.0, mu1=4.0, radius=4.0, omega=math.pi / 2))(_ex_06_2())
 
 
 def _ex_06_3():
     def _lost(controller, fractions, t_final):
-        for c, f, t, lost in _LOST_RUNS:
-            if c is controller and f == tuple(fractions) and t == t_final:
-                return lost
-        lost = _lost_runs(controller, fractions, t_final)
-        _LOST_RUNS[:] = [(controller, tuple(fractions), t_final, lost)]
-        return lost
+        return _lost_runs(controller, tuple(fractions), t_final)
 
+    @_remembered
     def _lost_runs(controller, fractions, t_final):
         from robot.simulate import simulate
         from robot.studies.degradation import LOSS_FACTOR
@@ -698,11 +838,16 @@ def _ex_06_3():
                    "question asks for the largest")] if gone and min(gone) != e else [])
         hints += [(f, "tracking is kept there (late error within ten times the nominal "
                    "run's)") for f in kept]
-        return compare_number("06.3", answer, e, rtol=1e-9, hints=hints,
+        if e != math.inf:
+            hints.append((1 - e, "that is the share cut off the peak; the answer is the "
+                          "fraction f that is kept"))
+        # fractions 1 % apart: a float32 of the right one passes, a neighbour does not
+        return compare_number("06.3", answer, e, rtol=1e-6, hints=hints,
                               explain="on this reconstruction the held-Q loop has almost "
                                       "no torque to spare.")
     return expected, grade
 
 
 _exercise("06.3", "the largest torque limit at which tracking is lost",
-          context=("controller", "fractions"))(_ex_06_3())
+          context=("controller", "fractions"),
+          reference=_scenario_context(fractions=(0.99, 0.98, 0.97, 0.95)))(_ex_06_3())

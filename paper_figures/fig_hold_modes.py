@@ -38,11 +38,13 @@ def plot(data, axes=None):
                 ylim=(0, 0.4))
     axes[1].legend(fontsize=7)
     if data.sweep:
-        for hold, marker in (("torque", "o-"), ("acceleration", "s--")):
+        # points, not a curve: one run per period, and the values are not monotone in T
+        for hold, marker in (("torque", "o"), ("acceleration", "s")):
             label = HOLDS[hold]
             pts = [p for p in data.sweep[hold] if p.late_direction is not None]
             ok = [p for p in pts if p.status == "ok"]
             axes[2].plot([p.value for p in ok], [p.late_direction.max for p in ok], marker,
+                         ls="none", mfc="none" if hold == "acceleration" else None,
                          label=label)
             for p in pts:
                 if p.status != "ok":

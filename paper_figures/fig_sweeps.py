@@ -6,7 +6,8 @@ it stopped, so it is drawn as a red × along the top edge of both panels, its st
 time named in the legend. A finished run that never grasped has no time-to-grasp: an open
 circle along the top edge of the time-to-grasp panel, named "never grasped". The curves
 break at such points rather than join across them; a second sweep drawn on the same axes
-stacks its marks below the first one's.
+stacks its marks below the first one's, and the y-limits leave the band of marks free of
+data points.
 """
 import weakref
 
@@ -30,6 +31,30 @@ def _edge_marks(ax, xs, texts, style):
         counts[x] = k + 1
         ax.plot([x], [0.96 - 0.07 * k], transform=trans, clip_on=False, ls="none",
                 label=text, **style)
+
+
+def _headroom(ax):
+    """Set the y-limits of ``ax`` so that every data point lies below the band of edge
+    marks (a mark at the top edge must never sit on a real run's point)."""
+    counts = _EDGE_COUNT.get(ax, {})
+    if not counts:
+        return
+    ys = np.concatenate([np.asarray(ln.get_ydata(), dtype=float) for ln in ax.lines
+                         if ln.get_transform() == ax.transData] or [np.array([])])
+    ys = ys[np.isfinite(ys)]
+    if ax.get_yscale() == "log":
+        ys = np.log10(ys[ys > 0])
+    if ys.size == 0:
+        return
+    lowest_mark = 0.96 - 0.07 * (max(counts.values()) - 1)
+    top_fraction = lowest_mark - 0.08                # the highest point sits below this
+    lo, hi = ys.min(), ys.max()
+    span = (hi - lo) or (abs(hi) or 1.0)
+    lo -= 0.05 * span
+    top = lo + (hi - lo) / top_fraction
+    if ax.get_yscale() == "log":
+        lo, top = 10.0 ** lo, 10.0 ** top
+    ax.set_ylim(lo, top)
 
 
 def _values(points, attr):
@@ -91,6 +116,7 @@ def plot_sweep(points, xlabel, axes, label=None, log=False, logx=False):
         _edge_marks(ax, [p.value for p in stopped],
                     [f"{prefix}{p.value:g}: {p.outcome}" for p in stopped],
                     dict(marker="x", color="C3", ms=8, mew=2))
+        _headroom(ax)
         if ax.get_legend_handles_labels()[0]:          # a legend only for what is drawn
             ax.legend(fontsize=7)
     return {"finished": [p.value for p in fin], "stopped": [p.value for p in stopped],

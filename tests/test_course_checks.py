@@ -15,6 +15,8 @@ from checks import check, claim, compare_number  # noqa: E402
 
 from robot import dynamics, paper_robot  # noqa: E402
 from robot.controller import VelocityAccelerationController  # noqa: E402
+from robot.simulate import simulate  # noqa: E402
+from robot.studies.metrics import time_to_grasp  # noqa: E402
 from theory import ErrorDynamics  # noqa: E402
 from theory.examples import pendulum  # noqa: E402
 
@@ -281,3 +283,152 @@ def test_torque_limit_check():
     assert r.verdict == "TRY AGAIN" and "kept" in r.message, r
     r = check("06.3", 0.95, **ctx)
     assert r.verdict == "TRY AGAIN" and "smallest" in r.message, r
+
+
+# --- the battery: every exercise takes at least three right forms and names three slips ------
+
+def _forms(e):
+    """Right answers in the forms students give them: a float, a numpy float32, a sympy
+    number, and a list (a tuple and an array for several numbers)."""
+    e = np.asarray(e, dtype=float)
+    if e.ndim == 0:
+        return [float(e), np.float32(e), sp.Float(float(e)), [float(e)]]
+    return [list(e), tuple(e), e.astype(np.float32), [sp.Float(x) for x in e]]
+
+
+def _round(x, digits=4):
+    """``x`` to ``digits`` significant digits, as a hand computation gives it."""
+    return float(f"{x:.{digits - 1}e}")
+
+
+X, DX = SYS.x[0][0], SYS.x[1][0]
+YS, DYS, DDYS = SYS.y_star[0][0], SYS.y_star[1][0], SYS.y_star[2][0]
+Y, DY = SYS.output[0], SYS.g[1][0]
+PD = (-8 * (Y - YS) - 4 * (DY - DYS)) / (2 + sp.cos(X))
+
+#: exercise → (extra right answers, as functions of the expected value; wrong answers as
+#: functions of it, each with the words of its hint)
+BATTERY = {
+    "01.1": ([lambda e: sp.Rational(-3, 8), lambda e: -1.5 / 4.0],
+             [(lambda e: 1.5, "divide by the stiffness"), (lambda e: -e, "sign"),
+              (lambda e: -1.5 / 8.0, "μ1 e = −c"), (lambda e: 1e3 * e, "unit")]),
+    "02.1": ([lambda e: float(np.roots([1, 1, 1, 2]).real.max())],
+             [(lambda e: -e, "sign"), (lambda e: -1.35321, "real root"),
+              (lambda e: 1.20282, "imaginary part")]),
+    "02.2": ([lambda e: (0.5, 0.8), lambda e: [sp.Rational(1, 2), sp.Rational(4, 5)]],
+             [(lambda e: [0.8, 0.5], "swapped"), (lambda e: [0.25, 0.5], "1/λ1"),
+              (lambda e: [2 / 3, 2 / 5], "2/μ1"), (lambda e: [1.0, 1.6], "factor of 2")]),
+    "02.3": ([lambda e: 0.98, lambda e: 1.03],
+             [(lambda e: 2.0, "first-order"), (lambda e: 0.5, "log(lag)"),
+              (lambda e: -1.0, "sign")]),
+    "03.1": ([lambda e: 2 * 0.8],
+             [(lambda e: 1.0, "l6 = 0.8"), (lambda e: 0.8, "2l"),
+              (lambda e: 3.2, "factor of 2"), (lambda e: 1600.0, "unit")]),
+    "03.2": ([lambda e: [(dynamics.potential_energy(MODEL, TH + 1e-6 * v)
+                          - dynamics.potential_energy(MODEL, TH - 1e-6 * v)) / 2e-6
+                         for v in np.eye(6)]],
+             [(lambda e: np.zeros(6), "weightless"), (lambda e: e[::-1], "reverse order"),
+              (lambda e: -e, "sign"), (lambda e: 2 * e, "factor of 2")]),
+    "03.3": ([lambda e: _round(e, 6)],
+             [(lambda e: -e, "sign"), (lambda e: 0.5 * e, "factor of 2"),
+              (lambda e: dynamics.kinetic_energy(MODEL, *np.split(
+                  np.r_[TH, np.linspace(-1, 1, 6)], 2)), "that is T itself")]),
+    "04.1": ([lambda e: _round(e), lambda e: 5.7320],
+             [(lambda e: math.degrees(math.asin(0.1)), "chord"), (lambda e: 0.1, "that is d_a"),
+              (lambda e: math.radians(e), "radians"), (lambda e: 5.7, "significant digits")]),
+    "04.2": ([lambda e: _round(e, 6)],
+             [(lambda e: 2 * e, "λ2 = 2"), (lambda e: 4 * e, "divide by λ2"),
+              (lambda e: -e, "sign")]),
+    "04.3": ([lambda e: _round(e, 7)],
+             [(lambda e: float(simulate(CTRL, 10.0, hold="torque").err[-1]), "without damping"),
+              (lambda e: -e, "sign"), (lambda e: 1e3 * e, "unit")]),
+    "05.1": ([lambda e: 6.71],
+             [(lambda e: math.inf, "does grasp"), (lambda e: e + 0.01, "one period late"),
+              (lambda e: time_to_grasp(simulate(CTRL, 10.0, period=0.01, hold="acceleration")),
+               "default criterion")]),
+    "05.2": ([lambda e: int(e)],
+             [(lambda e: 8.0, "saw-tooth"), (lambda e: 2.0, "paper's λ2"),
+              (lambda e: _earliest_grasp(), "the λ2 that gives it")]),
+    "06.1": ([lambda e: sp.Integer(-3), lambda e: -3],
+             [(lambda e: -2.5, "velocity gain"), (lambda e: 6.0, "K₁ alone"),
+              (lambda e: 3.0, "sign")]),
+    "06.2": ([lambda e: _round(e)],
+             [(lambda e: e / 4.0, "per metre"), (lambda e: e * math.pi / 2 / (math.pi / 2) ** 2,
+                                                 "amplitude Rω²"),
+              (lambda e: 4.0 * (math.pi / 2) ** 2 / abs(complex(4.0 + (math.pi / 2) ** 2,
+                                                              2 * math.pi)), "(jω)² = −ω²"),
+              (lambda e: round(e, 1), "significant digits")]),
+    "06.3": ([lambda e: 0.97],
+             [(lambda e: 0.99, "kept"), (lambda e: 0.95, "smallest"),
+              (lambda e: 1 - e, "fraction f that is kept")]),
+}
+
+
+def _earliest_grasp():
+    """The earliest time-to-grasp of the λ2 sweep of 05.2, by another path (the sweep)."""
+    from robot.parallel import SerialExecutor
+    from robot.studies.metrics import sweep
+    pts = sweep(CTRL, "lam2", [1.0, 2.0, 4.0, 8.0], t_final=10.0, executor=SerialExecutor())
+    return min(p.time_to_grasp for p in pts if p.time_to_grasp is not None)
+
+
+def test_the_battery_covers_every_exercise():
+    # 01.2 (laws), 01.3 (the chord) and 05.3 (designs) have their own batteries here
+    assert set(BATTERY) | {"01.2", "01.3", "05.3"} == set(checks.EXERCISES)
+    for ex, (rights, wrongs) in BATTERY.items():
+        assert len(_forms(0.0)) + len(rights) >= 3 and len(wrongs) >= 3, ex
+
+
+SLOW_CHECKS = {"04.3", "05.1", "05.2", "06.3"}     # each runs simulations
+
+
+@pytest.mark.parametrize("ex", [pytest.param(e, marks=pytest.mark.slow)
+                                if e in SLOW_CHECKS else e for e in sorted(BATTERY)])
+def test_every_right_form_passes_and_every_slip_is_named(ex):
+    ctx = CONTEXT[ex]
+    e = checks.EXERCISES[ex].expected(**ctx)
+    rights, wrongs = BATTERY[ex]
+    for answer in _forms(e) + [f(e) for f in rights]:
+        r = check(ex, answer, **ctx)
+        assert r.passed, (answer, r)
+    for f, words in wrongs:
+        r = check(ex, f(e), **ctx)
+        assert r.verdict == "TRY AGAIN" and words in r.message, (f(e), words, r)
+
+
+OWN_LAWS = {     # 01.2: laws of the form (3.2), each with an untrackable target
+    "a PD law over the actuator gain": sp.Matrix([PD]),
+    "the same as a list": [PD],
+    "a law of the student's own symbols": sp.Matrix([
+        (sp.Symbol("c") * DX + sp.Symbol("g_L") * sp.sin(X) - 8 * (Y - YS) - 4 * (DY - DYS))
+        / (2 + sp.cos(X))]),
+    "a P law on x alone": sp.Matrix([-3 * (X - YS)]),
+}
+
+
+@pytest.mark.parametrize("name", sorted(OWN_LAWS))
+def test_own_law_battery_right(name):
+    assert check("01.2", OWN_LAWS[name], **CONTEXT["01.2"]).passed
+
+
+@pytest.mark.parametrize("law, words", [
+    (sp.Matrix([(DDYS - 8 * (Y - YS) - 4 * (DY - DYS)) / (2 + sp.cos(X))]), "uses ÿ*"),
+    ("u = -x", "should be a sympy Matrix"),
+    (sp.Matrix([PD, PD]), "row(s)"),
+    (sp.Matrix([40 * DX + 40 * X]), "stopped"),
+])
+def test_own_law_battery_wrong(law, words):
+    r = check("01.2", law, **CONTEXT["01.2"])
+    assert r.verdict == "TRY AGAIN" and words in r.message, r
+
+
+DESIGNS_RIGHT = [dict(lam1=2 * math.sqrt(8), mu1=8, lam2=2, T=0.02),
+                 dict(lam1=np.float64(2 * math.sqrt(8)), mu1=np.int64(8), lam2=2.0, T=0.02),
+                 dict(lam1=6.0, mu1=9.0, lam2=2.0, T=0.02)]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("design", DESIGNS_RIGHT)
+def test_design_battery_right(design):
+    r = check("05.3", design, **CONTEXT["05.3"])
+    assert r.passed, r

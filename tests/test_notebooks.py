@@ -290,11 +290,26 @@ def test_objectives_route_and_take_away(path):
     assert route, "a route table: part | cells | minutes"
     rows = [r.split("|")[1:-1] for r in route.group(1).strip().splitlines()]
     assert sum(int(r[2]) for r in rows) == 90
-    headings = {m.group(1).strip() for c in cells if c.cell_type == "markdown"
-                for m in re.finditer(r"^#+ (.+)$", c.source, re.M)}
-    for _, where, _ in rows:
-        for name in re.findall(r'"([^"]+)"', where):
-            assert any(h.startswith(name) for h in headings), f"no section {name!r}"
+    # the sections after the route, in order (the teacher's solution headings aside)
+    headings = [m.group(1).strip() for c in cells if c.cell_type == "markdown"
+                for m in re.finditer(r"^#+ (.+)$", c.source, re.M)
+                if not m.group(1).startswith("Solution")]
+    headings = headings[headings.index("Route for a 90-minute lab") + 1:]
+
+    def section(name):
+        hits = [i for i, h in enumerate(headings) if h.startswith(name)]
+        assert len(hits) == 1, f"{name!r} names {len(hits)} sections, not one"
+        return hits[0]
+    # every section lies in a row: the rows run from the first section to the end, each
+    # starting where the one before it stops
+    spans = [re.fullmatch(r' *from "([^"]+)" to (?:"([^"]+)"|(the end)) *', where)
+             for _, where, _ in rows]
+    assert all(spans), f"each row reads 'from \"A\" to \"B\"' or '… to the end': {rows}"
+    starts = [section(m.group(1)) for m in spans]
+    assert starts[0] == 0 and starts == sorted(set(starts)), (starts, headings)
+    for m, following in zip(spans, spans[1:]):
+        assert m.group(2) == following.group(1), (m.group(0), following.group(0))
+    assert spans[-1].group(3) == "the end"
     last = cells[-1]
     assert last.cell_type == "markdown" and last.source.startswith("**Take-away.**")
 

@@ -111,6 +111,14 @@ def test_plot_sweep_draws_only_finished_runs_and_marks_the_rest():
     ys = [ln.get_ydata()[0] for ln in ax[0].lines
           if list(ln.get_xdata()) == [4.0] and ln.get_linestyle() == "None"]    # the marks
     assert len(ys) == 2 and ys[1] < ys[0]
+    # no mark sits on a run's point: every data point lies below the band of marks
+    for a in ax:
+        marks = [ln.get_ydata()[0] for ln in a.lines if ln.get_transform() != a.transData]
+        data = np.concatenate([ln.get_ydata() for ln in a.lines
+                               if ln.get_transform() == a.transData]).astype(float)
+        frac = a.transAxes.inverted().transform(a.transData.transform(
+            np.c_[np.ones_like(data), data]))[:, 1]
+        assert marks and np.nanmax(frac) < min(marks) - 0.03
     plt.close(fig)
 
 

@@ -185,9 +185,14 @@ def test_sliders_are_static_figures_marked_live_in_jupyter(sites):
         assert "<img" in page[note:note + 3000], lesson
     for path in sites["teacher"]["html"].rglob("*.html"):
         assert "widget-view+json" not in path.read_text(encoding="utf-8"), path
-    # the animation player (notebook 04) keeps its buttons without Font Awesome
+    # the animation player (notebook 04) keeps its nine buttons without Font Awesome, each
+    # an inline SVG icon (no font needed: several of the characters have no glyph in
+    # Debian's fonts)
     player = _html(sites, "teacher", f"lessons/{LESSONS[3]}.html")
-    assert "_anim_img" in player and "▶" in player and "fa fa-play" not in player
+    assert "_anim_img" in player and "fa fa-" not in player
+    group = re.search(r'<div class="anim-buttons">(.*?)</div>', player, flags=re.S).group(1)
+    buttons = re.findall(r"<button[^>]*>(.*?)</button>", group, flags=re.S)
+    assert len(buttons) >= 9 and all('<svg class="zh-icon"' in b for b in buttons), buttons
 
 
 def test_markdown_outputs_render_as_tables_and_the_footer_says_nothing_false(sites):
