@@ -57,7 +57,9 @@ def _draw(module: str, blob: bytes, **kwargs) -> dict:
 
 def _animate(result, model, n_frames: int, name: str) -> dict:
     from .animation import make
-    return _files(lambda folder: make(result, model, folder, n_frames, name))
+    # the main animation gets its 3-D replay beside the GIF
+    replay = name == ANIMATIONS[0][2]
+    return _files(lambda folder: make(result, model, folder, n_frames, name, replay))
 
 
 def _draw_theory(blob: bytes) -> dict:

@@ -2,7 +2,8 @@
 and its trail, and a readout of ‖p* − p‖ and d_a (matplotlib's FuncAnimation).
 
 ``python -m paper_figures`` writes ``arm_catching.gif`` (about 100 frames, from the Q-held
-run); ``--all`` adds ``arm_catching_long.gif`` (every other sample of the 10-s run). The
+run) and its 3-D replay ``arm_catching_3d.html`` (:mod:`paper_figures.replay3d`);
+``--all`` adds ``arm_catching_long.gif`` (every other sample of the 10-s run). The
 notebooks show the same animation inline with ``animate(...).to_jshtml()``.
 """
 from __future__ import annotations
@@ -168,8 +169,10 @@ def write_gif(frames: ArmFrames, path, fps=10, colours=128, **figure):
     return path
 
 
-def make(result, model, out_dir, n_frames=100, name="arm_catching"):
-    """Write ``out_dir/<name>.gif`` of ``result`` (a job of the main command).
+def make(result, model, out_dir, n_frames=100, name="arm_catching", replay=False):
+    """Write ``out_dir/<name>.gif`` of ``result`` (a job of the main command), and with
+    ``replay`` the 3-D replay of the same frames beside it, ``<name>_3d.html``
+    (:mod:`paper_figures.replay3d`; skipped, with a note, where viser is not installed).
 
     Parameters
     ----------
@@ -179,17 +182,27 @@ def make(result, model, out_dir, n_frames=100, name="arm_catching"):
     n_frames : int
     name : str
         File name without the extension.
+    replay : bool
+        Also write the 3-D replay.
 
     Returns
     -------
     list of pathlib.Path
-        The GIF written.
+        The files written.
     """
     import matplotlib
 
     from .style import paper_style
     matplotlib.use("Agg")
     out_dir.mkdir(parents=True, exist_ok=True)
+    frames = arm_frames(result, model, n_frames)
     with paper_style():
-        path = write_gif(arm_frames(result, model, n_frames), out_dir / f"{name}.gif")
-    return [path]
+        paths = [write_gif(frames, out_dir / f"{name}.gif")]
+    if replay:
+        from . import replay3d
+        if replay3d.available():
+            paths += replay3d.make(frames, out_dir, f"{name}_3d")
+        else:
+            print(f"{name}_3d.html not written: the 3-D replay needs viser "
+                  f"{replay3d.VISER_VERSION} (pip install -e \".[replay]\")")
+    return paths

@@ -71,6 +71,12 @@ def test_main_command_writes_the_gif(tmp_path):
     im = Image.open(tmp_path / "arm_catching.gif")
     assert im.n_frames == 41                 # the 2-s fast run has 41 samples (< 100)
     assert not (tmp_path / "fig2_position_error.png").exists()
+    # the 3-D replay beside the GIF, where viser is installed (the test extra has it)
+    from paper_figures import replay3d
+    replay = tmp_path / "arm_catching_3d.html"
+    assert replay.exists() == replay3d.available()
+    if replay.exists():
+        assert "__VISER_EMBED_DATA__" in replay.read_text(encoding="utf-8")
 
 
 def test_sampled_design_against_closed_forms():

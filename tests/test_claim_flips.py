@@ -245,18 +245,117 @@ def test_the_delay_claim_moves_with_the_delay():
     assert _delay(same, "acceleration")[0] == now["late"]
 
 
+# --- Theorem 3.3 and the error dynamics: the input changed -----------------------------------
+
+def test_theorem33_decay_flips_without_the_lth_derivative(theory):
+    """The decay rate of the error under the full law (3.8) matches the slowest pole; the
+    same measure on the run without y*^(l) finds no decay."""
+    assert _verdict("theorem31_feedforward", SimpleNamespace(theory=theory)) == "holds"
+    cf = theory["confirmation"]
+    fed = dict(theory, confirmation=SimpleNamespace(
+        without_feedforward=cf.without_feedforward, with_feedforward=cf.without_feedforward))
+    m = BY_ID["theorem31_feedforward"].evaluate(SimpleNamespace(theory=fed))
+    assert m.verdict == "does not hold" and abs(m.value) < 0.1, m.value
+
+
+def test_the_critical_period_moves_with_the_gains():
+    from paper_figures.claims.paper import _critical_period
+    assert _critical_period(None)[0] == pytest.approx(2 / 3, rel=1e-9)
+    # λ1 = 4, μ1 = 3: the first Jury condition, 2/λ1, binds instead of 2λ1/μ1
+    assert _critical_period(None, gains=(4.0, 3.0))[0] == pytest.approx(0.5, rel=1e-6)
+
+
+def test_the_steady_lag_moves_at_first_order_in_the_period():
+    from theory import ErrorDynamics
+    ed = ErrorDynamics((CTRL.lam1, CTRL.mu1))
+
+    def lag(T):
+        robot = SimpleNamespace(steady=ed.steady_state_circle(T))
+        return BY_ID["steady_lag"].evaluate(SimpleNamespace(robot=robot)).value
+    assert lag(0.025) / lag(0.05) == pytest.approx(0.5, abs=0.05)
+
+
+# --- Sections 4-5: runs with another input -------------------------------------------------
+
+@pytest.fixture(scope="module")
+def robot_results():
+    from paper_figures.robot_runs import compute
+    return compute(10.0, sweep_periods=False, theorem32=False, report_runs=False,
+                   mechanism=False)
+
+
+def test_the_continuous_run_leaves_the_prediction_with_other_gains(robot_results):
+    """(4.5) predicts the continuous run to 1e-13 with the gains it was run with; a run with
+    λ1 = μ1 = 4 against the same prediction is off by far more than 1e-6."""
+    import dataclasses
+    robot = robot_results
+    assert _verdict("fig2_continuous_prediction", SimpleNamespace(robot=robot)) == "holds"
+    other = simulate_continuous(dataclasses.replace(CTRL, lam1=4.0, mu1=4.0), 10.0)
+    moved = dataclasses.replace(robot, runs=dict(robot.runs, continuous=other))
+    m = BY_ID["fig2_continuous_prediction"].evaluate(SimpleNamespace(robot=moved))
+    assert m.verdict == "does not hold" and m.value > 1e-3, m.value
+
+
+def test_the_switch_time_flips_when_the_run_had_another_orientation_gain(robot_results):
+    """The first switch is at ln(D(0)/D_s)/λ2 for the λ2 the run used; a run with λ2 = 4
+    read against the paper's λ2 = 2 switches at half the time."""
+    import dataclasses
+    robot = robot_results
+    assert _verdict("switch_time", SimpleNamespace(robot=robot)) == "holds"
+    fast = simulate_continuous(dataclasses.replace(CTRL, lam2=4.0), 3.0)
+    moved = dataclasses.replace(robot, runs=dict(robot.runs, continuous=fast))
+    m = BY_ID["switch_time"].evaluate(SimpleNamespace(robot=moved))
+    assert m.verdict == "does not hold"
+    assert m.value == pytest.approx(0.5 * np.log(fast.d_a[0] ** 2 / 2 / CTRL.D_s) / 2.0,
+                                    rel=1e-4)
+
+
+def test_the_density_invariance_flips_for_a_change_that_is_not_a_scaling(robot_results):
+    """A uniform density scales A and B alike, and the run does not change (to 1e-13);
+    removing gravity is not such a scaling, and the same measure sees it."""
+    import dataclasses
+    robot = robot_results
+    base = simulate(CTRL, 10.0)
+    denser = simulate(VelocityAccelerationController(paper_robot(density=1000.0)), 10.0)
+    weightless = simulate(VelocityAccelerationController(paper_robot(gravity=0.0)), 10.0)
+    name = "density 1000 kg/m³"
+    for run, verdict in ((denser, "holds"), (weightless, "does not hold")):
+        choices = {"paper reconstruction": base, name: run}
+        moved = dataclasses.replace(robot, choices=choices)
+        assert BY_ID["density_invariance"].evaluate(
+            SimpleNamespace(robot=moved)).verdict == verdict
+    # and the no-gravity claim's value is the weightless run's, not the paper's
+    moved = dataclasses.replace(robot, choices={"paper reconstruction": base,
+                                                "no gravity": weightless})
+    assert BY_ID["no_gravity_end"].evaluate(SimpleNamespace(robot=moved)).value == \
+        pytest.approx(weightless.err[-1], rel=1e-12)
+    assert abs(weightless.err[-1] - base.err[-1]) > 1e-3
+
+
+def test_the_joint_speed_falls_with_null_space_damping(robot_results):
+    """The peak joint speed of the Q-held run, a new result: the self-motion is part of it,
+    and damping it lowers the peak."""
+    import dataclasses
+
+    from robot.studies.variants import NullSpaceDamping, variant_of
+    robot = robot_results
+    paper = BY_ID["speed_torque"].evaluate(SimpleNamespace(robot=robot)).value
+    damped = simulate(variant_of(CTRL, NullSpaceDamping, null_damping=2.0), 10.0)
+    moved = dataclasses.replace(robot, runs=dict(robot.runs, torque=damped))
+    assert BY_ID["speed_torque"].evaluate(SimpleNamespace(robot=moved)).value < paper
+
+
 # --- the registry: every family is here or named below -------------------------------------
 
 FLIPPED = {"_theorem31_deviation", "_theorem32_infimum", "_robot_theorem32",
            "_printed_reading_a", "_symbolic_failures", "_alpha_gap", "_approach",
            "_late_max", "_robust", "_delay", "_excursions", "_sweep_late", "_angle",
-           "_dense_max", "_long_end"}
+           "_dense_max", "_long_end", "_feedforward_decay", "_critical_period", "_steady_lag",
+           "_prediction_gap", "_switch_time_gap", "_choice_gap", "_choice_end", "_joint_speed"}
 #: families without a flip test yet (issue 22 stays open for them)
-NOT_YET = {"_feedforward_decay", "_critical_period", "_steady_lag",
-           "_joint_speed", "_budget_closure", "_budget_start_in_dead_zone", "_budget_share",
-           "_prediction_gap", "_switch_time_gap", "_choice_gap", "_choice_end",
-           "_remedy", "_pair_count", "_order", "_recon", "_arm", "_mass",
-           "_delay_tc", "_imperfection", "_mr6", "_measure", "_payload_scale"}
+NOT_YET = {"_budget_closure", "_budget_start_in_dead_zone", "_budget_share", "_remedy",
+           "_pair_count", "_order", "_recon", "_arm", "_mass", "_delay_tc", "_imperfection",
+           "_mr6", "_measure", "_payload_scale"}
 
 
 def test_every_claim_family_is_flipped_here_or_named_as_not_yet():

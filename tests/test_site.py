@@ -157,6 +157,7 @@ def test_the_browser_check_fails_on_a_broken_formula_and_a_missing_image(sites, 
 def test_every_page_has_previous_contents_next_and_every_image_alt_text(sites):
     order = ["index"] + [f"lessons/{name}" for name in LESSONS] + [
         f"guide/{name}" for name in build_site.GUIDE] + [
+        "paper_figures/gallery/report",            # lesson 04 links it
         "api_theory", "api_robot", "api_robot_studies", "api_paper_figures"]
     for version in ("teacher", "student"):
         for i, doc in enumerate(order):
@@ -190,6 +191,9 @@ def test_sliders_are_static_figures_marked_live_in_jupyter(sites):
     # Debian's fonts)
     player = _html(sites, "teacher", f"lessons/{LESSONS[3]}.html")
     assert "_anim_img" in player and "fa fa-" not in player
+    # the 3-D replay, inline in the same lesson: viser's viewer with its scene, in an iframe
+    replay = re.search(r'<iframe class="zh-replay3d"[^>]*srcdoc="([^"]*)"', player)
+    assert replay and "__VISER_EMBED_DATA__" in replay.group(1)
     group = re.search(r'<div class="anim-buttons">(.*?)</div>', player, flags=re.S).group(1)
     buttons = re.findall(r"<button[^>]*>(.*?)</button>", group, flags=re.S)
     assert len(buttons) >= 9 and all('<svg class="zh-icon"' in b for b in buttons), buttons

@@ -7,8 +7,8 @@ from functools import partial
 
 import numpy as np
 
-from robot.paper import (APPROACH_BOUND, APPROACH_WINDOW, CLAIM_LEVEL, CLAIM_TIME, HOLDS,
-                         PERIOD)
+from robot.paper import (APPROACH_BOUND, APPROACH_WINDOW, CLAIM_LEVEL, CLAIM_TIME, HOLDS, LAM1,
+                         MU1, PERIOD)
 from robot.studies.mechanism import TERMS, dense_direction_error, excursions
 from robot.studies.metrics import approach, late_direction_error
 from theory.claims import Claim
@@ -127,9 +127,10 @@ def _theorem32_infimum(results):
         f"{cf.with_feedforward.error_norm[-1]:.1e} m at the end")
 
 
-def _critical_period(results):
+def _critical_period(results, gains=(LAM1, MU1)):
+    """T_c of the idealised sampled loop of (4.5) with the paper's gains (λ1, μ1)."""
     from theory.error_dynamics import ErrorDynamics
-    return ErrorDynamics((3, 2)).critical_sampling_period(), "closed form min(2/λ1, 2λ1/μ1)"
+    return ErrorDynamics(gains).critical_sampling_period(), "closed form min(2/λ1, 2λ1/μ1)"
 
 
 def _steady_lag(results):

@@ -1,0 +1,126 @@
+"""The 3-D replay (paper_figures/replay3d.py): one HTML file, opened in headless Chromium
+driven through its DevTools protocol (tests/devtools.py): no request leaves the machine,
+the WebGL canvas draws the arm, and scrubbing the time line moves it."""
+import os
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+sys.path.insert(0, str(Path(__file__).parent))
+import devtools  # noqa: E402
+
+from paper_figures import replay3d  # noqa: E402
+from paper_figures.animation import arm_frames  # noqa: E402
+from robot import paper_robot  # noqa: E402
+from robot.controller import VelocityAccelerationController  # noqa: E402
+from robot.simulate import simulate  # noqa: E402
+
+pytestmark = pytest.mark.skipif(not replay3d.available(),
+                                reason=f"viser {replay3d.VISER_VERSION} is not installed")
+
+MODEL = paper_robot()
+T_RUN = 4.0
+
+
+@pytest.fixture(scope="module")
+def frames():
+    run = simulate(VelocityAccelerationController(MODEL), T_RUN)
+    return arm_frames(run, MODEL, 41)
+
+
+@pytest.fixture(scope="module")
+def page(frames, tmp_path_factory):
+    path = tmp_path_factory.mktemp("replay") / "arm_catching_3d.html"
+    path.write_text(replay3d.scene_html(frames), encoding="utf-8")
+    return path
+
+
+def test_bad_input_is_named(frames):
+    import dataclasses
+    one = dataclasses.replace(frames, t=frames.t[:1])
+    with pytest.raises(ValueError, match="at least 2 frames"):
+        replay3d.scene_html(one)
+    with pytest.raises(ValueError, match="pointer_length must be a positive"):
+        replay3d.scene_html(frames, pointer_length=-1.0)
+
+
+def test_the_file_holds_its_viewer_and_its_scene(page):
+    html = page.read_text(encoding="utf-8")
+    assert "__VISER_EMBED_DATA__" in html
+    # the only address in the file is the SVG namespace (an identifier, never fetched)
+    import re
+    urls = set(re.findall(r"https?://[A-Za-z0-9./_-]+", html))
+    assert urls <= {"http://www.w3.org/2000/svg"}, urls
+
+
+def test_the_main_command_writes_the_replay_beside_the_gif(tmp_path, frames):
+    (path,) = replay3d.make(frames, tmp_path)
+    assert path.name == "arm_catching_3d.html" and path.stat().st_size > 100_000
+
+
+def _browser():
+    if devtools.chromium() is None:
+        if os.environ.get("CI") == "true":
+            pytest.fail("CI=true but no Chromium: .ci/run installs Debian's chromium")
+        pytest.skip("no headless Chromium on this machine (apt-get install chromium)")
+    return devtools.Browser(width=1000, height=700)
+
+
+#: the part of the page the scene draws in (below the viewer's notice, above its time line)
+SCENE = (slice(170, 640), slice(0, 1000))
+
+
+def _dark(img):
+    """Pixels of the arm and its joints (dark grey to black) in the scene region."""
+    return int((img[SCENE].max(axis=2) < 90).sum())
+
+
+def test_replay_in_chromium_offline_draws_and_scrubs(page, tmp_path):
+    with _browser() as b:
+        b.open(page.as_uri(), settle=5.0)
+        # nothing leaves the machine: the page itself and data: URLs only
+        schemes = {u.split(":", 1)[0] for u in b.requests}
+        assert schemes <= {"file", "data", "blob", "about"}, b.requests
+        assert b.evaluate("document.querySelectorAll('canvas').length") >= 1
+        track = b.evaluate("""(() => { const s = document.querySelector('[role=slider]');
+            const r = s.parentElement.getBoundingClientRect();
+            return [r.x, r.y, r.width, r.height]; })()""")
+        play = b.evaluate("""(() => { const b = Array.from(document.querySelectorAll('button'))
+            .find(b => b.getBoundingClientRect().y > 600);
+            const r = b.getBoundingClientRect(); return [r.x + r.width / 2, r.y + r.height / 2];
+            })()""")
+        b.click(*play)                       # pause the playback
+        b.pump(0.5)
+        x, y, w, h = track
+        shots, times = [], []
+        for f in (0.1, 0.9):
+            for _ in range(2):               # the first click may only focus the slider
+                b.click(x + f * w, y + h / 2)
+                b.pump(0.4)
+            b.pump(1.5)
+            times.append(float(b.evaluate("document.querySelector('input').value")))
+            shots.append(b.screenshot())
+        from PIL import Image
+        for f, img in zip((0.1, 0.9), shots):
+            Image.fromarray(img).save(tmp_path / f"replay_{f}.png")
+        print("screenshots in", tmp_path)
+        # the time line moved to where it was clicked (seconds of the run)
+        np.testing.assert_allclose(times, [0.1 * T_RUN, 0.9 * T_RUN], atol=0.25 * T_RUN / 4)
+        # the arm is drawn at both times, and not in the same place
+        assert min(_dark(s) for s in shots) > 300, [_dark(s) for s in shots]
+        moved = (np.abs(shots[0][SCENE].astype(int) - shots[1][SCENE].astype(int))
+                 .sum(axis=2) > 60).sum()
+        assert moved > 1000, moved
+        assert {u.split(":", 1)[0] for u in b.requests} <= {"file", "data", "blob", "about"}
+
+
+def test_inline_is_an_iframe_that_ipython_shows_without_a_warning(frames):
+    import warnings
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        out = replay3d.inline(frames, height=300)
+        html = out._repr_html_()
+    assert '<iframe class="zh-replay3d"' in html and 'height="300"' in html
+    assert "__VISER_EMBED_DATA__" in html
