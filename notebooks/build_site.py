@@ -133,7 +133,8 @@ div.body td, div.body p { text-align: left; }
 div.body { overflow-wrap: break-word; }
 div.body div.math, div.body .MathJax_Display, div.body div.output, div.body pre,
 div.body div.cell_output { max-width: 100%; overflow-x: auto; overflow-y: hidden; }
-div.body dl dt { overflow-wrap: anywhere; }
+div.body dl dt, div.body code { overflow-wrap: anywhere; }
+div.body span.pre { white-space: normal; }
 '''
 
 # What the browser did, written onto <body> for a test to read from the DOM.

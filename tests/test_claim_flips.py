@@ -345,17 +345,204 @@ def test_the_joint_speed_falls_with_null_space_damping(robot_results):
     assert BY_ID["speed_torque"].evaluate(SimpleNamespace(robot=moved)).value < paper
 
 
+def test_the_mass_mismatch_claim_holds_once_the_mismatch_is_removed():
+    """A plant 5 % lighter than the model: the paper's law diverges (the claim fails); the
+    same measure on the plant equal to the model finds the nominal late error (it holds)."""
+    from robot.studies.degradation import mismatch_sweep
+    points = mismatch_sweep(CTRL, [0.95], 10.0)
+    nominal = next(m for m in points if m.factor == 1.0)
+
+    def row(factor, m):
+        return {"factor": factor, "status": m.point.status, "t_end": m.point.t_end,
+                "late": m.point.final_error}
+
+    def verdict(m):
+        rec = [row(1.0, nominal), row(0.95, m)]
+        return BY_ID["degr_mass_0_95"].evaluate(SimpleNamespace(
+            studies={"degradation": {"mismatch": rec}})).verdict
+    heavy = next(m for m in points if m.factor == 0.95)
+    assert heavy.point.status != "ok"
+    assert verdict(heavy) == "does not hold" and verdict(nominal) == "holds"
+
+
+def test_an_imperfection_claim_holds_once_the_imperfection_is_removed():
+    """θ̇ from filtered differences (τ = 0.1 s): the late error grows about twelvefold (the
+    claim fails); the exact θ̇, the imperfection removed, gives ratio 1 (it holds)."""
+    from robot.studies.comparison import measure
+    from robot.studies.degradation import imperfection_run
+    case = ("joint", "filtered", 0.0, 0)
+    nominal = measure("paper", simulate(CTRL, 10.0))
+    filtered = imperfection_run(case, CTRL, 10.0)
+
+    def scalars(r):
+        return {k: v for k, v in vars(r).items() if k not in ("t", "err", "d_a")}
+
+    def claim_on(run):
+        rec = {"nominal": scalars(nominal), "cases": [(case, scalars(run), None)]}
+        return BY_ID["degr_joint_filtered_0"].evaluate(SimpleNamespace(
+            studies={"degradation": {"imperfections": rec}}))
+    m = claim_on(filtered)
+    assert m.verdict == "does not hold" and m.value > 10, m.value
+    m = claim_on(nominal)
+    assert m.verdict == "holds" and m.value == pytest.approx(1.0, rel=1e-12)
+
+
+def test_the_delay_shortens_the_critical_period_and_only_the_delay():
+    """T_c with a one-period delay over T_c without: below 1 with the delay, exactly 1 when
+    the delayed loop is given no delay."""
+    from theory import ErrorDynamics
+    gains = (CTRL.lam1, CTRL.mu1)
+
+    def value(delay):
+        tc = (ErrorDynamics(gains).critical_sampling_period(),
+              ErrorDynamics(gains, delay=delay).critical_sampling_period())
+        return BY_ID["degr_delay_Tc"].evaluate(SimpleNamespace(
+            studies={"degradation": {"theory": {"Tc": tc}}})).value
+    assert value(1) < 0.9 and value(0) == pytest.approx(1.0, rel=1e-12)
+
+
+def test_the_payload_scale_moves_with_the_payload_not_with_the_arms_density():
+    """The smallest payload over the operational-space mass at p: a uniformly denser arm
+    has a proportionally larger payload and operational mass (the value stays), a payload
+    twice as large doubles it."""
+    from robot.paper import THETA0
+    from robot.studies.robustness import operational_mass
+    dense = VelocityAccelerationController(paper_robot(density=600.0))
+
+    def value(ctrl, fraction):
+        arm = float(sum(link.mass for link in ctrl.model.links))
+        rec = {"cases": [(("payload", "", fraction), "paper", {}, False, False)],
+               "arm_mass": arm, "operational_mass": operational_mass(ctrl, THETA0)}
+        return BY_ID["robust_payload_scale"].evaluate(SimpleNamespace(
+            studies={"robustness": rec})).value
+    base = value(CTRL, 1e-4)
+    assert value(dense, 1e-4) == pytest.approx(base, rel=1e-9)
+    assert value(CTRL, 2e-4) == pytest.approx(2 * base, rel=1e-12)
+
+
+def test_the_comparison_claims_flip_with_the_plant_and_the_period():
+    """The comparison's Fig. 2 measure of the paper's law fails on a plant 5 % heavier than
+    its model; its Fig. 3 measure, failing at T = 0.05 s with Q held, holds with θ̈ held at
+    T = 0.01 s (both runs reach their end)."""
+    from robot.studies.comparison import measure
+    from robot.studies.degradation import scaled_plant
+
+    def claim_on(cid, run):
+        row = {k: v for k, v in vars(measure("paper", run)).items()
+               if k not in ("t", "err", "d_a")}
+        return BY_ID[cid].evaluate(SimpleNamespace(studies={"comparison": {"paper": row}}))
+    paper = simulate(CTRL, 10.0)
+    heavy = simulate(CTRL, 10.0, plant=scaled_plant(MODEL, 1.05))
+    fine = simulate(CTRL, 10.0, period=0.01, hold="acceleration")
+    assert heavy.ok and fine.ok
+    assert claim_on("compare_paper_fig2", paper).verdict == "holds"
+    assert claim_on("compare_paper_fig2", heavy).verdict == "does not hold"
+    assert claim_on("compare_paper_fig3", paper).verdict == "does not hold"
+    assert claim_on("compare_paper_fig3", fine).verdict == "holds"
+
+
+def test_the_reach_margin_flips_with_shorter_upper_links():
+    """The circle's path needs 7.01 m of the paper arm's 7.8 m (margin 0.112 ≥ 0.1); upper
+    links 0.3 m and 0.2 m shorter leave a margin below 0.1 on the same path rule."""
+    from robot.studies.convergence import path_reach
+
+    def claim_on(model):
+        rc = path_reach(model, VelocityAccelerationController(model), 10.0)
+        rec = {"reach_margin": rc.margin, "needed": rc.needed, "reach": rc.reach}
+        return BY_ID["recon_paper_reach"].evaluate(SimpleNamespace(
+            studies={"reconstructions": {"paper": rec}}))
+    assert claim_on(MODEL).verdict == "holds"
+    short = claim_on(paper_robot(lengths=(1.0, 3.2, 2.8, 0.8, 0.5)))
+    assert short.verdict == "does not hold" and 0 < short.value < 0.1, short.value
+
+
+def test_the_real_arm_fig2_claim_flips_on_a_heavier_plant():
+    """UR5 on its scaled circle: within the bound with the plant equal to the model; a plant
+    20 % heavier runs to the end (1.05 diverges, no flip) and misses it by far."""
+    from robot.arms import ARMS, START_POSTURES, scaled_circle
+    from robot.paper import APPROACH_RATIO
+    from robot.studies.degradation import scaled_plant
+    from robot.studies.metrics import approach
+    model, th0 = ARMS["ur5"](), START_POSTURES["ur5"]
+    target = scaled_circle(model, th0)
+    ctrl = VelocityAccelerationController(model, target=target)
+
+    def claim_on(plant):
+        r = simulate(ctrl, 10.0, hold="torque", theta0=th0, phi0=np.zeros(model.gripper_dof),
+                     plant=plant)
+        assert r.ok, r.message
+        rec = {"radius": target.radius, "torque": {
+            "status": r.status, "t_end": float(r.t[-1]),
+            "approach": approach(r, APPROACH_RATIO * target.radius)._asdict()}}
+        return BY_ID["arm_ur5_fig2_torque"].evaluate(SimpleNamespace(
+            studies={"real_arms": {"ur5": rec}}))
+    assert claim_on(None).verdict == "holds"
+    assert claim_on(scaled_plant(model, 1.2)).verdict == "does not hold"
+
+
+def test_the_convergence_order_vanishes_when_the_law_drops_its_feedforward():
+    """θ̈ held: the sampled runs approach the continuous (4.5) at about first order in T;
+    without p̈* they approach another loop, and the distance to (4.5)'s error does not
+    shrink at all (order ≈ 0)."""
+    from robot.parallel import SerialExecutor
+    from robot.studies.convergence import period_convergence
+    from robot.studies.variants import NoFeedforward, variant_of
+    periods = (0.02, 0.01, 0.005)
+
+    def orders(ctrl):
+        c = period_convergence(ctrl, periods, hold="acceleration", executor=SerialExecutor())
+        res = SimpleNamespace(studies={"convergence": {"acceleration": c}})
+        return [BY_ID[f"order_acceleration_{w}"].evaluate(res).value for w in ("slope", "last")]
+    assert all(0.8 < o < 1.5 for o in orders(CTRL))
+    assert all(abs(o) < 0.05 for o in orders(variant_of(CTRL, NoFeedforward)))
+
+
+# --- the Fig. 3 budget of (4.6): its quadrature and its dead zone ------------------------------
+
+@pytest.fixture(scope="module")
+def q_held():
+    return simulate(CTRL, 10.0)
+
+
+def test_the_budget_closes_only_with_enough_quadrature_nodes(q_held):
+    """Σ terms = ΔD per period to 1e-13 with ten Gauss–Legendre nodes; with two the
+    quadrature error alone (about 1e-6) breaks the 1e-8 closure."""
+    from robot.studies.mechanism import direction_budget
+
+    def claim_on(nodes):
+        b = direction_budget(CTRL, q_held, nodes=nodes)
+        return BY_ID["budget_closure_torque"].evaluate(SimpleNamespace(
+            robot=SimpleNamespace(budgets={"torque": b})))
+    assert claim_on(10).verdict == "holds"
+    m = claim_on(2)
+    assert m.verdict == "does not hold" and m.value > 1e-7, m.value
+
+
+def test_no_onset_starts_in_the_dead_zone_once_the_dead_zone_is_gone():
+    """The share of the rises of d_a through 0.1 that start in the dead zone: 0.75 with
+    the paper's D_s; with D_s = 1e-9 the law never rests and the share is 0 (the rises
+    remain, from the hold)."""
+    import dataclasses
+
+    from robot.studies.mechanism import direction_budget
+    tiny = dataclasses.replace(CTRL, D_s=1e-9)
+    b = direction_budget(tiny, simulate(tiny, 10.0))
+    m = BY_ID["budget_dead_zone_torque"].evaluate(SimpleNamespace(
+        robot=SimpleNamespace(budgets={"torque": b})))
+    assert b.exceeding().sum() >= 1 and m.value == 0.0, m
+
+
 # --- the registry: every family is here or named below -------------------------------------
 
 FLIPPED = {"_theorem31_deviation", "_theorem32_infimum", "_robot_theorem32",
            "_printed_reading_a", "_symbolic_failures", "_alpha_gap", "_approach",
            "_late_max", "_robust", "_delay", "_excursions", "_sweep_late", "_angle",
            "_dense_max", "_long_end", "_feedforward_decay", "_critical_period", "_steady_lag",
-           "_prediction_gap", "_switch_time_gap", "_choice_gap", "_choice_end", "_joint_speed"}
+           "_prediction_gap", "_switch_time_gap", "_choice_gap", "_choice_end", "_joint_speed",
+           "_mass", "_imperfection", "_delay_tc", "_payload_scale", "_measure", "_recon",
+           "_arm", "_order", "_budget_closure", "_budget_start_in_dead_zone"}
 #: families without a flip test yet (issue 22 stays open for them)
-NOT_YET = {"_budget_closure", "_budget_start_in_dead_zone", "_budget_share", "_remedy",
-           "_pair_count", "_order", "_recon", "_arm", "_mass", "_delay_tc", "_imperfection",
-           "_mr6", "_measure", "_payload_scale"}
+NOT_YET = {"_budget_share", "_remedy", "_pair_count", "_mr6"}
 
 
 def test_every_claim_family_is_flipped_here_or_named_as_not_yet():

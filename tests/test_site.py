@@ -235,3 +235,44 @@ def test_the_site_needs_no_network(sites):
         page = path.read_text(encoding="utf-8")
         for src in re.findall(r'<(?:script|link|img)\b[^>]*(?:src|href)="([^"]+)"', page):
             assert not src.startswith(("http:", "https:", "//")), (path.name, src)
+
+
+#: what escapes the page's body: an element (not one inside a scrolling or clipping box, nor
+#: MathJax's hidden MathML) that reaches over the sidebar or past the body's right edge
+_ESCAPES_JS = """(() => {
+ const sb = document.querySelector('div.sphinxsidebar');
+ const s = sb ? sb.getBoundingClientRect() : null;
+ const body = document.querySelector('div.body'); const b = body.getBoundingClientRect();
+ const out = [];
+ body.querySelectorAll('*').forEach(e => {
+   const r = e.getBoundingClientRect();
+   if (r.width === 0 || e.closest('.MJX_Assistive_MathML')) return;
+   let clip = null;
+   for (let a = e.parentElement; a && a !== body.parentElement; a = a.parentElement) {
+     if (getComputedStyle(a).overflowX !== 'visible') { clip = a.getBoundingClientRect(); break; } }
+   const right = clip ? Math.min(r.right, clip.right) : r.right;
+   const left = clip ? Math.max(r.left, clip.left) : r.left;
+   if (right <= left) return;
+   const overSidebar = s && right > s.left + 1 && left < s.right - 1 && r.top < s.bottom &&
+                       r.bottom > s.top;
+   if (overSidebar || right > b.right + 1) out.push(e.tagName + '.' + e.className); });
+ return out.slice(0, 5); })()"""
+
+
+def test_nothing_runs_under_the_sidebar_or_off_the_page(sites):
+    """Lesson 01's long formulas, lesson 04 and the API pages' long signatures, in a narrow
+    window (800 px) and a wide one: every element stays within the body, or scrolls in a
+    box of its own."""
+    sys.path.insert(0, str(Path(__file__).parent))
+    import devtools
+    pages = [f"lessons/{LESSONS[0]}.html", f"lessons/{LESSONS[3]}.html", "api_theory.html",
+             "api_robot.html", "api_robot_studies.html", "api_paper_figures.html"]
+    for width in (800, 1200):
+        with devtools.Browser(width=width, height=900) as b:
+            for page in pages:
+                b.open((sites["teacher"]["html"] / page).as_uri(), settle=1.0)
+                for _ in range(40):             # MathJax has typeset the page (site_checks.js)
+                    if b.evaluate("document.body.getAttribute('data-math-rendered')"):
+                        break
+                    b.pump(0.25)
+                assert b.evaluate(_ESCAPES_JS) == [], (width, page)
