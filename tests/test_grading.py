@@ -148,9 +148,12 @@ def _class(tmp_path):
 
 
 @pytest.mark.slow
-def test_a_synthetic_class_is_graded_right(tmp_path):
+def test_a_synthetic_class_is_graded_right(tmp_path, monkeypatch):
+    # the kernels inherit the environment: the lesson's short horizons, as in the notebook
+    # tests (the infinite loop then meets the time-out sooner)
+    monkeypatch.setenv("ZH_NOTEBOOK_FAST", "1")
     out = tmp_path / "grades"
-    grade.grade_class([_class(tmp_path)], out, timeout=60, jobs=2)
+    grade.grade_class([_class(tmp_path)], out, timeout=40, jobs=2)
     with open(out / "grades.csv", encoding="utf-8") as f:
         rows = {(r["student"], r["exercise"]): r for r in csv.DictReader(f)}
     verdict = {k: r["verdict"] for k, r in rows.items()}
