@@ -27,6 +27,18 @@ def chromium() -> str | None:
     return None
 
 
+def require_chromium() -> str:
+    """The Chromium executable; a test without one is skipped, or fails with ``CI=true``
+    (``.ci/run`` installs it)."""
+    import pytest
+    exe = chromium()
+    if exe is None:
+        if os.environ.get("CI") == "true":
+            pytest.fail("CI=true but no Chromium: .ci/run installs Debian's chromium")
+        pytest.skip("no headless Chromium on this machine (apt-get install chromium)")
+    return exe
+
+
 class Browser:
     """One headless Chromium with one page; ``requests`` lists every URL the page asked for.
     Use as a context manager."""

@@ -1,7 +1,6 @@
 """The 3-D replay (paper_figures/replay3d.py): one HTML file, opened in headless Chromium
 driven through its DevTools protocol (tests/devtools.py): no request leaves the machine,
 the WebGL canvas draws the arm, and scrubbing the time line moves it."""
-import os
 import sys
 from pathlib import Path
 
@@ -61,10 +60,7 @@ def test_the_main_command_writes_the_replay_beside_the_gif(tmp_path, frames):
 
 
 def _browser():
-    if devtools.chromium() is None:
-        if os.environ.get("CI") == "true":
-            pytest.fail("CI=true but no Chromium: .ci/run installs Debian's chromium")
-        pytest.skip("no headless Chromium on this machine (apt-get install chromium)")
+    devtools.require_chromium()
     return devtools.Browser(width=1000, height=700)
 
 

@@ -9,9 +9,7 @@ skipping them. Screenshots are written under the test's ``tmp_path`` (the path i
 """
 import functools
 import http.server
-import os
 import re
-import shutil
 import subprocess
 import sys
 import threading
@@ -25,8 +23,10 @@ pytest.importorskip("myst_nb")
 
 FOLDER = Path(__file__).parent.parent / "notebooks"
 sys.path.insert(0, str(FOLDER))
+sys.path.insert(0, str(Path(__file__).parent))
 import build  # noqa: E402  (notebooks/build.py)
 import build_site  # noqa: E402  (notebooks/build_site.py)
+import devtools  # noqa: E402  (tests/devtools.py)
 
 LESSONS = [p.stem for p in build.notebooks(FOLDER)]
 PAGES = ["index.html", f"lessons/{LESSONS[1]}.html", f"lessons/{LESSONS[4]}.html",
@@ -34,13 +34,7 @@ PAGES = ["index.html", f"lessons/{LESSONS[1]}.html", f"lessons/{LESSONS[4]}.html
 
 
 def _chromium():
-    for name in ("chromium", "chromium-browser", "google-chrome"):
-        path = shutil.which(name)
-        if path:
-            return path
-    if os.environ.get("CI") == "true":
-        pytest.fail("CI=true but no Chromium: .ci/run installs Debian's chromium")
-    pytest.skip("no headless Chromium on this machine (apt-get install chromium)")
+    return devtools.require_chromium()
 
 
 def test_the_two_versions_cannot_share_a_folder(tmp_path):
@@ -263,8 +257,6 @@ def test_nothing_runs_under_the_sidebar_or_off_the_page(sites):
     """Lesson 01's long formulas, lesson 04 and the API pages' long signatures, in a narrow
     window (800 px) and a wide one: every element stays within the body, or scrolls in a
     box of its own."""
-    sys.path.insert(0, str(Path(__file__).parent))
-    import devtools
     pages = [f"lessons/{LESSONS[0]}.html", f"lessons/{LESSONS[3]}.html", "api_theory.html",
              "api_robot.html", "api_robot_studies.html", "api_paper_figures.html"]
     for width in (800, 1200):
