@@ -288,7 +288,9 @@ def run_submission(path: Path, student: str, timeout: float = TIMEOUT,
     with tempfile.TemporaryDirectory(prefix="zh-grade-") as work, \
             build.kernel() as (km, env):
         shutil.copy2(HERE / "checks.py", Path(work) / "checks.py")
-        client = nbclient.NotebookClient(nb, km=km, timeout=timeout, allow_errors=True,
+        # nbclient takes whole seconds (a float, as --timeout gives, is refused)
+        client = nbclient.NotebookClient(nb, km=km, timeout=math.ceil(timeout),
+                                         allow_errors=True,
                                          kernel_name="python3",
                                          resources={"metadata": {"path": work}})
         last = 0

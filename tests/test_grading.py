@@ -97,6 +97,7 @@ def test_bad_arguments_are_named():
 # --- a synthetic class ------------------------------------------------------------------------
 
 LESSON = "01_why_the_lth_derivative.ipynb"
+STUDENTS = ("right", "wrong", "blank", "raises", "loops", "tamper")
 
 
 def _class(tmp_path):
@@ -153,9 +154,20 @@ def test_a_synthetic_class_is_graded_right(tmp_path, monkeypatch):
     # tests (the infinite loop then meets the time-out sooner)
     monkeypatch.setenv("ZH_NOTEBOOK_FAST", "1")
     out = tmp_path / "grades"
-    grade.grade_class([_class(tmp_path)], out, timeout=40, jobs=2)
+    everyone = _class(tmp_path)
+    # first the students whose notebooks end, under a time-out no machine reaches; then the
+    # infinite loop alone, under a time-out scaled to how long the right notebook took on
+    # this machine today (a fixed 40 s once cut a slow machine's right answers short)
+    grades = grade.grade_class([everyone / s for s in STUDENTS if s != "loops"], out,
+                               timeout=900, jobs=2)
+    assert all(g.status == "ok" for g in grades), [(g.student, g.status) for g in grades]
+    took = next(g.seconds for g in grades if g.student == "right")
+    looped = grade.grade_class([everyone / "loops"], out / "loops_run", timeout=2 * took + 5)
+    assert [g.status for g in looped] == ["time-out"], [(g.student, g.status) for g in looped]
     with open(out / "grades.csv", encoding="utf-8") as f:
         rows = {(r["student"], r["exercise"]): r for r in csv.DictReader(f)}
+    with open(out / "loops_run" / "grades.csv", encoding="utf-8") as f:
+        rows.update({(r["student"], r["exercise"]): r for r in csv.DictReader(f)})
     verdict = {k: r["verdict"] for k, r in rows.items()}
     exs = ("01.1", "01.2", "01.3")
     assert [verdict["right", e] for e in exs] == ["PASS"] * 3
@@ -174,10 +186,12 @@ def test_a_synthetic_class_is_graded_right(tmp_path, monkeypatch):
     printed = "".join(o.get("text", "") for c in ran.cells for o in c.get("outputs", []))
     assert "PASS · Exercise: well done" in printed
     # points and Gradescope's results.json agree with the CSV
-    for student in ("right", "wrong", "blank", "raises", "loops", "tamper"):
-        res = json.loads((out / student / "results.json").read_text(encoding="utf-8"))
+    for student in STUDENTS:
+        where = out / "loops_run" if student == "loops" else out
+        res = json.loads((where / student / "results.json").read_text(encoding="utf-8"))
         assert res["score"] == sum(float(rows[student, e]["points"]) for e in exs)
         assert [t["number"] for t in res["tests"]] == list(exs)
         assert all(t["max_score"] == 1.0 for t in res["tests"])
     assert json.loads((out / "right" / "results.json").read_text())["score"] == 3.0
-    assert "time-out" in json.loads((out / "loops" / "results.json").read_text())["output"]
+    loops = json.loads((out / "loops_run" / "loops" / "results.json").read_text())
+    assert "time-out" in loops["output"]
