@@ -4,8 +4,9 @@ Run: python benchmarks/bench_scaling.py [--out DIR] [--sizes 6 12 24 32]
 
 For random chains (robot.model.random_arm, the same code path as the paper's arm) of N
 joints: code-generation time, program size, and per-call times of the generated mass
-matrix + bias (one call gives both) and forward dynamics, pure Python and LLVM, beside
-Pinocchio's CRBA, RNEA and ABA on the same arm's URDF. The fitted slopes of log time
+matrix + bias (one call gives both), the plant's forward dynamics (A, B and a solve) and
+the generated articulated-body algorithm (robot.codegen.compiled_forward), pure Python and
+LLVM, beside Pinocchio's CRBA, RNEA and ABA on the same arm's URDF. The fitted slopes of log time
 against log N are printed. Nothing is asserted.
 """
 import argparse
@@ -32,17 +33,25 @@ def measure(N):
     rng = np.random.default_rng(N)
     th, dth, Q = rng.normal(size=(3, N))
     codegen._CACHE.clear()
+    codegen._ABA_CACHE.clear()
     t0 = time.perf_counter()
     gen = codegen.compiled_dynamics(m, "python")
     row = {"N": N, "generation [s]": time.perf_counter() - t0, "lines": gen.n_lines,
            "A, B python [µs]": per_call(lambda: gen.mass_and_bias(th, dth)),
            "FD python [µs]": per_call(lambda: gen.forward_dynamics_unchecked(th, dth, Q))}
+    t0 = time.perf_counter()
+    aba = codegen.compiled_forward(m, "python")
+    row["ABA generation [s]"] = time.perf_counter() - t0
+    row["ABA lines"] = aba.n_lines
+    row["ABA python [µs]"] = per_call(lambda: aba.forward_dynamics_unchecked(th, dth, Q))
     try:
         t0 = time.perf_counter()
         fast = codegen.compiled_dynamics(m, "llvm")
         row["LLVM compile [s]"] = time.perf_counter() - t0
         row["A, B llvm [µs]"] = per_call(lambda: fast.mass_and_bias(th, dth))
         row["FD llvm [µs]"] = per_call(lambda: fast.forward_dynamics_unchecked(th, dth, Q))
+        aba_fast = codegen.compiled_forward(m, "llvm")
+        row["ABA llvm [µs]"] = per_call(lambda: aba_fast.forward_dynamics_unchecked(th, dth, Q))
     except ImportError:
         pass
     try:
@@ -82,7 +91,7 @@ def main():
     fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(10, 4))
     for k in keys:
         vals = [r.get(k, np.nan) for r in rows]
-        (ax2 if k.endswith("[s]") or k == "lines" else ax1).loglog(Ns, vals, "o-", label=k)
+        (ax2 if k.endswith("[s]") or k.endswith("lines") else ax1).loglog(Ns, vals, "o-", label=k)
     ax1.loglog(Ns, rows[0]["A, B python [µs]"] * (Ns / Ns[0]) ** 2, "k:", label="∝ N²")
     ax1.set(xlabel="joints N", ylabel="per call [µs]", title="per-call cost")
     ax2.set(xlabel="joints N", title="generation time [s] and program lines")
