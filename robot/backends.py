@@ -9,16 +9,21 @@ given another one (``plant=``: a different model, a payload).
 name               what computes A(θ) and B(θ, θ̇)                            needs
 =================  ========================================================  ==========
 ``"generated"``    :mod:`robot.codegen`'s straight-line Python code          —
-``"llvm"``         the same program compiled by symengine's LLVM             ``[fast]``
+``"llvm"``         the same program compiled by symengine's LLVM             symengine
 ``"numpy"``        :mod:`robot.dynamics` (energy form of A, Newton–Euler)    —
 ``"pinocchio"``    Pinocchio's CRBA and RNEA on :func:`robot.urdf.to_urdf`   ``pin``
 =================  ========================================================  ==========
 
 All four agree to rounding (the tests hold them to 1e-9 relative against
-``"numpy"``, the package's reference). The kinematics (p, J, h1 = J̇θ̇, n and its
-derivatives) are the package's own: :mod:`robot.kinematics` in numpy, and for the
-generated backends the frames, p, J and h1 come from one call of generated code
-(:func:`robot.codegen.compiled_kinematics`, equal to the numpy pass to rounding).
+``"numpy"``, the package's reference). The default (``backend=None``, see
+:func:`default_backend`) is ``"llvm"`` where symengine's LLVM compiler loads (symengine is
+a dependency) and ``"generated"`` where it does not: the same program, the first about
+3.5 times faster over a run, the second needing nothing but Python.
+
+The kinematics (p, J, h1 = J̇θ̇, n and its derivatives) are the package's own:
+:mod:`robot.kinematics` in numpy, and for the generated backends the frames, p, J and
+h1 come from one call of generated code (:func:`robot.codegen.compiled_kinematics`,
+equal to the numpy pass to rounding).
 """
 
 from __future__ import annotations
@@ -33,10 +38,48 @@ from . import kinematics
 from .codegen import compiled_dynamics, compiled_kinematics
 from .model import ArmModel
 
-__all__ = ["Dynamics", "BACKENDS", "make_dynamics", "GeneratedDynamics", "NumpyDynamics",
-           "PinocchioDynamics"]
+__all__ = ["Dynamics", "BACKENDS", "default_backend", "llvm_available", "make_dynamics",
+           "GeneratedDynamics", "NumpyDynamics", "PinocchioDynamics"]
 
 BACKENDS = ("generated", "llvm", "numpy", "pinocchio")
+
+
+def llvm_available() -> bool:
+    """Whether symengine loads and its LLVM backend compiles (checked once per process)."""
+    global _LLVM
+    if _LLVM is None:
+        try:
+            import symengine as se
+            x = se.Symbol("x")
+            _LLVM = float(se.Lambdify([x], [2 * x], backend="llvm")([1.5])[0]) == 3.0
+        except Exception:            # no wheel, or a symengine built without LLVM
+            _LLVM = False
+    return _LLVM
+
+
+_LLVM = None
+
+
+def default_backend() -> str:
+    """The backend of ``backend=None``: ``"llvm"`` if :func:`llvm_available`, else
+    ``"generated"`` (pure Python). ``ZH_BACKEND=generated`` (or another name of
+    :data:`BACKENDS`) in the environment overrides it.
+
+    The two give the same verdict on every claim of the registry, and its values to about
+    1e-9, except in runs that lose tracking, where rounding grows (measured:
+    ``docs/performance.md``); ``claims.json`` is computed with ``"llvm"``.
+
+    Returns
+    -------
+    str
+    """
+    import os
+    name = os.environ.get("ZH_BACKEND")
+    if name:
+        if name not in BACKENDS:
+            raise ValueError(f"ZH_BACKEND must be one of {BACKENDS}, got {name!r}")
+        return name
+    return "llvm" if llvm_available() else "generated"
 
 
 @runtime_checkable
@@ -261,7 +304,8 @@ class GeneratedDynamics(_Base):
         if compiler == "llvm":
             import importlib.util
             if importlib.util.find_spec("symengine") is None:
-                raise ImportError("backend='llvm' needs symengine: pip install -e \".[fast]\"")
+                raise ImportError("backend='llvm' needs symengine (a dependency): pip install "
+                                  "symengine")
         self._compiler = compiler
         self.name = "generated" if compiler == "python" else "llvm"
         self.quiet = compiler == "llvm"
@@ -393,7 +437,7 @@ class PinocchioDynamics(_Base):
                                       np.asarray(dtheta, float), np.asarray(Q, float)))
 
 
-def make_dynamics(model: ArmModel, backend="generated") -> Dynamics:
+def make_dynamics(model: ArmModel, backend=None) -> Dynamics:
     """The :class:`Dynamics` of ``model`` named by ``backend`` (one of :data:`BACKENDS`),
     or ``backend`` itself when it already is a :class:`Dynamics` of this model.
 
@@ -401,9 +445,9 @@ def make_dynamics(model: ArmModel, backend="generated") -> Dynamics:
     ----------
     model : ArmModel
         The arm.
-    backend : str or Dynamics
-        ``"generated"``, ``"llvm"``, ``"numpy"`` or ``"pinocchio"``, or a ready
-        :class:`Dynamics` of ``model``.
+    backend : str, Dynamics or None
+        ``"generated"``, ``"llvm"``, ``"numpy"`` or ``"pinocchio"``, a ready
+        :class:`Dynamics` of ``model``, or None for :func:`default_backend`.
 
     Returns
     -------
@@ -411,6 +455,8 @@ def make_dynamics(model: ArmModel, backend="generated") -> Dynamics:
         Mass matrix, bias, forward dynamics and the controller's kinematics of
         ``model``.
     """
+    if backend is None:
+        backend = default_backend()
     if isinstance(backend, str):
         if backend == "generated":
             return GeneratedDynamics(model, "python")

@@ -72,8 +72,9 @@ class VelocityAccelerationController:
     D_s : float
         Dead zone: φ̇ = 0 while D < D_s.
     target : object with ``jet(t)`` → (p*, ṗ*, p̈*)
-    backend : {"generated", "llvm", "numpy", "pinocchio"} or robot.Dynamics
-        Where A, B and the kinematics of (4.4) come from (:mod:`robot.backends`); chosen
+    backend : {"generated", "llvm", "numpy", "pinocchio"}, robot.Dynamics or None
+        Where A, B and the kinematics of (4.4) come from (:mod:`robot.backends`; None:
+        :func:`robot.backends.default_backend`, LLVM where it loads); chosen
         once here (:attr:`dynamics` is the object): :func:`robot.simulate.simulate`
         integrates the same object as the plant unless given another. A
         :class:`~robot.backends.Dynamics` object of another model of the same sizes
@@ -92,7 +93,7 @@ class VelocityAccelerationController:
     lam2: float = LAM2
     D_s: float = D_S
     target: object = PAPER_CIRCLE
-    backend: object = "generated"
+    backend: object = None
     max_cond: float = 1e6
     max_speed: float = 1e3
 

@@ -115,8 +115,9 @@ def _call(func, args, kwargs) -> bytes:
 
 
 def code_fingerprint(root: Path = ROOT, packages=PACKAGES) -> str:
-    """sha256 of every source file of ``packages``, the URDFs they ship, and the versions
-    of Python and of :data:`DEPENDENCIES` (absent ones count as absent).
+    """sha256 of every source file of ``packages``, the URDFs they ship, the versions
+    of Python and of :data:`DEPENDENCIES` (absent ones count as absent) and the default
+    backend (:func:`robot.backends.default_backend`).
 
     Parameters
     ----------
@@ -137,6 +138,8 @@ def code_fingerprint(root: Path = ROOT, packages=PACKAGES) -> str:
                 h.update(str(path.relative_to(root)).encode())
                 h.update(path.read_bytes())
     h.update(f"{sys.version}|{platform.machine()}".encode())
+    from .backends import default_backend     # what backend=None means on this machine
+    h.update(f"default backend={default_backend()}".encode())
     for dep in DEPENDENCIES:
         try:
             version = metadata.version(dep)

@@ -66,7 +66,7 @@ def resolve_plant(controller, plant, hold) -> Dynamics:
         plant = make_dynamics(controller.model, plant)
     elif isinstance(plant, ArmModel):
         kind = controller.dynamics.name          # a custom Dynamics may have another name
-        plant = make_dynamics(plant, kind if kind in BACKENDS else "generated")
+        plant = make_dynamics(plant, kind if kind in BACKENDS else None)
     elif not isinstance(plant, Dynamics):
         raise TypeError(f"plant must be None, a backend name, an ArmModel or a robot.Dynamics "
                         f"object, got {type(plant).__name__}")

@@ -95,7 +95,7 @@ class LastState:
         return self.dyn.mass_matrix(th)
 
 
-def arm_system(model: ArmModel, backend="generated") -> NumericSystem:
+def arm_system(model: ArmModel, backend=None) -> NumericSystem:
     """The arm as a :class:`theory.NumericSystem` (n = N joints, m = 3, l = 2), with A, B and
     the kinematics from ``backend`` (a backend name or a :class:`~robot.backends.Dynamics`);
     one forward pass and one A, B per state however many of its terms are asked for.

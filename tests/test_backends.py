@@ -147,3 +147,27 @@ def test_generated_kinematics_equal_the_numpy_pass(compiler, n):
         other = dth + 0.5
         np.testing.assert_allclose(kinematics.h1(arm, th, other, f),
                                    kinematics.h1(arm, th, other, ref), atol=1e-12)
+
+
+def test_the_default_backend_is_llvm_where_it_loads_and_python_where_not(monkeypatch):
+    import sys
+
+    from robot import backends
+    monkeypatch.delenv("ZH_BACKEND", raising=False)
+    if backends.llvm_available():
+        assert backends.default_backend() == "llvm"
+        ctrl = VelocityAccelerationController(MODEL)
+        assert ctrl.dynamics.name == "llvm" and ctrl.dynamics.quiet
+    # without symengine: the pure-Python program, and a run that gives the same numbers
+    monkeypatch.setattr(backends, "_LLVM", None)
+    monkeypatch.setitem(sys.modules, "symengine", None)
+    assert backends.default_backend() == "generated"
+    assert VelocityAccelerationController(MODEL).dynamics.name == "generated"
+    monkeypatch.setattr(backends, "_LLVM", None)
+    monkeypatch.delitem(sys.modules, "symengine")
+    # the environment overrides the choice, and a wrong name is named
+    monkeypatch.setenv("ZH_BACKEND", "numpy")
+    assert VelocityAccelerationController(MODEL).dynamics.name == "numpy"
+    monkeypatch.setenv("ZH_BACKEND", "fortran")
+    with pytest.raises(ValueError, match="ZH_BACKEND must be one of"):
+        backends.default_backend()

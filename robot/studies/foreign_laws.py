@@ -44,7 +44,7 @@ __all__ = ["joint_space_system", "mr_computed_torque", "MRTheorem31", "mr_theore
            "PIDTarget", "mr_pid_theorem31", "mr_pid_run"]
 
 
-def joint_space_system(model: ArmModel, backend="generated") -> NumericSystem:
+def joint_space_system(model: ArmModel, backend=None) -> NumericSystem:
     """The arm as a system (3.1) with the joint angles as output: x = θ, u = Q, y = θ, l = 2
     (f̃ = −A⁻¹B, P = A⁻¹, g = θ, J = 1, φ = 0).
 
