@@ -1,9 +1,11 @@
 """Per-call times of the robot's kinematics and dynamics, and the paper scenario's wall time.
 
 Run: python benchmarks/bench_robot.py [--main-command]   (prints numbers; nothing is asserted)
-``--main-command`` also times ``python -m paper_figures`` serial and uncached against the
-default (parallel, empty cache) and a rerun (cache warm), in the same invocation, and
-prints the ratios (the machine's speed varies 2–2.5× between days; ratios do not).
+``--main-command`` also times ``python -m paper_figures`` with ``--no-cache`` (default jobs),
+with an empty cache, warm, and serial and uncached, beside the time of importing the three
+packages (``python -c "import theory, robot, paper_figures"``) measured in the same
+invocation (the machine's speed varies 2–2.5× between days; ratios do not). Each time is
+printed against its target, and a missed target with what dominates it.
 Pinocchio's times for the same robot (from the exported URDF) are printed when it is
 installed, and the scenario's wall time is compared with the loop a Pinocchio user would
 write (benchmarks/plain_pinocchio.py), median and spread of interleaved rounds. "cold" is
@@ -19,7 +21,7 @@ import numpy as np
 
 from robot import dynamics as d
 from robot import kinematics as k
-from robot.codegen import compiled_dynamics, compiled_kinematics
+from robot.codegen import compiled_dynamics, compiled_forward, compiled_kinematics
 from robot.controller import VelocityAccelerationController
 from robot.model import paper_robot
 from robot.simulate import simulate
@@ -38,11 +40,12 @@ def main():
     th, dth, Q = np.random.default_rng(0).normal(size=(3, 6))
     # cold first: nothing generated yet in this process (the controller triggers it)
     t0 = time.perf_counter()
-    ctrl = VelocityAccelerationController(m)
+    ctrl = VelocityAccelerationController(m, backend="generated")      # pure Python
     r = simulate(ctrl, 10.0, hold="torque")
     cold = time.perf_counter() - t0
     gen = compiled_dynamics(m)
     kin = compiled_kinematics(m)
+    aba = compiled_forward(m)
     warm = np.inf
     for _ in range(3):                 # best of three: the machine's noise is ±0.1 s
         t0 = time.perf_counter()
@@ -57,7 +60,8 @@ def main():
              + k.jacobian(m, th, f)[:, 0]),
             ("frames, J, h1, generated", lambda: kin.frames(th, dth)),
             ("A and B, generated code", lambda: gen.mass_and_bias(th, dth)),
-            ("forward dynamics, generated", lambda: gen.forward_dynamics(th, dth, Q))]
+            ("forward dynamics, generated", lambda: gen.forward_dynamics(th, dth, Q)),
+            ("forward dynamics, generated ABA", lambda: aba.forward_dynamics_unchecked(th, dth, Q))]
     pin_times = {}
     try:
         import pinocchio as pin
@@ -71,6 +75,7 @@ def main():
                      "B (bias forces, RNEA)": lambda: pin.rnea(red, data, th, dth, 0 * dth),
                      "forward dynamics": lambda: pin.aba(red, data, th, dth, Q)}
         pin_times["forward dynamics, generated"] = pin_times["forward dynamics"]
+        pin_times["forward dynamics, generated ABA"] = pin_times["forward dynamics"]
     except ImportError:
         pass
     print(f"{'quantity':30s} {'this package [µs]':>18s} {'Pinocchio [µs]':>16s}")
@@ -82,9 +87,10 @@ def main():
     s = r.settings
     print(f"paper scenario, 10 s simulated, Q held, {s.method} rtol = atol = {s.rtol:g}, "
           f"first step {s.first_step} s:")
-    print(f"  cold {cold:6.2f} s wall (generation included), warm (best of 3) {warm:6.2f} s wall, "
-          f"{r.nfev} dynamics evaluations, reached t = {r.t[-1]:g} s ({r.status})")
-    try:                               # the optional compiled extra: pip install -e ".[fast]"
+    print(f"  pure Python: cold {cold:6.2f} s wall (generation included), warm (best of 3) "
+          f"{warm:6.2f} s wall, {r.nfev} dynamics evaluations, reached t = {r.t[-1]:g} s "
+          f"({r.status})")
+    try:                               # the default backend where symengine's LLVM loads
         t0 = time.perf_counter()
         fast_ctrl = VelocityAccelerationController(m, backend="llvm")
         r = simulate(fast_ctrl, 10.0, hold="torque")
@@ -141,7 +147,7 @@ def loop_table(m, with_pinocchio, repeats=7):
     ref = np.median(times["plain"]) if "plain" in times else np.nan
     labels = {"plain": "the plain Pinocchio loop (reference)",
               "generated": "the package, generated pure-Python code",
-              "llvm": "the package, optional LLVM extra",
+              "llvm": "the package, LLVM (the default backend)",
               "pinocchio": "the package's loop on its Pinocchio backend"}
     print(f"\npaper scenario, 10 s, Q held, T = 0.05 s ({repeats} interleaved rounds):\n"
           f"  {'implementation':46s} {'median [s]':>10s} {'spread [s]':>15s} "
@@ -152,6 +158,12 @@ def loop_table(m, with_pinocchio, repeats=7):
         med = np.median(ts)
         print(f"  {labels[name]:46s} {med:10.3f} {min(ts):7.3f}–{max(ts):<7.3f} "
               f"{med / ref:6.2f}× {nfev:12d} {err:15.6f}")
+    targets = {"llvm": 1.0, "generated": 3.5}
+    for name, goal in targets.items():
+        if name in times and ref == ref:
+            ratio = np.median(times[name]) / ref
+            print(f"  target for {name}: ≤ {goal:g}× the plain loop: "
+                  + ("met" if ratio <= goal else f"missed ({ratio:.2f}×)"))
     if "generated" in times:
         # what dominates the pure-Python run, measured here: the plant's forward dynamics
         # (A and B built and solved at every evaluation; pin.aba builds no A)
@@ -175,17 +187,30 @@ def _timed(args, env=None):
 
 
 def main_command():
-    """python -m paper_figures: serial uncached, default (parallel) with an empty cache, and
-    a rerun, in one invocation."""
+    """python -m paper_figures, in fresh processes of one invocation: the packages' import
+    (the baseline every run pays), --no-cache with the default jobs, an empty cache, the
+    rerun with the cache warm, and serial uncached; each against its target."""
     import tempfile
+    t0 = time.perf_counter()
+    subprocess.run([sys.executable, "-c", "import theory, robot, paper_figures"], check=True)
+    imports = time.perf_counter() - t0
     with tempfile.TemporaryDirectory() as tmp:
-        serial = _timed(["--out", f"{tmp}/s", "--jobs", "1", "--no-cache"])
+        no_cache = _timed(["--out", f"{tmp}/n", "--no-cache"])
         fresh = _timed(["--out", f"{tmp}/p", "--cache-dir", f"{tmp}/cache"])
         rerun = _timed(["--out", f"{tmp}/p", "--cache-dir", f"{tmp}/cache"])
+        serial = _timed(["--out", f"{tmp}/s", "--jobs", "1", "--no-cache"])
+
+    def verdict(t, goal):
+        return "met" if t <= goal else "missed"
     print(f"\npython -m paper_figures (wall, fresh processes):\n"
-          f"  serial, no cache          {serial:6.1f} s\n"
-          f"  parallel, empty cache     {fresh:6.1f} s  ({fresh / serial:.0%} of serial)\n"
-          f"  rerun, cache warm         {rerun:6.1f} s  ({rerun / serial:.0%} of serial)")
+          f"  import theory, robot, paper_figures  {imports:6.2f} s  (baseline)\n"
+          f"  --no-cache, default jobs             {no_cache:6.1f} s  target ≤ 20 s: "
+          f"{verdict(no_cache, 20)}\n"
+          f"  empty cache, default jobs            {fresh:6.1f} s\n"
+          f"  rerun, cache warm                    {rerun:6.2f} s  target ≤ 3 s: "
+          f"{verdict(rerun, 3)} ({rerun - imports:.2f} s beyond the import)\n"
+          f"  serial, no cache                     {serial:6.1f} s  (the parallel run is "
+          f"{no_cache / serial:.0%} of it)")
 
 
 if __name__ == "__main__":

@@ -192,18 +192,24 @@ def compute_studies(t_final=10.0, convergence_periods=CONVERGENCE_PERIODS, pairs
 MR6_T, MR6_OFFSET = 2.0, 0.05
 
 
-def mr_six_joint_study() -> dict:
+def mr_six_joint_study(model=None, t_final=MR6_T) -> dict:
     """Theorem 3.1 against Modern Robotics' ``ComputedTorque`` (``ddthetalistd = 0``,
     ``Ki = 0``) on the paper's six-joint arm in its screw-axis form, confirmed by LSODA, and
     the same function given θ̈_d on that target.
+
+    Parameters
+    ----------
+    model : robot.model.ArmModel, optional
+        The arm (default :func:`robot.model.paper_robot`); it starts at rest at θ0 (the
+        paper's for six joints, else zero).
+    t_final : float
+        The horizon (s).
 
     Returns
     -------
     dict
         ``{"status": "missing"}`` without ``modern_robotics`` (the ``studies`` extra);
-        else ``status``, ``relative_deviation`` (of the error from g(x0) − y0, construction),
-        ``confirmed`` (the separate solve's deviation / ‖e0‖), ``tracking_gap`` (max over t
-        of | ‖e(t)‖ − ‖e0‖(2e^−t − e^−2t) | / ‖e0‖ with θ̈_d) and ``seconds``.
+        else :func:`mr_six_joint_record` of the run and ``seconds``.
     """
     import importlib.util
     import time
@@ -213,15 +219,40 @@ def mr_six_joint_study() -> dict:
     if importlib.util.find_spec("modern_robotics") is None:
         return {"status": "missing"}
     t0 = time.perf_counter()
-    offset = np.full(6, MR6_OFFSET)
-    r = mr_theorem31(paper_robot(), THETA0, offset, MR6_T)
-    e0 = float(np.linalg.norm(offset))
-    w = r.confirmation.with_feedforward
+    model = model or paper_robot()
+    theta0 = THETA0 if model.dof == len(THETA0) else np.zeros(model.dof)
+    offset = np.full(model.dof, MR6_OFFSET)
+    r = mr_theorem31(model, theta0, offset, t_final)
+    return dict(mr_six_joint_record(r, float(np.linalg.norm(offset))),
+                seconds=time.perf_counter() - t0)
+
+
+def mr_six_joint_record(r, e0) -> dict:
+    """The plain data of a :func:`robot.studies.foreign_laws.mr_theorem31` result.
+
+    Parameters
+    ----------
+    r : MRTheorem31
+        The construction and its confirmation.
+    e0 : float
+        ‖g(x0) − y0‖.
+
+    Returns
+    -------
+    dict
+        ``status``; ``confirmed``: max_t ‖e(t) − (g(x0) − y0)‖ / ‖e0‖ in the separate
+        LSODA solve of the law without θ̈_d fed the built target (the claim's value);
+        ``relative_deviation``: the same in the construction itself (an identity up to
+        the solver's rounding); ``tracking_gap``: max_t | ‖e(t)‖ − ‖e0‖(2e^−t − e^−2t) | /
+        ‖e0‖ in the solve of the law given θ̈_d.
+    """
+    c = r.confirmation
+    without, w = c.without_feedforward, c.with_feedforward
+    stays = np.linalg.norm(without.error - c.expected_error, axis=-1).max() / e0
     gap = np.abs(w.error_norm - e0 * (2 * np.exp(-w.t) - np.exp(-2 * w.t))).max() / e0
     return {"status": r.counterexample.status,
             "relative_deviation": float(r.counterexample.relative_deviation),
-            "confirmed": float(r.confirmation.max_deviation / e0),
-            "tracking_gap": float(gap), "seconds": time.perf_counter() - t0}
+            "confirmed": float(stays), "tracking_gap": float(gap)}
 
 
 def _delay_run(case, ctrl):

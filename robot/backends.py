@@ -45,7 +45,12 @@ BACKENDS = ("generated", "llvm", "numpy", "pinocchio")
 
 
 def llvm_available() -> bool:
-    """Whether symengine loads and its LLVM backend compiles (checked once per process)."""
+    """Whether symengine loads and its LLVM backend compiles (checked once per process).
+
+    Returns
+    -------
+    bool
+    """
     global _LLVM
     if _LLVM is None:
         try:

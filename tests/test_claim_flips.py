@@ -532,6 +532,78 @@ def test_no_onset_starts_in_the_dead_zone_once_the_dead_zone_is_gone():
     assert b.exceeding().sum() >= 1 and m.value == 0.0, m
 
 
+# --- Theorem 3.1 on Modern Robotics' law: the separate solves with the laws swapped --------
+
+def test_the_modern_robotics_claims_flip_when_the_solves_swap_laws():
+    """The six-joint study's measure on a two-joint arm over 0.5 s (the same code, seconds
+    instead of minutes): fed the law given θ̈_d where the law without it belongs, the error
+    no longer stays at e0; fed the law without θ̈_d where the θ̈_d law belongs, the error no
+    longer follows ‖e0‖(2e^−t − e^−2t)."""
+    import dataclasses
+
+    pytest.importorskip("modern_robotics")
+    from paper_figures.beyond import mr_six_joint_record
+    from robot.model import random_arm
+    from robot.studies.foreign_laws import mr_theorem31
+    model = random_arm(2, seed=4)
+    offset = np.full(2, 0.05)
+    r = mr_theorem31(model, np.zeros(2), offset, 0.5)
+    e0 = float(np.linalg.norm(offset))
+
+    def verdicts(run):
+        rec = dict(mr_six_joint_record(run, e0))
+        res = SimpleNamespace(studies={"mr_six_joint": rec})
+        return [_verdict(k, res) for k in ("mr6_theorem31", "mr6_feedforward")]
+    assert verdicts(r) == ["holds", "holds"]
+    c = r.confirmation
+    swapped = dataclasses.replace(r, confirmation=dataclasses.replace(
+        c, without_feedforward=c.with_feedforward, with_feedforward=c.without_feedforward))
+    assert verdicts(swapped) == ["does not hold", "does not hold"]
+
+
+# --- the remedy study: a shorter period in place of the study's 0.05 s ---------------------
+
+@pytest.fixture(scope="module")
+def remedy_rows():
+    """Rows of the remedy study (robot.studies.remedies.remedy_run), θ̈ held for speed
+    where the claim allows: null-space damping k = 2 at T = 0.05 and 0.01 s, and the pair
+    of the study that gives the claim (k = 2 + the drift-cancelling dead zone, Q held) with
+    its θ̈-held run at T = 0.05 and 0.01 s."""
+    from robot.studies.remedies import remedy_list, remedy_run
+    ctrl = VelocityAccelerationController(MODEL)
+    by = {r.name: r for r in remedy_list()}
+    k2 = by["null-space damping k = 2"]
+    pair = by["null-space damping k = 2 + dead zone cancels the drift"]
+    return {"k2": remedy_run(ctrl, k2, "acceleration"),
+            "k2_short": remedy_run(ctrl, k2, "acceleration", period=0.01),
+            "pair_q": remedy_run(ctrl, pair, "torque"),
+            "pair_a": remedy_run(ctrl, pair, "acceleration"),
+            "pair_a_short": remedy_run(ctrl, pair, "acceleration", period=0.01)}
+
+
+def test_a_remedy_claim_flips_with_a_shorter_period(remedy_rows):
+    key = "null_space_damping_k_2_acceleration"
+
+    def verdict(row):
+        return _verdict(f"remedy_{key}", SimpleNamespace(studies={"remedies": {key: row}}))
+    assert verdict(remedy_rows["k2"]) == "does not hold"           # 0.13 at T = 0.05 s
+    assert verdict(remedy_rows["k2_short"]) == "holds"             # below 0.1 at 0.01 s
+
+
+def test_the_pair_count_moves_by_the_runs_made_to_hold(remedy_rows):
+    """The count reads only the pair rows: 1 with the study's pair in both holds (Q held
+    gives the claim, θ̈ held does not), 2 once the θ̈-held run has T = 0.01 s, 0 with only
+    the θ̈-held run at 0.05 s; the single remedy's row never counts."""
+    claim = BY_ID["remedy_pairs_count"]
+
+    def count(*names):
+        rows = {f"{n}_{remedy_rows[n]['hold']}_{i}": remedy_rows[n] for i, n in enumerate(names)}
+        return claim.evaluate(SimpleNamespace(studies={"remedies": rows})).value
+    assert count("pair_q", "pair_a", "k2_short") == 1
+    assert count("pair_q", "pair_a_short", "k2_short") == 2
+    assert count("pair_a") == 0
+
+
 # --- the registry: every family is here or named below -------------------------------------
 
 FLIPPED = {"_theorem31_deviation", "_theorem32_infimum", "_robot_theorem32",
@@ -540,9 +612,10 @@ FLIPPED = {"_theorem31_deviation", "_theorem32_infimum", "_robot_theorem32",
            "_dense_max", "_long_end", "_feedforward_decay", "_critical_period", "_steady_lag",
            "_prediction_gap", "_switch_time_gap", "_choice_gap", "_choice_end", "_joint_speed",
            "_mass", "_imperfection", "_delay_tc", "_payload_scale", "_measure", "_recon",
-           "_arm", "_order", "_budget_closure", "_budget_start_in_dead_zone"}
+           "_arm", "_order", "_budget_closure", "_budget_start_in_dead_zone", "_mr6",
+           "_remedy", "_pair_count"}
 #: families without a flip test yet (issue 22 stays open for them)
-NOT_YET = {"_budget_share", "_remedy", "_pair_count", "_mr6"}
+NOT_YET = {"_budget_share"}
 
 
 def test_every_claim_family_is_flipped_here_or_named_as_not_yet():

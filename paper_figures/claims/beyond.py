@@ -192,7 +192,9 @@ def _mr6(results, key):
     if rec["status"] != "ok":
         return None, f"the construction stopped ({rec['status']})"
     return rec[key], (f"over {MR6_T:g} s, y0 = θ0 + {MR6_OFFSET:g} rad on every joint; "
-                      f"LSODA confirms to {rec['confirmed']:.2g} of ‖e0‖; with θ̈_d the error "
+                      f"in the construction itself (DOP853) the error stays to "
+                      f"{rec['relative_deviation']:.2g} of ‖e0‖; in LSODA solves fed the built "
+                      f"target, to {rec['confirmed']:.2g} without θ̈_d, and with θ̈_d it "
                       f"follows ‖e0‖(2e^−t − e^−2t) to {rec['tracking_gap']:.2g} of ‖e0‖")
 
 
@@ -336,9 +338,13 @@ def claims():
                      group="all"))
     reading = {"law": "Modern Robotics' ComputedTorque, ddthetalistd = 0, Ki = 0",
                "arm": "paper_robot() in screw-axis form (6 joints)"}
+    # the value is the separate solve's (the construction's is an identity up to rounding);
+    # LSODA at rtol = atol = 1e-10 over 2 s sees about 1e-7 of ‖e0‖, the law given θ̈_d
+    # leaves e0 by 0.75 of it: 1e-6, as for the θ̈_d claim, lies between the two
     out.append(Claim("mr6_theorem31", "the error stays at g(x0) − y0", "Theorem 3.1",
-                     "max |e(t) − (g(x0) − y0)| / ‖g(x0) − y0‖",
-                     partial(_mr6, key="relative_deviation"), rule="below", threshold=1e-8,
+                     "max |e(t) − (g(x0) − y0)| / ‖g(x0) − y0‖ in a separate LSODA solve of "
+                     "the law fed the built target",
+                     partial(_mr6, key="confirmed"), rule="below", threshold=1e-6,
                      reading=reading, fmt=".2g", group="all"))
     out.append(Claim("mr6_feedforward", "adding y*^(l) tracks the same target", "Theorem 3.3",
                      "max |‖e(t)‖ − ‖e0‖(2e^−t − e^−2t)| / ‖e0‖, the same function given θ̈_d",
