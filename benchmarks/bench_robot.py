@@ -202,6 +202,10 @@ def main_command():
 
     def verdict(t, goal):
         return "met" if t <= goal else "missed"
+    # what dominates: the main command's runs one by one in a fresh process (figures,
+    # budgets and the animation, which wait on these runs, are left out)
+    jobs = subprocess.run([sys.executable, "-c", _JOB_TIMES], check=True, capture_output=True,
+                          text=True).stdout.strip().splitlines()
     print(f"\npython -m paper_figures (wall, fresh processes):\n"
           f"  import theory, robot, paper_figures  {imports:6.2f} s  (baseline)\n"
           f"  --no-cache, default jobs             {no_cache:6.1f} s  target ≤ 20 s: "
@@ -211,6 +215,27 @@ def main_command():
           f"{verdict(rerun, 3)} ({rerun - imports:.2f} s beyond the import)\n"
           f"  serial, no cache                     {serial:6.1f} s  (the parallel run is "
           f"{no_cache / serial:.0%} of it)")
+    print("  its runs one by one, longest first (seconds, code generation included where a "
+          "run is the first of its arm):")
+    for line in jobs[:8]:
+        print("    " + line)
+
+
+#: times each run of the main command in one fresh process, longest first
+_JOB_TIMES = """
+import time
+from paper_figures import robot_runs, theory_figures
+jobs = robot_runs.jobs(10.0) + theory_figures.jobs(False)
+rows = []
+for job in jobs:
+    t0 = time.perf_counter()
+    job.func(*job.args, **job.kwargs)
+    rows.append((time.perf_counter() - t0, job.name))
+total = sum(t for t, _ in rows)
+for t, name in sorted(rows, reverse=True):
+    print(f"{name:40s} {t:6.2f}  {t / total:4.0%}")
+print(f"{'all ' + str(len(rows)) + ' runs':40s} {total:6.2f}")
+"""
 
 
 if __name__ == "__main__":
