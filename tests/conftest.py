@@ -30,6 +30,13 @@ def pytest_collection_modifyitems(config, items):
     for item in items:
         name = item.module.__name__.rsplit(".", 1)[-1]
         item.add_marker(pytest.mark.xdist_group("course" if name in COURSE_FILES else name))
+        # the course's notebook runs and site builds take minutes: not in the quick set
+        if SLOW_FIXTURES & set(getattr(item, "fixturenames", ())):
+            item.add_marker(pytest.mark.slow)
+
+
+#: fixtures that run every course notebook (``executed``) or build the sites on them
+SLOW_FIXTURES = {"executed", "sites"}
 
 
 @pytest.fixture(scope="session")

@@ -137,6 +137,7 @@ def test_build_command_writes_both_versions_with_the_checks(tmp_path):
             assert _read(p).metadata["course_version"] == version
 
 
+@pytest.mark.slow
 def test_a_built_version_runs_from_its_own_folder(tmp_path, monkeypatch):
     """The build's folder is self-contained: its copy of checks.py imports, and the claims
     against the registry find it through the package (not next to the notebooks)."""

@@ -73,6 +73,7 @@ def _dark(img):
     return int((img[SCENE].max(axis=2) < 90).sum())
 
 
+@pytest.mark.slow
 def test_replay_in_chromium_offline_draws_and_scrubs(page, tmp_path):
     with _browser() as b:
         b.open(page.as_uri(), settle=5.0)
