@@ -70,8 +70,8 @@ def default_backend() -> str:
     ``"generated"`` (pure Python). ``ZH_BACKEND=generated`` (or another name of
     :data:`BACKENDS`) in the environment overrides it.
 
-    The two give the same verdict on every claim of the registry, and its values to about
-    1e-9, except in runs that lose tracking, where rounding grows (measured:
+    The two give the same verdict on every claim of the registry, and its values to 3e-7
+    relative or better, except in runs that lose tracking, where rounding grows (measured:
     ``docs/performance.md``); ``claims.json`` is computed with ``"llvm"``.
 
     Returns
