@@ -158,7 +158,7 @@ def test_the_default_backend_is_llvm_where_it_loads_and_python_where_not(monkeyp
         assert backends.default_backend() == "llvm"
         ctrl = VelocityAccelerationController(MODEL)
         assert ctrl.dynamics.name == "llvm" and ctrl.dynamics.quiet
-    # without symengine: the pure-Python program, and a run that gives the same numbers
+    # without symengine: the pure-Python program
     monkeypatch.setattr(backends, "_LLVM", None)
     monkeypatch.setitem(sys.modules, "symengine", None)
     assert backends.default_backend() == "generated"
