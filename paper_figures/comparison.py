@@ -160,7 +160,7 @@ def plot(data, axes=None, title="The paper's law and its alternatives (Q held, T
     title : str
         The upper panel's title.
     bound : float
-        Fig. 2's bound on ‖p* − p‖ (m), drawn as a line.
+        The package's Fig. 2 bound on ‖p* − p‖ (m), drawn as a line.
 
     Returns
     -------

@@ -4,8 +4,8 @@ flips its verdict through the real measure; for a family whose rule is "new resu
 value moves as the change says it must. A perturbed run that stops is no flip: every
 perturbation here runs to its end.
 
-``FLIPPED`` lists the families shown here; the registry check at the end lists every other
-family by name, so a new family has to be placed in one list or the other."""
+``FLIPPED`` lists the families shown here; the registry check at the end requires it to be
+every family of the registry, so a new family needs its flip test before it lands."""
 from functools import partial
 from types import SimpleNamespace
 
@@ -532,6 +532,29 @@ def test_no_onset_starts_in_the_dead_zone_once_the_dead_zone_is_gone():
     assert b.exceeding().sum() >= 1 and m.value == 0.0, m
 
 
+def test_the_gripper_terms_cancel_once_every_onset_starts_at_rest(q_held):
+    """The shares of (4.6)'s terms over the periods in which d_a rises through 0.1 (rule:
+    new result). With the paper's D_s the law and hold terms leave a net share of about
+    −0.06. With D_s = 0.0055, just above the claim level's D = 0.1²/2 = 0.005, every such
+    period starts with d_a < 0.1, so in the dead zone: φ̇ is held at 0 for the whole period,
+    the hold term is minus the law term, and the arm's three terms carry all of ΔD."""
+    import dataclasses
+
+    from robot.studies.mechanism import TERMS, direction_budget
+
+    def shares(ctrl, run=None):
+        run = simulate(ctrl, 10.0) if run is None else run
+        res = SimpleNamespace(robot=SimpleNamespace(
+            budgets={"torque": direction_budget(ctrl, run)}))
+        return {term: BY_ID[f"budget_{term}_torque"].evaluate(res).value for term in TERMS}
+    paper = shares(CTRL, q_held)
+    rest = shares(dataclasses.replace(CTRL, D_s=0.0055))
+    assert abs(paper["law"] + paper["hold"]) > 0.02, paper
+    assert abs(rest["law"] + rest["hold"]) < 1e-6, rest
+    assert abs(rest["hold"]) > 0.5                     # the terms are there; they cancel
+    assert abs(rest["target"] + rest["task"] + rest["null"] - 1.0) < 1e-6, rest
+
+
 # --- Theorem 3.1 on Modern Robotics' law: the separate solves with the laws swapped --------
 
 def test_the_modern_robotics_claims_flip_when_the_solves_swap_laws():
@@ -613,14 +636,11 @@ FLIPPED = {"_theorem31_deviation", "_theorem32_infimum", "_robot_theorem32",
            "_prediction_gap", "_switch_time_gap", "_choice_gap", "_choice_end", "_joint_speed",
            "_mass", "_imperfection", "_delay_tc", "_payload_scale", "_measure", "_recon",
            "_arm", "_order", "_budget_closure", "_budget_start_in_dead_zone", "_mr6",
-           "_remedy", "_pair_count"}
-#: families without a flip test yet (issue 22 stays open for them)
-NOT_YET = {"_budget_share"}
+           "_remedy", "_pair_count", "_budget_share"}
 
 
-def test_every_claim_family_is_flipped_here_or_named_as_not_yet():
+def test_every_claim_family_is_flipped_here():
+    """A new measure function is a new family: it fails here until a flip test is added."""
     families = {_family(c) for c in CLAIMS}
-    assert FLIPPED <= families, FLIPPED - families
-    assert not FLIPPED & NOT_YET
-    assert families == FLIPPED | NOT_YET, (families - FLIPPED - NOT_YET,
-                                           (FLIPPED | NOT_YET) - families)
+    assert families == FLIPPED, ("without a flip test", families - FLIPPED,
+                                 "listed but not in the registry", FLIPPED - families)

@@ -12,7 +12,7 @@ one-period delay (:class:`robot.studies.imperfect.Delayed`) runs on the paper's 
 * ``resolved_rate``, ``joint_space``, ``mid_feedforward``: laws (c), (d) and (e) of
   :mod:`robot.studies.alternatives`.
 
-Each run is judged by two rules side by side: the **absolute** one, Fig. 2's bound (the
+Each run is judged by two rules side by side: the **absolute** one, the package's Fig. 2 bound (the
 worst ‖p* − p‖ over the last 2 s below :data:`robot.paper.APPROACH_BOUND`), and the
 **relative** one of the degradation study (that error at most
 :data:`~robot.studies.degradation.LOSS_FACTOR` times the same law's nominal run). A run
