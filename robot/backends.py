@@ -181,7 +181,7 @@ class Dynamics(Protocol):
             θ̈.
         """
 
-    def frames(self, theta, dtheta=None) -> kinematics.Frames:
+    def frames(self, theta, dtheta=None, phi=None) -> kinematics.Frames:
         """The forward pass at θ: every joint's frame and p.
 
         Parameters
@@ -191,6 +191,9 @@ class Dynamics(Protocol):
         dtheta : array (N,), optional
             The speeds :meth:`h1` will be asked for (a generated backend computes J and h1
             in the same call).
+        phi : array (m,), optional
+            The gripper angles :meth:`pointing` will be asked for (a generated backend
+            computes n and its derivatives in the same call; the others ignore it).
 
         Returns
         -------
@@ -284,7 +287,7 @@ class _Base(Dynamics):
         return np.linalg.solve(A, Q - B)
 
     # the kinematics the controller needs (the package's own for every backend)
-    def frames(self, theta, dtheta=None):
+    def frames(self, theta, dtheta=None, phi=None):
         return kinematics.forward(self.model, theta)
 
     def jacobian(self, theta, frames=None):
@@ -329,9 +332,10 @@ class GeneratedDynamics(_Base):
         """The generated kinematics (:func:`robot.codegen.compiled_kinematics`)."""
         return compiled_kinematics(self.model, self._compiler)
 
-    def frames(self, theta, dtheta=None):
-        """Frames, J and h1 (at ``dtheta``, default 0) from one call of the generated
-        kinematics (:func:`robot.codegen.compiled_kinematics`).
+    def frames(self, theta, dtheta=None, phi=None):
+        """Frames, J and h1 (at ``dtheta``, default 0) and, given φ, the gripper's n with
+        its derivatives, from one call of the generated kinematics
+        (:func:`robot.codegen.compiled_kinematics`).
 
         Parameters
         ----------
@@ -339,15 +343,24 @@ class GeneratedDynamics(_Base):
             Joint angles θ (rad).
         dtheta : array (N,), optional
             Joint speeds (default 0).
+        phi : array (m,), optional
+            Gripper angles φ (rad).
 
         Returns
         -------
         Frames
-            With J and h1 attached.
+            With J and h1 attached, and n, ∂n/∂θ, ∂n/∂φ given φ.
         """
         theta = self._vector("theta", theta)
         dtheta = self._zeros if dtheta is None else np.asarray(dtheta, dtype=float)
-        return self.kinematics_code.frames(theta, dtheta)
+        if phi is not None:
+            phi = kinematics.check_gripper_angles(self.model, phi)
+        return self.kinematics_code.frames(theta, dtheta, phi)
+
+    def pointing(self, theta, phi, frames=None):
+        if frames is not None and frames.n is not None and (frames.phi == phi).all():
+            return frames.n, frames.dn_dtheta, frames.dn_dphi
+        return kinematics.pointing(self.model, theta, phi, frames)
 
     def __reduce__(self):          # the generated code is rebuilt (and cached) on arrival
         return (GeneratedDynamics, (self.model, "python" if self.name == "generated" else "llvm"))
@@ -396,7 +409,7 @@ class PinocchioDynamics(_Base):
         self._axes = [np.asarray(j.axis, dtype=float) for j in model.joints]
         self._zeros = np.zeros(model.dof)
 
-    def frames(self, theta, dtheta=None):
+    def frames(self, theta, dtheta=None, phi=None):
         """Frames, p, J and h1 from Pinocchio (forward kinematics, the frame Jacobian at p
         and p's classical acceleration at θ̈ = 0): the whole loop on Pinocchio.
 
@@ -406,6 +419,8 @@ class PinocchioDynamics(_Base):
             Joint angles θ (rad).
         dtheta : array (N,), optional
             Joint speeds (default 0).
+        phi : array (m,), optional
+            Ignored (n is the package's own, :meth:`pointing`).
 
         Returns
         -------

@@ -114,7 +114,8 @@ def simulate_continuous(controller: VelocityAccelerationController, t_final=T_FI
         def rhs(t, y):
             th, dth, ph = y[:N], y[N:2 * N], y[2 * N:]
             try:
-                dd, J, f, _ = controller.commanded_acceleration(t, th, dth)
+                dd, J, f, _ = controller.commanded_acceleration(
+                    t, th, dth, controller.dynamics.frames(th, dth, ph))
                 dphi = controller.continuous_gripper_rates(t, th, dth, ph, mode, J, f)[0]
             except ControllerSingularity as exc:
                 raise StopIntegration("singular", str(exc)) from exc
@@ -123,7 +124,7 @@ def simulate_continuous(controller: VelocityAccelerationController, t_final=T_FI
 
     def guard(t, y, mode):
         th, dth, ph = y[:N], y[N:2 * N], y[2 * N:]
-        f = controller.dynamics.frames(th, dth)
+        f = controller.dynamics.frames(th, dth, ph)
         J = controller.dynamics.jacobian(th, f)
         D, drift, _ = controller.drift_and_gain(t, th, dth, ph, J, f)
         return _guard(mode, D, drift, controller.D_s)

@@ -15,6 +15,7 @@ its output does (a sensor, a delay, a saturation) is a
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import ClassVar
 
@@ -29,7 +30,7 @@ from .sampling import ControllerWrapper, SampledLaw
 from .targets import PAPER_CIRCLE
 
 __all__ = ["ControllerSingularity", "VelocityAccelerationController", "ControlOutput",
-           "MIN_GAIN", "CONTINUOUS_MODES", "papers_rules"]
+           "MIN_GAIN", "CONTINUOUS_MODES", "papers_rules", "conditioning", "COND_BY_EIGENVALUES"]
 
 #: the modes of the dead-zone rule in continuous time (:meth:`VelocityAccelerationController.
 #: continuous_gripper_rates`)
@@ -37,6 +38,28 @@ CONTINUOUS_MODES = ("active", "sliding", "dead")
 #: ‖(∂n/∂φ)ᵀ n*‖ below which (4.9) is declared singular (n* = ±n with the law active, or a
 #: gimbal configuration of the gripper)
 MIN_GAIN = 1e-9
+#: cond J is read from the eigenvalues of JJᵀ up to this value, the SVD of J above it: the
+#: eigenvalue route costs half the SVD, and its relative error, about ε·cond², stays below
+#: 1e-12 there (measured on random 3×6 Jacobians, tests/test_robot_controller.py)
+COND_BY_EIGENVALUES = 20.0
+
+
+def conditioning(J) -> float:
+    """cond J = σ_max/σ_min, from the eigenvalues λ of JJᵀ (cond J = √(λ_max/λ_min)) while
+    that is below :data:`COND_BY_EIGENVALUES`, else from the SVD (as ``np.linalg.cond``).
+
+    Parameters
+    ----------
+    J : array (3, N)
+
+    Returns
+    -------
+    float
+    """
+    lam = np.linalg.eigvalsh(J @ J.T)
+    if lam[0] > 0 and lam[-1] < COND_BY_EIGENVALUES**2 * lam[0]:
+        return math.sqrt(lam[-1] / lam[0])
+    return float(np.linalg.cond(J))
 
 
 class ControllerSingularity(ValueError):
@@ -149,7 +172,7 @@ class VelocityAccelerationController:
         """
         f = frames or self._dynamics.frames(theta, dtheta)
         J = self._dynamics.jacobian(theta, f)
-        cond = np.linalg.cond(J)
+        cond = conditioning(J)
         if not cond < self.max_cond:
             raise ControllerSingularity(
                 f"J is singular at t = {t:.4f} s (cond J = {cond:.3g} > {self.max_cond:.3g}), "
@@ -206,7 +229,7 @@ class VelocityAccelerationController:
         dd = J.T @ np.linalg.solve(J @ J.T, r)
         return dd, J, f, cond
 
-    def torques(self, t, theta, dtheta, period=None):
+    def torques(self, t, theta, dtheta, period=None, frames=None):
         """Q of (4.4, corrected; docs/errata.md, erratum 3): Q = A(θ) θ̈_cmd + B(θ, θ̇).
 
         A and B come from :attr:`dynamics` (by default the generated code of
@@ -222,13 +245,15 @@ class VelocityAccelerationController:
             Joint speeds θ̇ (rad/s).
         period : float, optional
             As in :meth:`commanded_acceleration`.
+        frames : Frames, optional
+            The forward pass at (θ, θ̇), if already at hand.
 
         Returns
         -------
         (Q, dd, J, frames, cond)
             The torques, then what :meth:`commanded_acceleration` returns.
         """
-        dd, J, f, cond = self.commanded_acceleration(t, theta, dtheta, period=period)
+        dd, J, f, cond = self.commanded_acceleration(t, theta, dtheta, frames, period)
         A, B = self._dynamics.mass_and_bias(theta, dtheta)
         # (4.4): Q = A(θ) J⁺(p̈* + λ1(ṗ* − Jθ̇) + μ1(p* − p) − h1) + B(θ, θ̇)
         return A @ dd + B, dd, J, f, cond
@@ -264,7 +289,7 @@ class VelocityAccelerationController:
         (n_star, dn_star, n, dn_dtheta, dn_dphi, D)
             Arrays (3,), (3,), (3,), (3, N), (3, 3) and the float D = ½‖n* − n‖².
         """
-        f = frames or self._dynamics.frames(theta)
+        f = frames or self._dynamics.frames(theta, dtheta, phi)
         if J is None:
             J = self._dynamics.jacobian(theta, f)
         if n_star is None:
@@ -460,7 +485,9 @@ class VelocityAccelerationController:
         -------
         ControlOutput
         """
-        Q, dd, J, f, cond = self.torques(t, theta, dtheta, period)
+        # one kinematics pass at (θ, θ̇, φ): p, J, h1 and the gripper's n for both laws
+        f = self._dynamics.frames(theta, dtheta, phi)
+        Q, dd, J, f, cond = self.torques(t, theta, dtheta, period, f)
         dphi, D, active = self.gripper_rates(t, theta, dtheta, phi, J, f, n_star, was_active)
         return ControlOutput(Q, dd, dphi, D, active, cond, J, f.p, self.target.jet(t)[0])
 

@@ -50,7 +50,7 @@ def _split(model, x):
 
 def _outputs(controller, t, x):
     th, dth, ph = _split(controller.model, x)
-    f = controller.dynamics.frames(th)
+    f = controller.dynamics.frames(th, dth, ph)
     try:
         D = controller.orientation_terms(t, th, dth, ph, frames=f)[5]
     except ControllerSingularity:       # p = p*: the direction is undefined

@@ -12,6 +12,7 @@ import numpy as np
 from .model import ArmModel, rotation_rpy
 
 __all__ = ["Frames", "forward", "gripper_root", "gripper_frames", "jacobian", "h1", "pointing",
+           "check_gripper_angles",
            "h1_hessian"]
 
 
@@ -45,6 +46,11 @@ class Frames:
     J: np.ndarray | None = None        # ∂p/∂θ, when the pass computed it (generated code)
     h1: np.ndarray | None = None       # J̇θ̇ at ``dtheta``, likewise
     dtheta: np.ndarray | None = None
+    # n(θ, φ), ∂n/∂θ, ∂n/∂φ of (4.3) at ``phi``, when the pass computed them (generated code)
+    phi: np.ndarray | None = None
+    n: np.ndarray | None = None
+    dn_dtheta: np.ndarray | None = None
+    dn_dphi: np.ndarray | None = None
 
 
 def _check(model, theta):
@@ -190,13 +196,30 @@ def h1_hessian(model: ArmModel, theta, dtheta, eps=1e-5) -> np.ndarray:
     return dJ @ dtheta
 
 
-def _gripper_frames(model, R_last, phi, p=None):
-    """Rotation of the last gripper link, the gripper's world axes, and (given p) the
-    world rotations and origins of every gripper link (the joints' xyz offsets honoured)."""
+def check_gripper_angles(model: ArmModel, phi) -> np.ndarray:
+    """φ as a float array, or a ValueError naming ``phi`` and what was expected.
+
+    Parameters
+    ----------
+    model : ArmModel
+    phi : (m,) array
+        The gripper's joint angles φ [rad].
+
+    Returns
+    -------
+    (m,) array
+    """
     phi = np.asarray(phi, dtype=float)
     if phi.shape != (model.gripper_dof,) or not np.all(np.isfinite(phi)):
         raise ValueError(f"phi must be {model.gripper_dof} finite gripper angles, got shape "
                          f"{phi.shape}")
+    return phi
+
+
+def _gripper_frames(model, R_last, phi, p=None):
+    """Rotation of the last gripper link, the gripper's world axes, and (given p) the
+    world rotations and origins of every gripper link (the joints' xyz offsets honoured)."""
+    phi = check_gripper_angles(model, phi)
     Rc, oc = R_last, p
     axes, rots, origins = [], [], []
     for jt, q in zip(model.gripper_joints, phi):

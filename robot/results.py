@@ -200,14 +200,14 @@ class Log:
             The controls computed at t_k (Q, φ̇, θ̈_cmd, p, p*, D, J, …).
         """
         J = out.J
-        Jp = J.T @ np.linalg.solve(J @ J.T, J)
+        task = J.T @ np.linalg.solve(J @ J.T, J @ dtheta)      # J⁺Jθ̇, the part that moves p
         ps = out.p_star
         for key, val in (("t", t), ("theta", theta), ("dtheta", dtheta), ("phi", phi),
                          ("Q", out.Q), ("dphi", out.dphi), ("ddtheta", out.ddtheta),
                          ("p", out.p), ("p_star", ps), ("err", np.linalg.norm(ps - out.p)),
                          ("d_a", np.sqrt(2 * out.D)), ("active", out.active),
                          ("cond_J", out.cond_J),
-                         ("null_speed", np.linalg.norm(dtheta - Jp @ dtheta))):
+                         ("null_speed", np.linalg.norm(dtheta - task))):
             self.rows[key].append(np.array(val, dtype=float) if key != "active" else val)
 
     def result(self, **kw) -> "SimulationResult":

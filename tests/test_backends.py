@@ -149,6 +149,48 @@ def test_generated_kinematics_equal_the_numpy_pass(compiler, n):
                                    kinematics.h1(arm, th, other, ref), atol=1e-12)
 
 
+def _tilted_gripper(arm, seed):
+    """``arm`` with a gripper whose joints have random rpy, axes and offsets, and whose n is
+    not the last link's x axis: every term of the generated gripper has to be right."""
+    from robot.model import Joint
+    rng = np.random.default_rng(seed)
+    grip = tuple(Joint(f"phi{k}", tuple(rng.normal(0, 0.05, 3)), tuple(rng.uniform(-1, 1, 3)),
+                       tuple(a / np.linalg.norm(a)))
+                 for k, a in enumerate(rng.normal(size=(3, 3))))
+    axis = rng.normal(size=3)
+    return dataclasses.replace(arm, gripper_joints=grip,
+                               pointing_axis=tuple(axis / np.linalg.norm(axis)))
+
+
+@pytest.mark.parametrize("compiler", ["python", "llvm"])
+@pytest.mark.parametrize("n", [1, 6, 7])
+def test_the_generated_pass_gives_the_grippers_n_and_its_derivatives(compiler, n):
+    """Given φ, the same generated call gives n(θ, φ), ∂n/∂θ and ∂n/∂φ of
+    robot.kinematics.pointing to rounding; the backend reuses them only for that φ."""
+    from robot import kinematics
+    from robot.backends import GeneratedDynamics
+    from robot.codegen import compiled_kinematics
+    from robot.model import random_arm
+    if compiler == "llvm":
+        pytest.importorskip("symengine")
+    compiled_kinematics(random_arm(n, seed=n), compiler)    # the same arm, another gripper
+    arm = _tilted_gripper(random_arm(n, seed=n), n)
+    code, dyn = compiled_kinematics(arm, compiler), GeneratedDynamics(arm, compiler)
+    rng = np.random.default_rng(n)
+    for _ in range(3):
+        th, dth, phi = rng.uniform(-3, 3, n), rng.normal(0, 2, n), rng.uniform(-3, 3, 3)
+        f = code.frames(th, dth, phi)
+        for got, want in zip((f.n, f.dn_dtheta, f.dn_dphi), kinematics.pointing(arm, th, phi)):
+            np.testing.assert_allclose(got, want, atol=1e-13)
+        other = phi + 0.3
+        g = dyn.frames(th, dth, phi)
+        for got, want in zip(dyn.pointing(th, other, g), kinematics.pointing(arm, th, other)):
+            np.testing.assert_allclose(got, want, atol=1e-13)
+    assert code.frames(th, dth).n is None
+    with pytest.raises(ValueError, match="phi must be 3 finite gripper angles"):
+        dyn.frames(th, dth, [0.0, np.nan, 0.0])
+
+
 def test_the_default_backend_is_llvm_where_it_loads_and_python_where_not(monkeypatch):
     import sys
 

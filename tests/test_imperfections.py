@@ -185,7 +185,8 @@ def test_the_imperfection_table_lists_every_run_with_its_outcome():
 
 def test_raw_differences_lose_the_self_motion_with_q_held_not_with_theta_ddot_held():
     """What the docs say of the differenced θ̇ (noise-free): with Q held the self-motion
-    grows to many times the nominal run's; with θ̈ held p stays within the package's 0.1 m bound for Fig. 2."""
+    grows to many times the nominal run's; with θ̈ held p stays within the package's 0.1 m
+    bound for Fig. 2."""
     nominal = simulate(CTRL, 9.0)
     raw = simulate(Measured(CTRL, JointSensor()), 9.0)
     assert raw.null_speed[-1] > 10 * nominal.null_speed[-1]

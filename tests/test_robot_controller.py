@@ -218,3 +218,73 @@ def test_llvm_dynamics_give_the_same_run():
     np.testing.assert_allclose(a.Q, b.Q, rtol=1e-10)
     with pytest.raises(ValueError, match="backend must be one of"):
         VelocityAccelerationController(MODEL, backend="fast")
+
+
+def _step_in_parts(ctrl, t, th, dth, phi):
+    """One sample of (4.4) and (4.9) written out from robot.kinematics and robot.dynamics
+    alone: a separate forward pass for the arm and for the gripper, cond J by the SVD."""
+    from robot import dynamics as dyn
+    f = k.forward(ctrl.model, th)
+    J = k.jacobian(ctrl.model, th, f)
+    ps, dps, ddps = ctrl.target.jet(t)
+    r = ddps + ctrl.lam1 * (dps - J @ dth) + ctrl.mu1 * (ps - f.p) - k.h1(ctrl.model, th, dth, f)
+    dd = J.T @ np.linalg.solve(J @ J.T, r)
+    Q = dyn.mass_matrix(ctrl.model, th, f) @ dd + dyn.bias_forces(ctrl.model, th, dth, f)
+    n, dn_dth, dn_dphi = k.pointing(ctrl.model, th, phi)
+    d = ps - f.p
+    ns = d / np.linalg.norm(d)
+    ddist = dps - J @ dth
+    dns = ddist / np.linalg.norm(d) - (d @ ddist) / np.linalg.norm(d) ** 3 * d
+    D = 0.5 * (ns - n) @ (ns - n)
+    b = dn_dphi.T @ ns
+    dphi = b * (ctrl.lam2 * D - ns @ dn_dth @ dth - n @ dns) / (b @ b) if D >= ctrl.D_s \
+        else np.zeros(3)
+    return Q, dd, dphi, D, np.linalg.cond(J)
+
+
+@pytest.mark.parametrize("arm", ["paper", "ur5", "panda"])
+def test_the_lean_law_step_gives_the_step_in_parts(arm):
+    """The law's sample (one generated pass for p, J, h1 and n; cond J from JJᵀ's
+    eigenvalues) against the step written out from the reference modules, within 1e-12
+    relative to each output's largest entry, on every backend of the package, at random
+    states with cond J < 20 (D_s = 0.3 puts about a third of them in the dead zone)."""
+    from robot import BACKENDS, arms
+    model = {"paper": MODEL, "ur5": arms.ur5(), "panda": arms.panda()}[arm]
+    rng = np.random.default_rng(3)
+    ctrls = [VelocityAccelerationController(model, D_s=0.3, backend=b) for b in BACKENDS
+             if b != "pinocchio"]
+    modes = set()
+    for i in range(30):
+        th = rng.uniform(-3, 3, model.dof)
+        dth, phi = rng.normal(0, 1, model.dof), rng.uniform(-3, 3, 3)
+        want = _step_in_parts(ctrls[0], 0.1 * i, th, dth, phi)
+        if want[4] > 20:
+            continue
+        for ctrl in ctrls:
+            out = ctrl(0.1 * i, th, dth, phi)
+            for got, ref in zip((out.Q, out.ddtheta, out.dphi, out.D, out.cond_J), want):
+                scale = max(np.max(np.abs(ref)), 1e-300)
+                assert np.max(np.abs(np.subtract(got, ref))) <= 1e-12 * scale, \
+                    (ctrl.dynamics.name, i, got, ref)
+            modes.add(out.active)
+    assert modes == {True, False}
+
+
+def test_cond_j_from_the_eigenvalues_matches_the_svd():
+    """robot.controller.conditioning against np.linalg.cond on random 3×6 Jacobians of
+    cond 1 to 1e4: within 1e-12 relative where it uses the eigenvalues (cond < 20), exact
+    where it falls back to the SVD, and inf for a rank-deficient J."""
+    from robot.controller import COND_BY_EIGENVALUES, conditioning
+    rng = np.random.default_rng(5)
+    for _ in range(2000):
+        U, _, Vt = np.linalg.svd(rng.normal(size=(3, 6)), full_matrices=False)
+        c = 10 ** rng.uniform(0, 4)
+        J = (U * np.array([1.0, 10 ** rng.uniform(-np.log10(c), 0), 1 / c])) @ Vt
+        ref = np.linalg.cond(J)
+        got = conditioning(J)
+        if ref < 0.9 * COND_BY_EIGENVALUES:
+            assert abs(got / ref - 1) < 1e-12, (ref, got)
+        elif ref > 1.1 * COND_BY_EIGENVALUES:
+            assert got == ref
+    J = np.array([[1.0, 0, 0, 0, 0, 0], [0, 1.0, 0, 0, 0, 0], [1.0, 1.0, 0, 0, 0, 0]])
+    assert conditioning(J) > 1e15

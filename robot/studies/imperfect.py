@@ -73,7 +73,7 @@ class _MeasuredLaw(WrappedLaw):
 
 def _as_true(dynamics, target, out, t, theta, phi):
     """``out`` with p, J, D and p* of the true state and target, for the log."""
-    f = dynamics.frames(theta)
+    f = dynamics.frames(theta, None, phi)
     J = dynamics.jacobian(theta, f)
     n = dynamics.pointing(theta, phi, f)[0]
     ps = target.jet(t)[0]
