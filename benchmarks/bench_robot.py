@@ -164,18 +164,63 @@ def loop_table(m, with_pinocchio, repeats=7):
             ratio = np.median(times[name]) / ref
             print(f"  target for {name}: ≤ {goal:g}× the plain loop: "
                   + ("met" if ratio <= goal else f"missed ({ratio:.2f}×)"))
-    if "generated" in times:
-        # what dominates the pure-Python run, measured here: the plant's forward dynamics
-        # (A and B built and solved at every evaluation; pin.aba builds no A)
-        from robot.codegen import compiled_dynamics
-        gen = compiled_dynamics(m)
-        th, dth, Q = np.random.default_rng(1).normal(size=(3, m.dof))
-        us = per_call(lambda: gen.forward_dynamics_unchecked(th, dth, Q))
-        nfev = last["generated"].nfev
-        plant = us * 1e-6 * nfev
-        print(f"  in the pure-Python run the plant's generated forward dynamics takes {us:.1f} µs "
-              f"a call × {nfev} calls = {plant:.3f} s, {plant / np.median(times['generated']):.0%} "
-              f"of its median; the rest is the law's step and the integrator")
+    # what dominates each of the package's runs: the same run once more, its parts timed
+    for name in ("generated", "llvm"):
+        if name in times:
+            parts = split_run(VelocityAccelerationController(m, backend=name))
+            total = parts.pop("total")
+            print(f"  where the {name} run's {total:.3f} s go: " + ", ".join(
+                f"{what} {sec:.3f} s ({sec / total:.0%})" for what, sec in parts.items()))
+
+
+def split_run(controller, t_final=10.0):
+    """One Q-held run with its parts timed: the law's samples, the plant's evaluations, the
+    log's rows, and the rest (the integrator's own work and the loop's).
+
+    Returns
+    -------
+    dict
+        Seconds per part and ``"total"``.
+    """
+    import copy
+
+    import robot.simulate as rs
+    from robot.sampling import ControllerWrapper, WrappedLaw
+    spent = {"the law's step": 0.0, "the plant": 0.0, "the log": 0.0}
+
+    def timed(what, fn):
+        def call(*args):
+            t0 = time.perf_counter()
+            try:
+                return fn(*args)
+            finally:
+                spent[what] += time.perf_counter() - t0
+        return call
+
+    class TimedLaw(WrappedLaw):
+        def __call__(self, k, t, theta, dtheta, phi):
+            return timed("the law's step", self.inner)(k, t, theta, dtheta, phi)
+
+    class Timed(ControllerWrapper):
+        def sampled(self, period):
+            return TimedLaw(self.controller.sampled(period))
+
+    class TimedLog(rs.Log):
+        def append(self, *args):
+            timed("the log", super().append)(*args)
+
+    plant = copy.copy(controller.dynamics)
+    plant.forward_dynamics_unchecked = timed("the plant", plant.forward_dynamics_unchecked)
+    simulate(controller, 0.5)                               # code built, caches warm
+    log, rs.Log = rs.Log, TimedLog
+    try:
+        t0 = time.perf_counter()
+        simulate(Timed(controller), t_final, plant=plant)
+        total = time.perf_counter() - t0
+    finally:
+        rs.Log = log
+    spent["the integrator and the loop"] = total - sum(spent.values())
+    return {**spent, "total": total}
 
 
 def _timed(args, env=None):

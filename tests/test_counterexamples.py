@@ -156,3 +156,24 @@ def test_closed_loop_rejects_short_target_jet():
     with pytest.raises(ValueError, match="target"):
         simulate_closed_loop(ex.system, ex.system.tracking_law(ex.gains),
                              lambda t: np.zeros((2, 1)), ex.x0, 1.0, ex.parameter_values)
+
+
+def test_the_closed_loops_condition_guard_decides_as_the_svd():
+    """theory.closed_loop._cond with a limit: on 2×2 matrices of cond 1 to 1e14 (the P and
+    J Jᵀ of the worked examples) the bound ‖A‖_F²/|det A| it returns below the limit is
+    never below the SVD's condition number (both carry a rounding error of about ε·cond
+    relative), so the guard `cond < limit` decides as the SVD would; at or above the limit
+    the SVD's own value comes back."""
+    from theory.closed_loop import _cond
+    rng = np.random.default_rng(11)
+    limit = 1e10
+    for _ in range(3000):
+        U, _, Vt = np.linalg.svd(rng.normal(size=(2, 2)))
+        A = (U * [1.0, 10 ** -rng.uniform(0, 14)]) @ Vt * 10 ** rng.uniform(-3, 3)
+        ref, got = np.linalg.cond(A), _cond(A, limit)
+        assert (got < limit) == (ref < limit)
+        assert got >= ref * (1 - 1e-14 * ref)
+        if not got < limit:
+            assert got == ref
+    assert _cond(np.zeros((2, 2)), limit) == np.inf
+    assert _cond(np.array([[np.nan, 0.0], [0.0, 1.0]]), limit) == np.inf

@@ -19,12 +19,27 @@ __all__ = ["closed_loop_acceleration", "ClosedLoopResponse", "simulate_closed_lo
            "Confirmation", "confirm_untrackable"]
 
 
-def _cond(A):
-    """The 2-norm condition number; for a 1×1 matrix without an SVD (1, or inf at 0 or for a
-    non-finite entry), which the closed loop asks for at every right-hand side."""
+def _cond(A, limit=np.inf):
+    """The 2-norm condition number, or any number below ``limit`` where it is below it
+    (the closed loop asks at every right-hand side only whether it is).
+
+    A 1×1 matrix needs no SVD (1, or inf at 0); a non-finite entry gives inf. For a 2×2 one,
+    ‖A‖_F² / |det A| = (σ1² + σ2²)/(σ1 σ2) ≥ σ1/σ2 bounds the condition number from
+    above: where the bound is below ``limit`` it is returned, and the SVD runs only where
+    it is not (so the guard decides as the SVD would, at a fifth of its cost).
+    """
     if A.shape == (1, 1):
         a = abs(float(A[0, 0]))
         return 1.0 if 0.0 < a < np.inf else np.inf
+    if A.shape == (2, 2):
+        (a, b), (c, d) = A.tolist()
+        det = abs(a * d - b * c)
+        if det > 0:
+            bound = (a * a + b * b + c * c + d * d) / det
+            if bound < limit:
+                return bound
+    if not np.all(np.isfinite(A)):
+        return np.inf               # as for 1×1 (the SVD would not converge)
     return np.linalg.cond(A)
 
 
@@ -55,12 +70,12 @@ def closed_loop_acceleration(system: NumericSystem, law: FeedbackLaw, t, x_jet, 
     """
     x = x_jet[0]
     J = system.jacobian(x)
-    cond_JJt = _cond(J @ J.T)
+    cond_JJt = _cond(J @ J.T, system.max_condition)
     if not cond_JJt < system.max_condition:
         raise StopIntegration("singular", f"J Jᵀ is singular at t = {t:.6g} "
                               f"(cond = {cond_JJt:.3g} > {system.max_condition:.3g}), x = {x}")
     P = system.input_matrix(x)
-    cond_P = _cond(P)
+    cond_P = _cond(P, system.max_condition)
     if not cond_P < system.max_condition:
         raise StopIntegration("singular", f"P(x) is singular at t = {t:.6g} "
                               f"(cond = {cond_P:.3g}), x = {x}")
