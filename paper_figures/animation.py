@@ -81,8 +81,10 @@ def _figure(frames: ArmFrames, trail_seconds=2.0, figsize=(5.6, 5.0), dpi=80):
     pointer, = ax.plot([], [], [], "-", color="C3", lw=2, label="n (gripper)")
     trail, = ax.plot([], [], [], "--", color="C0", lw=1, label="target's trail")
     target, = ax.plot([], [], [], "o", color="C0", ms=6, label="target p*")
-    ax.legend(loc="upper right", fontsize=7)
+    legend = ax.legend(loc="upper right", fontsize=7)
     readout = fig.text(0.02, 0.96, "", fontsize=9, family="monospace", va="top")
+    # what changes from frame to frame, then what is drawn over it (the legend), in order
+    fig.moving = (arm, pointer, trail, target, legend, readout)
 
     def draw(i):
         c = frames.chain[i]
@@ -128,11 +130,13 @@ def animate(frames: ArmFrames, trail_seconds=2.0, interval_ms=100, figsize=(5.6,
 def write_gif(frames: ArmFrames, path, fps=10, colours=128, **figure):
     """Write ``frames`` as a GIF; returns the path.
 
-    Each frame is drawn with Agg and mapped onto one palette of ``colours`` colours taken
-    from the first frame (whose legend holds every colour drawn), without dithering:
-    about 2.5 times faster than matplotlib's PillowWriter, which quantises every frame
-    on its own, and half the file size (128 colours keep the figure's colours exact; 64
-    merge them).
+    The still scene (panes, grid, ticks, labels) is drawn once; each frame restores it and
+    draws only what moves, then the legend over it (blitting: a fifth of the time of a full
+    draw of the 3-D axes per frame; the frames match full draws, tested). Each frame is
+    mapped onto one palette of ``colours`` colours taken from the first frame (whose legend
+    holds every colour drawn), without dithering: faster than matplotlib's PillowWriter,
+    which quantises every frame on its own, and half the file size (128 colours keep the
+    figure's colours exact; 64 merge them).
 
     Parameters
     ----------
@@ -155,10 +159,8 @@ def write_gif(frames: ArmFrames, path, fps=10, colours=128, **figure):
     fig, draw = _figure(frames, **figure)
     images, palette = [], None
     try:
-        for i in range(len(frames.t)):
-            draw(i)
-            fig.canvas.draw()
-            im = Image.fromarray(np.asarray(fig.canvas.buffer_rgba())[..., :3])
+        for i, image in enumerate(_blitted(fig, draw, len(frames.t))):
+            im = Image.fromarray(image)
             if palette is None:
                 palette = im.quantize(colors=colours, method=Image.Quantize.MEDIANCUT)
             images.append(im.quantize(palette=palette, dither=Image.Dither.NONE))
@@ -167,6 +169,22 @@ def write_gif(frames: ArmFrames, path, fps=10, colours=128, **figure):
     images[0].save(path, save_all=True, append_images=images[1:],
                    duration=int(round(1000 / fps)), loop=0)
     return path
+
+
+def _blitted(fig, draw, n):
+    """The RGB images of frames 0 … n − 1: the still scene drawn once, each frame's moving
+    artists (``fig.moving``) drawn over a copy of it."""
+    canvas, ax = fig.canvas, fig.axes[0]
+    for a in fig.moving:
+        a.set_animated(True)
+    canvas.draw()
+    still = canvas.copy_from_bbox(fig.bbox)
+    for i in range(n):
+        canvas.restore_region(still)
+        draw(i)
+        for a in fig.moving:
+            (fig if a.axes is None else ax).draw_artist(a)
+        yield np.asarray(canvas.buffer_rgba())[..., :3].copy()
 
 
 def make(result, model, out_dir, n_frames=100, name="arm_catching", replay=False):

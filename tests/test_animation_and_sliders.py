@@ -124,3 +124,22 @@ def test_sliders_drive_the_plain_functions():
     sliders["D_s"].value = 0.005                        # its dead zone allows d_a = 0.1
     assert s.result.outcome == "never grasped"
     assert dataclasses.is_dataclass(s.result)
+
+
+def test_blitted_frames_match_full_draws(run):
+    """The GIF's frames, drawn over a copy of the still scene, are pixel for pixel the same
+    frames drawn in full (and the frames differ from each other: the arm moves)."""
+    import matplotlib.pyplot as plt
+
+    from paper_figures.animation import _blitted, _figure
+    fr = arm_frames(run, MODEL, 4)
+    fig, draw = _figure(fr)
+    blitted = list(_blitted(fig, draw, 4))
+    for a in fig.moving:
+        a.set_animated(False)
+    for i, image in enumerate(blitted):
+        draw(i)
+        fig.canvas.draw()
+        assert np.array_equal(np.asarray(fig.canvas.buffer_rgba())[..., :3], image), i
+        assert i == 0 or (np.abs(image.astype(int) - blitted[0]).sum(axis=2) > 30).sum() > 500
+    plt.close(fig)
