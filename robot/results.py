@@ -7,6 +7,7 @@ and close it into a result.
 
 from __future__ import annotations
 
+import math
 import re
 from dataclasses import dataclass, field
 
@@ -202,13 +203,17 @@ class Log:
         J = out.J
         task = J.T @ np.linalg.solve(J @ J.T, J @ dtheta)      # J⁺Jθ̇, the part that moves p
         ps = out.p_star
-        for key, val in (("t", t), ("theta", theta), ("dtheta", dtheta), ("phi", phi),
-                         ("Q", out.Q), ("dphi", out.dphi), ("ddtheta", out.ddtheta),
-                         ("p", out.p), ("p_star", ps), ("err", np.linalg.norm(ps - out.p)),
-                         ("d_a", np.sqrt(2 * out.D)), ("active", out.active),
-                         ("cond_J", out.cond_J),
-                         ("null_speed", np.linalg.norm(dtheta - task))):
-            self.rows[key].append(np.array(val, dtype=float) if key != "active" else val)
+        e = ps - out.p
+        # the state is copied (it may be a view of the integrator's arrays); the law's
+        # outputs are its own and never changed after, so the rows keep them as they are
+        for key, val in (("t", float(t)), ("theta", np.array(theta, dtype=float)),
+                         ("dtheta", np.array(dtheta, dtype=float)),
+                         ("phi", np.array(phi, dtype=float)), ("Q", out.Q), ("dphi", out.dphi),
+                         ("ddtheta", out.ddtheta), ("p", out.p), ("p_star", ps),
+                         ("err", math.sqrt(e @ e)), ("d_a", math.sqrt(2 * out.D)),
+                         ("active", out.active), ("cond_J", float(out.cond_J)),
+                         ("null_speed", float(np.linalg.norm(dtheta - task)))):
+            self.rows[key].append(val)
 
     def result(self, **kw) -> "SimulationResult":
         """The log as a :class:`SimulationResult`.
@@ -222,4 +227,5 @@ class Log:
         -------
         SimulationResult
         """
-        return SimulationResult(**{k: np.array(v) for k, v in self.rows.items()}, **kw)
+        return SimulationResult(**{k: np.array(v, dtype=bool if k == "active" else float)
+                                   for k, v in self.rows.items()}, **kw)
