@@ -262,7 +262,7 @@ def main_command():
           f"{no_cache / serial:.0%} of it)")
     print("  its runs one by one, longest first (seconds, code generation included where a "
           "run is the first of its arm):")
-    for line in jobs[:8]:
+    for line in jobs[:8] + ["…"] + jobs[-1:]:
         print("    " + line)
 
 
