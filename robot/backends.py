@@ -358,7 +358,10 @@ class GeneratedDynamics(_Base):
         return self.kinematics_code.frames(theta, dtheta, phi)
 
     def pointing(self, theta, phi, frames=None):
-        if frames is not None and frames.n is not None and (frames.phi == phi).all():
+        # n from the frames' own pass where it was computed at these φ (a φ of another
+        # shape goes to robot.kinematics, which names it)
+        if (frames is not None and frames.n is not None
+                and np.shape(phi) == frames.phi.shape and (frames.phi == phi).all()):
             return frames.n, frames.dn_dtheta, frames.dn_dphi
         return kinematics.pointing(self.model, theta, phi, frames)
 

@@ -189,6 +189,8 @@ def test_the_generated_pass_gives_the_grippers_n_and_its_derivatives(compiler, n
     assert code.frames(th, dth).n is None
     with pytest.raises(ValueError, match="phi must be 3 finite gripper angles"):
         dyn.frames(th, dth, [0.0, np.nan, 0.0])
+    with pytest.raises(ValueError, match="phi must be 3 finite gripper angles"):
+        dyn.pointing(th, [0.0, 0.0], g)
 
 
 def test_the_default_backend_is_llvm_where_it_loads_and_python_where_not(monkeypatch):
