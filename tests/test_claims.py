@@ -242,3 +242,16 @@ def test_a_stopped_run_is_not_measured_as_a_result():
     for cid in ("fig3_torque", "fig2_end_torque"):
         m = next(c for c in CLAIMS if c.id == cid).evaluate(results)
         assert m.verdict == "not measured" and "diverged" in m.detail
+
+
+def test_the_remedies_table_has_a_row_for_every_single_change_in_both_holds():
+    """The README's remedies block: the paper's law and each single change of
+    robot.studies.remedies.REMEDIES, once per hold (a change with " + " in its name, such
+    as the mid-period feedforward, included), and no pair."""
+    from robot.paper import HOLDS
+    from robot.studies.remedies import REMEDIES
+    ms = from_json(GALLERY_JSON)
+    rows = [(ms[i].reading["change"], ms[i].reading["hold"]) for i in BLOCKS["remedies"][0](ms)]
+    singles = ["the paper's law"] + [r.name for r in REMEDIES]
+    assert sorted(rows) == sorted((c, h) for c in singles for h in HOLDS.values())
+    assert any(" + " in c for c, _ in rows)
