@@ -27,10 +27,12 @@ A, B and a solve.
 numbers), so the code is generated once per process (about 0.3 s for the paper's
 arm, reported by ``benchmarks/bench_robot.py`` as the cold cost).
 
-Backends: ``"python"`` executes the printed source (pure Python, always available);
-``"llvm"`` hands the same straight-line program to symengine's LLVM compiler (symengine
-is a dependency; :func:`robot.backends.default_backend` picks it where it loads): about
-3 µs a call instead of about 65 µs.
+Backends: ``"python"`` executes the printed source (pure Python, always available), in
+which the subexpressions shared across the whole program are computed once (sympy's
+``cse``: about a fifth fewer operations, the same values to rounding); ``"llvm"`` hands
+the same straight-line program to symengine's LLVM compiler, which shares them itself
+(symengine is a dependency; :func:`robot.backends.default_backend` picks it where it
+loads): a few µs a call instead of tens.
 """
 
 from __future__ import annotations
@@ -394,11 +396,33 @@ def derive_dynamics(model: ArmModel):
     return prog, s, c, dq, A, B
 
 
-def _program_source(name, doc, N, prog, dq, returns, Q=None, phi=0) -> str:
+def _shared_lines(prog, printer) -> list:
+    """The program's lines with the subexpressions they share computed once (sympy's
+    ``cse`` over the whole program): each shared value ``t…`` is placed right after the
+    last line it depends on. The same values, about a fifth fewer operations."""
+    names = [sym for sym, _ in prog.lines]
+    line_of = {sym: i for i, sym in enumerate(names)}
+    shared, reduced = sp.cse([e for _, e in prog.lines], symbols=sp.numbered_symbols("t"),
+                             optimizations=None)
+    after, slot = {}, {}             # the line a shared value follows (−1: the start)
+    for sym, expr in shared:
+        k = max([line_of[f] for f in expr.free_symbols if f in line_of]
+                + [slot[f] for f in expr.free_symbols if f in slot] + [-1])
+        slot[sym] = k
+        after.setdefault(k, []).append((sym, expr))
+    out = [f"    {sym} = {printer.doprint(e)}" for sym, e in after.get(-1, [])]
+    for i, (sym, expr) in enumerate(zip(names, reduced)):
+        out.append(f"    {sym} = {printer.doprint(expr)}")
+        out += [f"    {t} = {printer.doprint(e)}" for t, e in after.get(i, [])]
+    return out
+
+
+def _program_source(name, doc, N, prog, dq, returns, Q=None, phi=0, cse=False) -> str:
     """Python source of ``name(theta, dtheta)`` (``name(theta, dtheta, Q)`` if the symbols
     ``Q`` are given, ``name(theta, dtheta, phi)`` for ``phi`` > 0 gripper angles, which are
-    angles N … N + phi − 1): sin/cos of the angles, the program's lines, and the
-    ``returns`` line (printed with the same printer)."""
+    angles N … N + phi − 1): sin/cos of the angles, the program's lines (with ``cse``, their
+    shared subexpressions computed once: :func:`_shared_lines`), and the ``returns`` line
+    (printed with the same printer)."""
     def unpack(names, value):
         return "    " + ", ".join(names) + ("," if len(names) == 1 else "") + f" = {value}"
     extra = ", Q" if Q else ", phi" if phi else ""
@@ -412,13 +436,15 @@ def _program_source(name, doc, N, prog, dq, returns, Q=None, phi=0) -> str:
     for i in range(N + phi):
         out.append(f"    s{i} = sin(q{i}); c{i} = cos(q{i})")
     printer = PythonCodePrinter({"fully_qualified_modules": False})
-    for sym, expr in prog.lines:
-        out.append(f"    {sym} = {printer.doprint(expr)}")
+    if cse:
+        out += _shared_lines(prog, printer)
+    else:
+        out += [f"    {sym} = {printer.doprint(expr)}" for sym, expr in prog.lines]
     out.append("    return " + returns(printer))
     return "\n".join(out) + "\n"
 
 
-def generate_source(model: ArmModel, name="arm_dynamics", derived=None) -> str:
+def generate_source(model: ArmModel, name="arm_dynamics", derived=None, cse=False) -> str:
     """Python source of ``name(theta, dtheta) -> (A rows, B)`` for this arm
     (``derived``: the output of :func:`derive_dynamics`, if already at hand).
 
@@ -430,6 +456,9 @@ def generate_source(model: ArmModel, name="arm_dynamics", derived=None) -> str:
         The generated function's name.
     derived : optional
         The output of :func:`derive_dynamics`, if already at hand.
+    cse : bool
+        Compute the shared subexpressions once (the pure-Python backend's code; about a
+        fifth fewer operations, the same values to rounding).
 
     Returns
     -------
@@ -439,10 +468,10 @@ def generate_source(model: ArmModel, name="arm_dynamics", derived=None) -> str:
     prog, s, c, dq, A, B = derived or derive_dynamics(model)
     rows = ", ".join("(" + ", ".join(map(str, row)) + ",)" for row in A)
     return _program_source(name, f"A(θ) and B(θ, θ̇) of {model.name!r}", model.dof, prog, dq,
-                           lambda pr: f"({rows},), ({', '.join(map(str, B))},)")
+                           lambda pr: f"({rows},), ({', '.join(map(str, B))},)", cse=cse)
 
 
-def generate_forward_source(model: ArmModel, name="arm_forward", derived=None) -> str:
+def generate_forward_source(model: ArmModel, name="arm_forward", derived=None, cse=False) -> str:
     """Python source of ``name(theta, dtheta, Q) -> θ̈`` for this arm, by the
     articulated-body algorithm (``derived``: the output of :func:`derive_forward_dynamics`,
     if already at hand).
@@ -455,6 +484,9 @@ def generate_forward_source(model: ArmModel, name="arm_forward", derived=None) -
         The generated function's name.
     derived : optional
         The output of :func:`derive_forward_dynamics`, if already at hand.
+    cse : bool
+        Compute the shared subexpressions once (the pure-Python backend's code; about a
+        fifth fewer operations, the same values to rounding).
 
     Returns
     -------
@@ -464,10 +496,10 @@ def generate_forward_source(model: ArmModel, name="arm_forward", derived=None) -
     prog, s, c, dq, Q, ddq = derived or derive_forward_dynamics(model)
     return _program_source(name, f"θ̈ of {model.name!r} by the articulated-body algorithm",
                            model.dof, prog, dq, lambda pr: f"({', '.join(map(str, ddq))},)",
-                           Q=Q)
+                           Q=Q, cse=cse)
 
 
-def generate_kinematics_source(model: ArmModel, name="arm_kinematics", derived=None) -> str:
+def generate_kinematics_source(model: ArmModel, name="arm_kinematics", derived=None, cse=False) -> str:
     """Python source of ``name(theta, dtheta, phi) -> flat tuple`` (the outputs of
     :func:`derive_kinematics`: frames, p, J, h1, n and its derivatives).
 
@@ -479,6 +511,9 @@ def generate_kinematics_source(model: ArmModel, name="arm_kinematics", derived=N
         The generated function's name.
     derived : optional
         The output of :func:`derive_kinematics`, if already at hand.
+    cse : bool
+        Compute the shared subexpressions once (the pure-Python backend's code; about a
+        fifth fewer operations, the same values to rounding).
 
     Returns
     -------
@@ -488,7 +523,7 @@ def generate_kinematics_source(model: ArmModel, name="arm_kinematics", derived=N
     prog, s, c, dq, outs = derived or derive_kinematics(model)
     return _program_source(name, f"Frames, p, J, h1 and n of {model.name!r}", model.dof, prog,
                            dq, lambda pr: f"({', '.join(pr.doprint(x) for x in outs)},)",
-                           phi=model.gripper_dof)
+                           phi=model.gripper_dof, cse=cse)
 
 
 def _exec_source(source, label, name):
@@ -593,7 +628,7 @@ def compiled_kinematics(model: ArmModel, backend: str = "python") -> CompiledKin
     """
     def build(t0):
         derived = derive_kinematics(model)
-        source = generate_kinematics_source(model, derived=derived)
+        source = generate_kinematics_source(model, derived=derived, cse=backend == "python")
         if backend == "python":
             func = _exec_source(source, f" kinematics: {model.name}", "arm_kinematics")
         else:
@@ -839,7 +874,7 @@ def compiled_forward(model: ArmModel, backend: str = "python") -> CompiledForwar
     """
     def build(t0):
         derived = derive_forward_dynamics(model)
-        source = generate_forward_source(model, derived=derived)
+        source = generate_forward_source(model, derived=derived, cse=backend == "python")
         if backend == "python":
             func = _exec_source(source, f": {model.name} (ABA)", "arm_forward")
         else:
@@ -868,7 +903,7 @@ def compiled_dynamics(model: ArmModel, backend: str = "python") -> CompiledDynam
     """
     def build(t0):
         derived = derive_dynamics(model)
-        source = generate_source(model, derived=derived)
+        source = generate_source(model, derived=derived, cse=backend == "python")
         if backend == "python":
             func, forward = _exec_source(source, f": {model.name}", "arm_dynamics"), None
         else:
