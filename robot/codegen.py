@@ -499,7 +499,8 @@ def generate_forward_source(model: ArmModel, name="arm_forward", derived=None, c
                            Q=Q, cse=cse)
 
 
-def generate_kinematics_source(model: ArmModel, name="arm_kinematics", derived=None, cse=False) -> str:
+def generate_kinematics_source(model: ArmModel, name="arm_kinematics", derived=None,
+                               cse=False) -> str:
     """Python source of ``name(theta, dtheta, phi) -> flat tuple`` (the outputs of
     :func:`derive_kinematics`: frames, p, J, h1, n and its derivatives).
 
