@@ -6,8 +6,9 @@ For random chains (robot.model.random_arm, the same code path as the paper's arm
 joints: code-generation time, program size, and per-call times of the generated mass
 matrix + bias (one call gives both), the plant's forward dynamics (A, B and a solve) and
 the generated articulated-body algorithm (robot.codegen.compiled_forward), pure Python and
-LLVM, beside Pinocchio's CRBA, RNEA and ABA on the same arm's URDF. The fitted slopes of log time
-against log N are printed. Nothing is asserted.
+LLVM (the plant's two candidates as medians of interleaved rounds), beside Pinocchio's
+CRBA, RNEA and ABA on the same arm's URDF. The fitted slopes of log time against log N are
+printed. Nothing is asserted.
 """
 import argparse
 import time
@@ -25,6 +26,16 @@ def per_call(fn, budget=0.3):
     return (time.perf_counter() - t0) / n * 1e6
 
 
+def interleaved(fns, rounds=7, budget=0.05):
+    """Medians of per-call times (µs) of ``fns`` measured in turn, ``rounds`` times, so the
+    machine's drift falls on all of them alike (the ABA against A, B and a solve)."""
+    times = [[] for _ in fns]
+    for _ in range(rounds):
+        for t, fn in zip(times, fns):
+            t.append(per_call(fn, budget))
+    return [float(np.median(t)) for t in times]
+
+
 def measure(N):
     from robot import codegen
     from robot.model import random_arm
@@ -37,21 +48,23 @@ def measure(N):
     t0 = time.perf_counter()
     gen = codegen.compiled_dynamics(m, "python")
     row = {"N": N, "generation [s]": time.perf_counter() - t0, "lines": gen.n_lines,
-           "A, B python [µs]": per_call(lambda: gen.mass_and_bias(th, dth)),
-           "FD python [µs]": per_call(lambda: gen.forward_dynamics_unchecked(th, dth, Q))}
+           "A, B python [µs]": per_call(lambda: gen.mass_and_bias(th, dth))}
     t0 = time.perf_counter()
     aba = codegen.compiled_forward(m, "python")
     row["ABA generation [s]"] = time.perf_counter() - t0
     row["ABA lines"] = aba.n_lines
-    row["ABA python [µs]"] = per_call(lambda: aba.forward_dynamics_unchecked(th, dth, Q))
+    row["FD python [µs]"], row["ABA python [µs]"] = interleaved(
+        [lambda: gen.forward_dynamics_unchecked(th, dth, Q),
+         lambda: aba.forward_dynamics_unchecked(th, dth, Q)])
     try:
         t0 = time.perf_counter()
         fast = codegen.compiled_dynamics(m, "llvm")
         row["LLVM compile [s]"] = time.perf_counter() - t0
         row["A, B llvm [µs]"] = per_call(lambda: fast.mass_and_bias(th, dth))
-        row["FD llvm [µs]"] = per_call(lambda: fast.forward_dynamics_unchecked(th, dth, Q))
         aba_fast = codegen.compiled_forward(m, "llvm")
-        row["ABA llvm [µs]"] = per_call(lambda: aba_fast.forward_dynamics_unchecked(th, dth, Q))
+        row["FD llvm [µs]"], row["ABA llvm [µs]"] = interleaved(
+            [lambda: fast.forward_dynamics_unchecked(th, dth, Q),
+             lambda: aba_fast.forward_dynamics_unchecked(th, dth, Q)])
     except ImportError:
         pass
     try:
