@@ -95,6 +95,11 @@ def main(argv=None):
                         help="only rewrite the marked blocks of README.md and docs/*.md "
                              "from paper_figures/gallery/claims.json, and exit")
     args = parser.parse_args(argv)
+    if not args.update_readme and args.jobs != 1:
+        # the pool's workers come from a fresh forkserver (robot.parallel.pool_context);
+        # started now, it imports the packages while this process imports the figures
+        from robot.parallel import start_pool_early
+        start_pool_early()
     from .readme import GALLERY_JSON, update_documents
     if args.update_readme:
         docs = update_documents()

@@ -29,7 +29,7 @@ from typing import Callable
 import cloudpickle
 
 __all__ = ["Job", "SerialExecutor", "default_executor", "run_jobs", "pmap", "RunCache",
-           "code_fingerprint"]
+           "code_fingerprint", "pool_context", "start_pool_early", "PRELOAD"]
 
 ROOT = Path(__file__).resolve().parent.parent
 PACKAGES = ("theory", "robot", "paper_figures")
@@ -85,6 +85,41 @@ def _mark_worker():
     _IN_WORKER = True
 
 
+#: what the pool's workers import before the first job (the forkserver loads them once)
+PRELOAD = ("theory", "robot", "paper_figures")
+
+
+def pool_context():
+    """The start method of the pool's workers: ``"forkserver"`` where the platform has it,
+    else the platform's default.
+
+    Forking this process would copy every thread's locks in whatever state they are in: a
+    process that holds Jupyter's ZMQ threads (a notebook kernel, a test that ran one) can
+    give a worker a lock that is never released, and the pool then waits forever (seen in
+    the test suite). The forkserver is a fresh, single-threaded process that has imported
+    :data:`PRELOAD`; workers are forked from it, so they start clean and without paying
+    for the imports again.
+
+    Returns
+    -------
+    multiprocessing.context.BaseContext
+    """
+    import multiprocessing as mp
+    if "forkserver" not in mp.get_all_start_methods():
+        return mp.get_context()
+    ctx = mp.get_context("forkserver")
+    ctx.set_forkserver_preload(list(PRELOAD))
+    return ctx
+
+
+def start_pool_early() -> None:
+    """Start the forkserver now (it imports :data:`PRELOAD` while this process goes on),
+    so that the first pool's workers are ready sooner; a no-op where there is none."""
+    if pool_context().get_start_method() == "forkserver":
+        from multiprocessing import forkserver
+        forkserver.ensure_running()
+
+
 def default_executor(jobs: int | None = None) -> cf.Executor:
     """The local process pool (``jobs`` workers, default one per core), shared by the calls
     of this process; a :class:`SerialExecutor` for ``jobs=1`` or inside a worker.
@@ -105,12 +140,18 @@ def default_executor(jobs: int | None = None) -> cf.Executor:
     if _POOL is None or getattr(_POOL, "_max_workers", None) != jobs:
         if _POOL is not None:
             _POOL.shutdown()
-        _POOL = cf.ProcessPoolExecutor(max_workers=jobs, initializer=_mark_worker)
+        _POOL = cf.ProcessPoolExecutor(max_workers=jobs, initializer=_mark_worker,
+                                       mp_context=pool_context())
         atexit.register(_POOL.shutdown)        # before the interpreter tears modules down
     return _POOL
 
 
-def _call(func, args, kwargs) -> bytes:
+def _call(blob: bytes) -> bytes:
+    """Run a job sent as cloudpickle bytes ``(func, args, kwargs)`` and return its result
+    as cloudpickle bytes: functions and classes defined in ``__main__`` (a script, a
+    notebook, the main command) travel by value, so a worker that did not import them
+    (the forkserver's) can still run them."""
+    func, args, kwargs = cloudpickle.loads(blob)
     return cloudpickle.dumps(func(*args, **kwargs))
 
 
@@ -262,7 +303,8 @@ def run_jobs(jobs, executor: cf.Executor | None = None, cache: RunCache | None =
                 results[job.name] = pickle.loads(blob)
                 ready.append(job.name)
             else:
-                pending[executor.submit(_call, job.func, job.args, job.kwargs)] = job.name
+                blob = cloudpickle.dumps((job.func, job.args, job.kwargs))
+                pending[executor.submit(_call, blob)] = job.name
 
     def finished(name):
         if bar is not None:

@@ -153,3 +153,92 @@ def test_then_starts_dependent_jobs_once_also_from_the_cache(tmp_path):
                        cache, then=then)
         assert out["c"] == {"x": 3, "y": 3}
     assert sorted(calls()) == ["1", "2", "3"]
+
+
+_HELD_LOCK = '''
+import threading, time
+lock = threading.Lock()
+held = threading.Event()
+
+def hold():
+    lock.acquire()
+    held.set()
+    time.sleep(120)
+
+def needs_the_lock():
+    with lock:
+        return 1
+'''
+
+_POOL_SCRIPT = '''
+import sys, threading
+import concurrent.futures as cf
+import multiprocessing as mp
+import held_lock
+from robot.parallel import Job, default_executor, run_jobs
+
+if __name__ == "__main__":
+    threading.Thread(target=held_lock.hold, daemon=True).start()
+    held_lock.held.wait()            # another thread holds a lock while the pool starts
+    executor = (cf.ProcessPoolExecutor(2, mp_context=mp.get_context("fork"))
+                if sys.argv[1] == "fork" else default_executor(2))
+    print(run_jobs([Job("a", held_lock.needs_the_lock)], executor)["a"], flush=True)
+'''
+
+
+@pytest.mark.parametrize("start", ["package", "fork"])
+def test_the_pools_workers_do_not_inherit_another_threads_lock(tmp_path, start):
+    """The pool starts its workers from a fresh forkserver (robot.parallel.pool_context):
+    a lock that another thread of the parent holds (as Jupyter's ZMQ threads hold theirs in
+    a kernel, or in a test run that started one) is free in the worker, and the job runs.
+    A pool that forks the parent itself copies the lock held and never finishes the job
+    (the hang this fixes): that variant is stopped after 15 s."""
+    import subprocess
+    import sys
+    if start == "package":
+        from robot.parallel import pool_context
+        if pool_context().get_start_method() != "forkserver":
+            pytest.skip("no forkserver on this platform")
+    (tmp_path / "held_lock.py").write_text(_HELD_LOCK)
+    (tmp_path / "run_pool.py").write_text(_POOL_SCRIPT)
+    import os
+    import signal
+    proc = subprocess.Popen([sys.executable, str(tmp_path / "run_pool.py"), start],
+                            cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            text=True, start_new_session=True)
+    try:
+        stdout, stderr = proc.communicate(timeout=15 if start == "fork" else 120)
+    except subprocess.TimeoutExpired:
+        os.killpg(proc.pid, signal.SIGKILL)          # the script and its pool's workers
+        proc.communicate()
+        assert start == "fork", "the package's pool hung on a lock held by another thread"
+        return
+    assert start == "package", "the forking pool did finish: the test shows nothing"
+    assert proc.returncode == 0 and stdout.strip() == "1", stderr
+
+
+def test_jobs_defined_in_main_reach_forkserver_workers(tmp_path):
+    """A job whose function and argument class live in ``__main__`` (a notebook, the main
+    command) runs in the pool: jobs travel as cloudpickle bytes, by value."""
+    import subprocess
+    import sys
+    script = ('''
+from dataclasses import dataclass
+from robot.parallel import Job, default_executor, run_jobs
+
+@dataclass
+class Scale:
+    k: float
+
+def apply(s, x):
+    return s.k * x
+
+if __name__ == "__main__":
+    jobs = [Job(f"j{i}", apply, (Scale(2.0), i)) for i in range(3)]
+    print(sorted(run_jobs(jobs, default_executor(2)).values()))
+''')
+    # run with -c, as a notebook's cells run: __main__ has no file a worker could import,
+    # so only the jobs' own bytes can carry Scale and apply there
+    out = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True,
+                         timeout=120, cwd=tmp_path)
+    assert out.returncode == 0 and out.stdout.strip() == "[0.0, 2.0, 4.0]", out.stderr
