@@ -95,9 +95,10 @@ def main(argv=None):
                         help="only rewrite the marked blocks of README.md and docs/*.md "
                              "from paper_figures/gallery/claims.json, and exit")
     args = parser.parse_args(argv)
-    if not args.update_readme and args.jobs != 1:
-        # the pool's workers come from a fresh forkserver (robot.parallel.pool_context);
-        # started now, it imports the packages while this process imports the figures
+    if args.no_cache and not args.update_readme and args.jobs != 1:
+        # every run will be computed, by workers forked from a fresh forkserver
+        # (robot.parallel.pool_context): started now, it imports the packages while this
+        # process imports the figures (with a cache it starts only if a run is missing)
         from robot.parallel import start_pool_early
         start_pool_early()
     from .readme import GALLERY_JSON, update_documents
