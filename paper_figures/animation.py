@@ -131,12 +131,12 @@ def write_gif(frames: ArmFrames, path, fps=10, colours=128, **figure):
     """Write ``frames`` as a GIF; returns the path.
 
     The still scene (panes, grid, ticks, labels) is drawn once; each frame restores it and
-    draws only what moves, then the legend over it (blitting: a fifth of the time of a full
-    draw of the 3-D axes per frame; the frames match full draws, tested). Each frame is
-    mapped onto one palette of ``colours`` colours taken from the first frame (whose legend
-    holds every colour drawn), without dithering: faster than matplotlib's PillowWriter,
-    which quantises every frame on its own, and half the file size (128 colours keep the
-    figure's colours exact; 64 merge them).
+    draws only what moves, then the legend over it (blitting: the main command's 100 frames
+    took 3.5 s instead of 8.2 s, measured once; the frames match full draws, tested). Each
+    frame is mapped onto one palette of ``colours`` colours taken from the first frame
+    (whose legend holds every colour drawn), without dithering: faster than matplotlib's
+    PillowWriter, which quantises every frame on its own, and half the file size (128
+    colours keep the figure's colours exact; 64 merge them).
 
     Parameters
     ----------

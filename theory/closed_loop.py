@@ -26,7 +26,7 @@ def _cond(A, limit=np.inf):
     A 1×1 matrix needs no SVD (1, or inf at 0); a non-finite entry gives inf. For a 2×2 one,
     ‖A‖_F² / |det A| = (σ1² + σ2²)/(σ1 σ2) ≥ σ1/σ2 bounds the condition number from
     above: where the bound is below ``limit`` it is returned, and the SVD runs only where
-    it is not (so the guard decides as the SVD would, at a fifth of its cost).
+    it is not (so the guard decides as the SVD would, without computing one).
     """
     if A.shape == (1, 1):
         a = abs(float(A[0, 0]))
