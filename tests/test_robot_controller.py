@@ -273,7 +273,7 @@ def test_the_lean_law_step_gives_the_step_in_parts(arm):
 def test_cond_j_from_the_eigenvalues_matches_the_svd():
     """robot.controller.conditioning against np.linalg.cond on random 3×6 Jacobians of
     cond 1 to 1e4: within 1e-12 relative where it uses the eigenvalues (cond < 20), exact
-    where it falls back to the SVD, and inf for a rank-deficient J."""
+    where it falls back to the SVD, and above 1e15 for a rank-deficient J."""
     from robot.controller import COND_BY_EIGENVALUES, conditioning
     rng = np.random.default_rng(5)
     for _ in range(2000):
