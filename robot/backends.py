@@ -358,12 +358,13 @@ class GeneratedDynamics(_Base):
         return self.kinematics_code.frames(theta, dtheta, phi)
 
     def pointing(self, theta, phi, frames=None):
-        # n from the frames' own pass where it was computed at these φ (a φ of another
-        # shape goes to robot.kinematics, which names it)
-        if (frames is not None and frames.n is not None
-                and np.shape(phi) == frames.phi.shape and (frames.phi == phi).all()):
-            return frames.n, frames.dn_dtheta, frames.dn_dphi
-        return kinematics.pointing(self.model, theta, phi, frames)
+        # n from the frames' own pass where it was computed at these φ, else from a pass of
+        # the same generated code at (θ, φ): one implementation of n per backend, whatever
+        # the caller handed over (a φ of the wrong shape is named by the pass's check)
+        if (frames is None or frames.n is None or np.shape(phi) != frames.phi.shape
+                or not (frames.phi == phi).all()):
+            frames = self.frames(theta, None, phi)
+        return frames.n, frames.dn_dtheta, frames.dn_dphi
 
     def __reduce__(self):          # the generated code is rebuilt (and cached) on arrival
         return (GeneratedDynamics, (self.model, "python" if self.name == "generated" else "llvm"))
