@@ -633,7 +633,7 @@ def compiled_kinematics(model: ArmModel, backend: str = "python") -> CompiledKin
         if backend == "python":
             func = _exec_source(source, f" kinematics: {model.name}", "arm_kinematics")
         else:
-            func = _llvm_outputs(model.dof, derived[0], derived[4], third=model.gripper_dof)
+            func = _llvm_outputs(model.dof, derived[0], derived[4], phi=model.gripper_dof)
         return CompiledKinematics(source, source.count("\n"), time.perf_counter() - t0, func,
                                   model.dof, model.gripper_dof)
     return _cached(_KIN_CACHE, model, backend, build)
@@ -650,19 +650,17 @@ def _cached(cache, model, backend, build):
     return cache[key]
 
 
-def _llvm_outputs(N, prog, outs, third=0, third_symbols=None):
+def _llvm_outputs(N, prog, outs, phi=0, inputs=None):
     """``f(theta, dtheta) -> outputs`` of a program compiled by symengine's LLVM backend;
-    with ``third`` > 0, ``f(theta, dtheta, x)`` with x either ``third`` more angles (the
-    gripper's φ, angles N … N + third − 1) or, given their names ``third_symbols``, plain
-    inputs (the torques Q)."""
-    angles = N + (third if third_symbols is None else 0)
-    se, q, dq, exprs = _symengine_outputs(N, prog, outs, angles)
-    x = list(q[N:]) if third_symbols is None else list(se.symbols(third_symbols))
+    ``f(theta, dtheta, phi)`` with ``phi`` gripper angles after θ (angles N … N + phi − 1),
+    or ``f(theta, dtheta, Q)`` with ``inputs`` naming plain inputs (``"Q0:6"``)."""
+    se, q, dq, exprs = _symengine_outputs(N, prog, outs, N + phi)
+    x = list(q[N:]) if inputs is None else list(se.symbols(inputs))
     f = se.Lambdify(list(q[:N]) + list(dq) + x, exprs, backend="llvm", cse=True,
                     opt_level=2)
-    if not third:
+    if not x:
         return lambda theta, dtheta: f(np.concatenate([theta, dtheta]))
-    return lambda theta, dtheta, x: f(np.concatenate([theta, dtheta, x]))
+    return lambda theta, dtheta, z: f(np.concatenate([theta, dtheta, z]))
 
 
 @dataclass(frozen=True)
@@ -879,8 +877,7 @@ def compiled_forward(model: ArmModel, backend: str = "python") -> CompiledForwar
         if backend == "python":
             func = _exec_source(source, f": {model.name} (ABA)", "arm_forward")
         else:
-            func = _llvm_outputs(model.dof, derived[0], derived[5], third=model.dof,
-                                 third_symbols=f"Q0:{model.dof}")
+            func = _llvm_outputs(model.dof, derived[0], derived[5], inputs=f"Q0:{model.dof}")
         return CompiledForward(source, source.count("\n"), time.perf_counter() - t0, func,
                                model.dof)
     return _cached(_ABA_CACHE, model, backend, build)
