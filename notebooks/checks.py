@@ -237,10 +237,26 @@ def check(exercise_id: str, answer, **context) -> Result:
     return ex.grade(answer, **context)
 
 
-def claim(statement: str, value, expected=None, rtol=None, atol=None):
+def claim(statement: str, value, expected=None, rtol=None, atol=None, claim_id=None):
     """Assert what the prose says: ``value ≈ expected`` (within ``rtol``/``atol``), or,
     with ``expected`` None, that ``value`` is true. Prints the statement with the
-    computed value; raises AssertionError naming the statement when it does not hold."""
+    computed value; raises AssertionError naming the statement when it does not hold.
+
+    With ``claim_id``, ``value`` is compared with that claim of the committed registry
+    within the claim's own measured reproducibility (its verdict the same; a smooth value
+    within its tolerance; a chaotic one by its verdict alone: see
+    :func:`paper_figures.claims.reproducibility.disagreement`), so that the lesson runs on
+    any machine whose rounding the recorded spread covers."""
+    if claim_id is not None:
+        from paper_figures.claims.reproducibility import MEANING, disagreement
+        recorded = _registry_measurement(claim_id)
+        why = disagreement(recorded, float(np.asarray(value, dtype=float)))
+        if why:
+            raise AssertionError(f"the notebook's prose says {statement!r}, and the registry's "
+                                 f"claim {claim_id!r} does not reproduce: {why}. {MEANING}")
+        print(f"✓ {statement}  (computed {float(value):.10g}; registry {recorded.text}, "
+              f"{recorded.kind or 'reproducibility not measured'})")
+        return
     if expected is None:
         if not bool(value):
             raise AssertionError(f"the notebook's prose says {statement!r}, and it does not "
@@ -258,9 +274,8 @@ def claim(statement: str, value, expected=None, rtol=None, atol=None):
     print(f"✓ {statement}  (computed {np.array2string(v, precision=6)})")
 
 
-def registry(claim_id: str) -> float:
-    """The value of ``claim_id`` in the committed claims registry, so that a notebook can
-    assert that its own run gives the number the reproduction report prints."""
+def _registry_measurement(claim_id: str):
+    """The committed measurement of ``claim_id`` (``paper_figures/gallery/claims.json``)."""
     # the registry the main command writes (python -m paper_figures --all --out
     # paper_figures/gallery), found through the package, wherever this file was copied to
     from paper_figures.readme import GALLERY_JSON
@@ -272,7 +287,13 @@ def registry(claim_id: str) -> float:
     if claim_id not in measurements:
         raise KeyError(f"claim_id {claim_id!r} is not in the registry "
                        f"({len(measurements)} claims)")
-    return float(measurements[claim_id].value)
+    return measurements[claim_id]
+
+
+def registry(claim_id: str) -> float:
+    """The value of ``claim_id`` in the committed claims registry (to compare a lesson's
+    own run with it, pass ``claim_id`` to :func:`claim`: it uses the claim's tolerance)."""
+    return float(_registry_measurement(claim_id).value)
 
 
 # --- notebook 01 ----------------------------------------------------------------------------

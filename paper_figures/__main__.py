@@ -204,6 +204,12 @@ def main(argv=None):
             f"Fig. 2 bound); R: at most {rb['factor']:g} × the same law's nominal run; a run "
             "that stops fails both.\n\n"
             + "\n".join(robustness_table(rb)) + "\n", encoding="utf-8")
+        from .claims.reproducibility import DOCUMENTS, load_record, round_document
+        tables = load_record(part="documents")
+        for name in DOCUMENTS:        # each number with the digits its spread supports
+            path = out / name
+            path.write_text(round_document(path.read_text(encoding="utf-8"),
+                                           tables.get(name)), encoding="utf-8")
         print(f"studies done ({time.perf_counter() - t1:.1f} s); comparison.png, "
               f"comparison.md, imperfections.md and robustness.md written")
     groups = {g for g, d in (("theory", theory_data), ("robot", robot_data), ("all", studies))
@@ -212,7 +218,11 @@ def main(argv=None):
         measured = evaluate(CLAIMS, Results(theory_data, robot_data, studies), groups)
         # a --fast run measures other horizons: it never borrows the gallery's values
         merged = measured if args.fast else _merge_previous(measured, GALLERY_JSON)
-        to_json(merged, out / "claims.json")
+        # each value's kind and tolerance, measured (python -m
+        # paper_figures.claims.reproducibility), and what computed it
+        from .claims.reproducibility import annotate, environment, load_record
+        merged = annotate(merged, {} if args.fast else load_record())
+        to_json(merged, out / "claims.json", environment=environment())
         path = report.write_report(out / "report.md", merged)
         print(f"claims.json and {path} ({len(measured)} claims measured now, "
               f"{len(merged) - len(measured)} kept from {GALLERY_JSON.name})")

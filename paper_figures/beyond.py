@@ -266,18 +266,24 @@ def degradation_study(ctrl, t_final=10.0, executor=None) -> dict:
     """The paper's law on a plant of other masses (Q held), with a one-period delay, and
     under the imperfections of :func:`robot.studies.degradation.imperfection_study`."""
     mismatch = mismatch_sweep(ctrl, MASS_FACTORS, t_final, executor=executor)
-    cases = [(h, d) for h in HOLDS for d in (0, 1)]
-    runs = pmap(_delay_run, cases, executor, ctrl=ctrl)
-    ed0, ed1 = ErrorDynamics((ctrl.lam1, ctrl.mu1)), ErrorDynamics((ctrl.lam1, ctrl.mu1),
-                                                                   delay=1)
     return {"mismatch": [{"factor": m.factor, "status": m.point.status,
                           "t_end": m.point.t_end, "late": m.point.final_error, "lost": m.lost}
                          for m in mismatch],
-            "delay": {f"{h}_{d}": r for (h, d), r in zip(cases, runs)},
-            "theory": {"Tc": (ed0.critical_sampling_period(), ed1.critical_sampling_period()),
-                       "lag": (ed0.steady_state_circle(0.05).at_samples,
-                               ed1.steady_state_circle(0.05).at_samples)},
+            **delay_study(ctrl, executor=executor),
             "imperfections": imperfection_study(ctrl, t_final, executor)}
+
+
+def delay_study(ctrl, delays=(0, 1), executor=None) -> dict:
+    """The paper's law in each hold without and with a one-period delay (``delays``: the
+    delay of the runs stored as ``HOLD_0`` and ``HOLD_1``; a test passes (0, 0)), and the
+    idealised sampled loop's critical period and steady lag without and with it."""
+    cases = [(h, d) for h in HOLDS for d in delays]
+    runs = pmap(_delay_run, cases, executor, ctrl=ctrl)
+    eds = [ErrorDynamics((ctrl.lam1, ctrl.mu1), delay=d) for d in delays]
+    keys = [f"{h}_{i}" for h in HOLDS for i in range(len(delays))]
+    return {"delay": dict(zip(keys, runs)),
+            "theory": {"Tc": tuple(ed.critical_sampling_period() for ed in eds),
+                       "lag": tuple(ed.steady_state_circle(0.05).at_samples for ed in eds)}}
 
 
 def imperfection_table(rec) -> list:

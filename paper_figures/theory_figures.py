@@ -95,22 +95,26 @@ def plot_error_dynamics(gains=(3, 2), T_values=(0.05, 0.3, 0.6), ax=None):
 SYMBOLIC_EXAMPLES = ("pendulum", "first_order", "third_order")
 
 
-def symbolic_checks(names=SYMBOLIC_EXAMPLES, printed=None):
+def symbolic_checks(names=SYMBOLIC_EXAMPLES, printed=None, corrected=None):
     """Theorem 3.3 for the corrected (3.8) and both readings of the printed one, per example:
     ``{name: {"corrected": bool, "A": bool, "A_is_J_drift": bool, "B": bool}}`` (True: the
     residual of the error equation is identically zero; for reading A, whether it equals
     J f̃ exactly). ``printed(system, gains, reading)`` gives the law checked as the print's
     (default :meth:`theory.system.TrackingSystem.printed_tracking_law`; a test passes the
-    corrected law there to show the erratum claims flip)."""
+    corrected law there to show the erratum claims flip); ``corrected(system, gains)`` the
+    law checked as the corrected (3.8) (default :meth:`~theory.system.TrackingSystem.
+    tracking_law`; a test passes a wrong one there to show Theorem 3.3's claim fails)."""
     import sympy as sp
     printed = printed or (lambda s, gains, reading: s.printed_tracking_law(gains, reading))
+    corrected = corrected or (lambda s, gains: s.tracking_law(gains))
     out = {}
     for name in names:
         ex = ALL_EXAMPLES[name]()
         s = ex.system
         res_a = s.verify_tracking_law(ex.gains, printed(s, ex.gains, "A"))
         gap = (res_a.residual - s.J * s.drift).applyfunc(lambda e: sp.simplify(sp.cancel(e)))
-        out[name] = {"corrected": s.verify_tracking_law(ex.gains).holds, "A": res_a.holds,
+        out[name] = {"corrected": s.verify_tracking_law(ex.gains, corrected(s, ex.gains)).holds,
+                     "A": res_a.holds,
                      "A_is_J_drift": gap == sp.zeros(*gap.shape),
                      "B": s.verify_tracking_law(ex.gains, printed(s, ex.gains, "B")).holds}
     return out

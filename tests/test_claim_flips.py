@@ -41,35 +41,59 @@ def theory():
     return compute_counterexamples(10.0)
 
 
-def test_theorem31_flips_when_the_law_is_given_the_targets_lth_derivative(theory):
+def _confirmed(theory, key, system, target, law_without, law_with, values):
+    """``theory`` with the independent solves of ``key`` redone: the constructed ``target``
+    fed to ``law_without`` (and ``law_with``) in a new Radau solve
+    (:func:`theory.closed_loop.confirm_untrackable`)."""
+    from theory.closed_loop import confirm_untrackable
+    cf = confirm_untrackable(system, target, law_without, law_with, parameter_values=values)
+    return dict(theory, **{key: cf})
+
+
+def test_theorem31_flips_when_the_solve_runs_another_law(theory):
+    """The constructed target fed, in the independent solve, to the full law (3.8) (it has
+    ÿ*) or to a damped law of other gains (not the one the target was built for): the error
+    no longer stays at g(x0) − y0."""
+    from theory.laws import damped_law
     assert _verdict("theorem31_constant", SimpleNamespace(theory=theory)) == "holds"
-    cf = theory["confirmation"]
-    fed = dict(theory, confirmation=SimpleNamespace(
-        without_feedforward=cf.with_feedforward, with_feedforward=cf.with_feedforward))
-    m = BY_ID["theorem31_constant"].evaluate(SimpleNamespace(theory=fed))
-    assert m.verdict == "does not hold" and m.value > 0.1     # the target is caught
+    pend = theory["pendulum"]
+    s, cx, values = pend.system, theory["theorem31"], pend.parameter_values
+    for law in (s.tracking_law(pend.gains), damped_law(s, pend.gains, (4.0, 3.0))):
+        fed = _confirmed(theory, "confirmation", s, cx, law, None, values)
+        m = BY_ID["theorem31_constant"].evaluate(SimpleNamespace(theory=fed))
+        assert m.verdict == "does not hold" and m.value > 0.1, m.value
 
 
-def test_theorem32_flips_when_the_law_is_given_the_targets_lth_derivative(theory):
+def test_theorem32_flips_when_the_solve_runs_the_full_law(theory):
+    """The two-link target fed to the full law (3.8) in the independent solve: the tip
+    catches it, and inf ‖y − y*‖ / a falls far below 1."""
+    arm = theory["arm"]
     assert _verdict("theorem32_two_link", SimpleNamespace(theory=theory)) == "holds"
-    cf = theory["confirmation32"]
-    fed = dict(theory, confirmation32=SimpleNamespace(
-        without_feedforward=cf.with_feedforward, with_feedforward=cf.with_feedforward))
+    full = arm.system.tracking_law(arm.gains)
+    fed = _confirmed(theory, "confirmation32", arm.system, theory["theorem32"], full, full,
+                     arm.parameter_values)
     m = BY_ID["theorem32_two_link"].evaluate(SimpleNamespace(theory=fed))
-    assert m.verdict == "does not hold" and m.value < 0.01
+    assert m.verdict == "does not hold" and m.value < 0.01, m.value
 
 
 def test_theorem32_on_the_robot_flips_with_the_full_law():
-    from robot.tracking_system import theorem32_demo
+    """The robot's constructed target fed, in a new independent solve, to (4.4) with p̈*:
+    the gripper catches it."""
+    from robot.tracking_system import arm_system, theorem32_demo
+    from theory.closed_loop import confirm_untrackable
+    from theory.integrate import SolverSettings
+    from theory.laws import numeric_tracking_law
     demo = theorem32_demo(MODEL, 2.0)
     robot = SimpleNamespace(theorem32=demo)
     assert _verdict("theorem32_robot", SimpleNamespace(robot=robot)) == "holds"
-    cf = demo.confirmation
+    ns = arm_system(MODEL)
+    full = numeric_tracking_law(ns, (3.0, 2.0))
+    cf = confirm_untrackable(ns, demo.counterexample, full, full,
+                             settings=SolverSettings(rtol=1e-10, atol=1e-10))
     fed = SimpleNamespace(counterexample=demo.counterexample, bound=demo.bound,
-                          confirmation=SimpleNamespace(without_feedforward=cf.with_feedforward,
-                                                       with_feedforward=cf.with_feedforward))
-    assert _verdict("theorem32_robot", SimpleNamespace(robot=SimpleNamespace(theorem32=fed))) \
-        == "does not hold"
+                          confirmation=cf)
+    m = BY_ID["theorem32_robot"].evaluate(SimpleNamespace(robot=SimpleNamespace(theorem32=fed)))
+    assert m.verdict == "does not hold" and m.value < 0.5, m.value
 
 
 # --- the errata: the corrected print in place of the printed one ---------------------------
@@ -82,24 +106,46 @@ def test_erratum2_flips_when_the_print_is_corrected():
         == "print corrected"
     assert _verdict("erratum2_reading_a", SimpleNamespace(theory={"symbolic": fixed})) \
         == "holds as printed"
-    assert _verdict("theorem33_corrected", SimpleNamespace(theory={"symbolic": printed})) \
-        == "holds"
-    # the corrected law checked with one gain changed: Theorem 3.3's claim then fails
-    from theory.examples import pendulum
-    ex = pendulum()
-    wrong = ex.system.verify_tracking_law(ex.gains, ex.system.tracking_law((ex.gains[0] + 1,
-                                                                           ex.gains[1])))
-    assert not wrong.holds
 
 
-def test_erratum5_flips_when_the_print_is_corrected():
-    from paper_figures.claims.paper import _alpha_gap
+def test_reading_b_of_erratum2_flips_when_the_print_read_b_is_the_print_read_a():
+    """Read with f = J f̃ + φ the printed law is exact; a print that, so read, is the law of
+    reading A (the −f̃ still missing) is corrected."""
+    from paper_figures.theory_figures import symbolic_checks
+    as_read = symbolic_checks(["pendulum", "first_order"])
+    wrong_b = symbolic_checks(["pendulum", "first_order"],
+                              printed=lambda s, gains, reading: s.printed_tracking_law(gains, "A"))
+    claim = "erratum2_reading_b"
+    assert _verdict(claim, SimpleNamespace(theory={"symbolic": as_read})) == "holds as printed"
+    m = BY_ID[claim].evaluate(SimpleNamespace(theory={"symbolic": wrong_b}))
+    assert m.verdict == "print corrected" and m.value == 2
+
+
+def test_theorem33_flips_for_a_law_with_a_gain_off():
+    """The corrected (3.8) with λ1 one more than the error equation's: the symbolic residual
+    is no longer zero, in every example."""
+    from paper_figures.theory_figures import symbolic_checks
+    names = ["pendulum", "first_order", "third_order"]
+    off = symbolic_checks(names, corrected=lambda s, gains: s.tracking_law(
+        (gains[0] + 1,) + tuple(gains[1:])))
+    assert _verdict("theorem33_corrected", SimpleNamespace(
+        theory={"symbolic": symbolic_checks(names)})) == "holds"
+    m = BY_ID["theorem33_corrected"].evaluate(SimpleNamespace(theory={"symbolic": off}))
+    assert m.verdict == "does not hold" and m.value == 3
+
+
+def test_erratum5_holds_as_printed_only_for_a_dead_zone_too_narrow_to_tell():
+    """The gap between the law's dead-zone angle and the printed α is the printed α itself
+    (the law allows 2α): with the paper's D_s it is 1.72°, with D_s = 1e-24 it is below the
+    claim's 1e-9° and the print holds (to that tolerance)."""
+    import dataclasses
     results = SimpleNamespace(robot=SimpleNamespace(controller=CTRL))
-    assert _verdict("erratum5_alpha", results) == "print corrected"
-    corrected = partial(_alpha_gap, printed=lambda D_s: 2 * np.arcsin(np.sqrt(D_s / 2)))
-    claim = BY_ID["erratum5_alpha"]
-    from dataclasses import replace
-    assert replace(claim, measure=corrected).evaluate(results).verdict == "holds as printed"
+    m = BY_ID["erratum5_alpha"].evaluate(results)
+    assert m.verdict == "print corrected" and m.value == pytest.approx(1.72, abs=5e-3)
+    narrow = dataclasses.replace(CTRL, D_s=1e-24)
+    m = BY_ID["erratum5_alpha"].evaluate(SimpleNamespace(robot=SimpleNamespace(
+        controller=narrow)))
+    assert m.verdict == "holds as printed" and abs(m.value) < 1e-9, m.value
 
 
 # --- Fig. 2: a plant far from the model ----------------------------------------------------
@@ -208,52 +254,69 @@ def test_the_long_run_reaches_its_horizon_only_with_damping():
 
 # --- the degradation across laws: the perturbation removed ----------------------------------
 
-def test_robustness_counts_move_with_the_perturbation():
-    from robot.studies.robustness import robustness_run
-    nominal = robustness_run(None, "paper", CTRL, 10.0)
-    heavy = robustness_run(("mass", "", 0.95), "paper", CTRL, 10.0)
-    assert nominal["status"] == "ok" and heavy["status"] == "diverged"
+def _robustness(monkeypatch, cases, laws=("paper",)):
+    """``robustness_study`` itself, on the cases given instead of its 23 (its runs, its
+    loss rules, its payload scale)."""
+    from robot.parallel import SerialExecutor
+    from robot.studies import robustness
+    monkeypatch.setattr(robustness, "robustness_cases", lambda: list(cases))
+    return robustness.robustness_study(CTRL, 10.0, laws=laws, executor=SerialExecutor())
 
-    def study(rec):
-        return SimpleNamespace(studies={"robustness": {
-            "nominal": {"paper": nominal}, "cases": [(("mass", "", 0.95), "paper", rec,
-                                                      not rec["late"] < 0.1,
-                                                      not rec["late"] <= 10 * nominal["late"])],
-            "bound": 0.1, "factor": 10.0}})
-    for rule, with_it in (("stopped", 1), ("absolute", 1), ("relative", 1)):
-        assert BY_ID[f"robust_paper_{rule}"].evaluate(study(heavy)).value == with_it
-        assert BY_ID[f"robust_paper_{rule}"].evaluate(study(nominal)).value == 0
+
+def test_robustness_counts_move_with_the_perturbation(monkeypatch):
+    """Through the study's own runs and loss rules: a plant 5 % lighter stops the paper's
+    law (lost under both rules, counted as stopped); a plant of the model's own masses
+    (factor 1) keeps it under both."""
+    heavy = SimpleNamespace(studies={"robustness": _robustness(
+        monkeypatch, [("mass", "", 0.95)])})
+    same = SimpleNamespace(studies={"robustness": _robustness(monkeypatch, [("mass", "", 1.0)])})
+    for rule in ("stopped", "absolute", "relative"):
+        assert BY_ID[f"robust_paper_{rule}"].evaluate(heavy).value == 1, rule
+        assert BY_ID[f"robust_paper_{rule}"].evaluate(same).value == 0, rule
+
+
+def test_the_payload_scale_moves_with_the_payload(monkeypatch):
+    """Through the study: the smallest payload over the smallest operational-space mass
+    doubles with the payload (the operational mass is the nominal run's, the same)."""
+    def value(fraction):
+        rec = _robustness(monkeypatch, [("payload", "", fraction)])
+        return BY_ID["robust_payload_scale"].evaluate(SimpleNamespace(
+            studies={"robustness": rec})).value
+    base = value(1e-4)
+    assert value(2e-4) == pytest.approx(2 * base, rel=1e-12)
 
 
 def test_the_delay_claim_moves_with_the_delay():
+    """Through the study's own runs (paper_figures.beyond.delay_study): the late error with
+    a one-period delay is over ten times the one without; with the delay removed (delays
+    0 and 0) it is the one without."""
+    from paper_figures.beyond import delay_study
     from paper_figures.claims.beyond import _delay
-    from robot.studies.imperfect import Delayed
-    T = 20.0
-
-    def rec(r):
-        late = r.t > r.t[-1] - 2.0
-        return {"status": r.status, "t_end": float(r.t[-1]), "late": float(r.err[late].max())}
-    now = rec(simulate(CTRL, T, hold="acceleration"))
-    late = rec(simulate(Delayed(CTRL), T, hold="acceleration"))
-    lag = ((0.08, 0.26),)
-    results = SimpleNamespace(studies={"degradation": {"delay": {
-        "acceleration_0": now, "acceleration_1": late}, "theory": {"lag": lag[0]}}})
-    value, _ = _delay(results, "acceleration")
-    assert value == late["late"] and value > 10 * now["late"]
-    same = SimpleNamespace(studies={"degradation": {"delay": {
-        "acceleration_0": now, "acceleration_1": now}, "theory": {"lag": lag[0]}}})
-    assert _delay(same, "acceleration")[0] == now["late"]
+    from robot.parallel import SerialExecutor
+    ctrl = VelocityAccelerationController(MODEL)
+    with_it = delay_study(ctrl, executor=SerialExecutor())
+    without = delay_study(ctrl, delays=(0, 0), executor=SerialExecutor())
+    for hold in ("acceleration",):
+        value, _ = _delay(SimpleNamespace(studies={"degradation": with_it}), hold)
+        now = with_it["delay"][f"{hold}_0"]["late"]
+        assert value > 10 * now
+        value, _ = _delay(SimpleNamespace(studies={"degradation": without}), hold)
+        assert value == now
 
 
 # --- Theorem 3.3 and the error dynamics: the input changed -----------------------------------
 
 def test_theorem33_decay_flips_without_the_lth_derivative(theory):
-    """The decay rate of the error under the full law (3.8) matches the slowest pole; the
-    same measure on the run without y*^(l) finds no decay."""
+    """The decay rate of the error under the full law (3.8) matches the slowest pole; given,
+    in the independent solve, the damped law without ÿ* in its place, the same measure
+    finds no decay."""
+    from theory.laws import damped_law
     assert _verdict("theorem31_feedforward", SimpleNamespace(theory=theory)) == "holds"
-    cf = theory["confirmation"]
-    fed = dict(theory, confirmation=SimpleNamespace(
-        without_feedforward=cf.without_feedforward, with_feedforward=cf.without_feedforward))
+    pend = theory["pendulum"]
+    s = pend.system
+    law = damped_law(s, pend.gains, (2.5, 1.2))
+    fed = _confirmed(theory, "confirmation", s, theory["theorem31"], law, law,
+                     pend.parameter_values)
     m = BY_ID["theorem31_feedforward"].evaluate(SimpleNamespace(theory=fed))
     assert m.verdict == "does not hold" and abs(m.value) < 0.1, m.value
 
@@ -399,25 +462,6 @@ def test_the_delay_shortens_the_critical_period_and_only_the_delay():
         return BY_ID["degr_delay_Tc"].evaluate(SimpleNamespace(
             studies={"degradation": {"theory": {"Tc": tc}}})).value
     assert value(1) < 0.9 and value(0) == pytest.approx(1.0, rel=1e-12)
-
-
-def test_the_payload_scale_moves_with_the_payload_not_with_the_arms_density():
-    """The smallest payload over the operational-space mass at p: a uniformly denser arm
-    has a proportionally larger payload and operational mass (the value stays), a payload
-    twice as large doubles it."""
-    from robot.paper import THETA0
-    from robot.studies.robustness import operational_mass
-    dense = VelocityAccelerationController(paper_robot(density=600.0))
-
-    def value(ctrl, fraction):
-        arm = float(sum(link.mass for link in ctrl.model.links))
-        rec = {"cases": [(("payload", "", fraction), "paper", {}, False, False)],
-               "arm_mass": arm, "operational_mass": operational_mass(ctrl, THETA0)}
-        return BY_ID["robust_payload_scale"].evaluate(SimpleNamespace(
-            studies={"robustness": rec})).value
-    base = value(CTRL, 1e-4)
-    assert value(dense, 1e-4) == pytest.approx(base, rel=1e-9)
-    assert value(CTRL, 2e-4) == pytest.approx(2 * base, rel=1e-12)
 
 
 def test_the_comparison_claims_flip_with_the_plant_and_the_period():

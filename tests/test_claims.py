@@ -133,6 +133,7 @@ INPUTS = {
     "3.2", "3.6", "0.9", "0.0036", "0.0072", "5", "12", "150", "90", "15", "180",
     "24", "32",      # the chain lengths of benchmarks/bench_scaling.py
     "448", "400",    # the GIF's size in pixels (5.6 × 5 in at 80 dpi; asserted by its test)
+    "1e-8", "1e-2",  # the spreads that bound the kinds (paper_figures/claims/reproducibility.py)
 }
 #: section, equation, theorem, figure, erratum and issue numbers, versions, times of a run
 STRUCTURAL = re.compile(
@@ -154,19 +155,47 @@ def _prose(text):
     return "\n".join(lines)
 
 
+def _paragraphs(text):
+    text = re.sub(r"```.*?```", "", text, flags=re.S)
+    text = re.sub(r"<!-- claims:(\w+) -->.*?<!-- /claims:\1 -->", "", text, flags=re.S)
+    text = re.sub(r"<!-- one-off:[^>]*-->.*?<!-- /one-off -->", "", text, flags=re.S)
+    # a table's row numbers ("| 7 | smaller slips |") are its own
+    text = re.sub(r"^\|\s*\d+\s*\|", "|", text, flags=re.M)
+    return re.split(r"\n\s*\n", text)
+
+
+def _unbacked(paragraph, ms):
+    """The result numbers of a paragraph that no claim it cites (a claim id in backticks)
+    prints, in its value, its detail or its reading; every result number needs its claim
+    cited in its own paragraph."""
+    cited = [t for t in re.findall(r"`([^`]+)`", paragraph) if t in ms]
+    known = set(INPUTS) | {"0"}
+    for i in cited:
+        known.update(NUMBER.findall(ms[i].text))
+        known.update(NUMBER.findall(ms[i].detail))
+        known.update(NUMBER.findall(" ".join(str(v) for v in ms[i].reading.values())))
+    prose = STRUCTURAL.sub(" ", _prose(paragraph))
+    return sorted({n for n in NUMBER.findall(prose) if n not in known})
+
+
 @pytest.mark.parametrize("path", documents(), ids=lambda p: p.name)
-def test_every_result_number_in_the_readme_is_in_the_registry(path):
-    """A number in the prose of the README or of a page of docs/ is a registry value (as
-    printed), an input, a structural number, or inside a ``<!-- one-off: COMMAND -->`` …
-    ``<!-- /one-off -->`` span that names the command reproducing it."""
+def test_every_result_number_comes_from_a_claim_its_paragraph_cites(path):
+    """Not any claim's number: the claim the paragraph names (`claim_id` in backticks)."""
     ms = from_json(GALLERY_JSON)
-    known = set(INPUTS)
-    for m in ms.values():
-        known.update(NUMBER.findall(m.text))
-        known.update(NUMBER.findall(m.detail))
-    prose = STRUCTURAL.sub(" ", _prose(path.read_text(encoding="utf-8")))
-    unknown = sorted({n for n in NUMBER.findall(prose) if n not in known})
-    assert not unknown, f"{path.name}: numbers not backed by claims.json: {unknown}"
+    bad = {}
+    for para in _paragraphs(path.read_text(encoding="utf-8")):
+        unknown = _unbacked(para, ms)
+        if unknown:
+            bad[para.strip()[:80]] = unknown
+    assert not bad, f"{path.name}: numbers whose claim the paragraph does not cite: {bad}"
+
+
+def test_a_number_from_another_claim_is_not_backed_by_the_cited_one():
+    ms = from_json(GALLERY_JSON)
+    fig2 = ms["fig2_end_torque"].text.split()[0]
+    assert _unbacked(f"Fig. 2 ends within {fig2} m (`fig2_end_torque`).", ms) == []
+    assert _unbacked(f"Fig. 2 ends within {fig2} m (`fig3_torque`).", ms) == [fig2]
+    assert _unbacked(f"Fig. 2 ends within {fig2} m.", ms) == [fig2]
 
 
 def test_the_number_check_catches_an_unbacked_number(tmp_path):
@@ -184,33 +213,20 @@ def test_the_number_check_catches_an_unbacked_number(tmp_path):
 @pytest.mark.slow
 def test_committed_claims_are_current(tmp_path):
     """Recompute every group of the registry, the studies of ``--all`` included, and compare
-    with the committed claims.json: the same claims, each with the same verdict, text,
-    reading and detail, and its value within 1e-9 (relative) of the committed one."""
-    import json
-    import math
-
+    with the committed claims.json within each claim's own measured reproducibility
+    (:func:`paper_figures.claims.reproducibility.compare`): the same claims, each with the
+    same verdict, reading and detail (but for its numbers), its value within its tolerance
+    (smooth and amplified), near its integer (rounding-level) or only its verdict
+    (chaotic). This passes on the pure-Python backend and under other CPUs' BLAS kernels
+    too, which the recorded spread covers."""
     from paper_figures.__main__ import main
-    from robot.backends import default_backend
+    from paper_figures.claims.reproducibility import MEANING, compare
     assert main(["--all", "--no-cache", "--out", str(tmp_path)]) == 0
-    new = json.loads((tmp_path / "claims.json").read_text(encoding="utf-8"))
-    old = json.loads(GALLERY_JSON.read_text(encoding="utf-8"))
-    assert sorted(new) == sorted(old)
-    assert {m["group"] for m in new.values()} >= {"theory", "robot", "all"}
-    if default_backend() != "llvm":
-        # claims.json is computed on the default backend, LLVM; the pure-Python fallback
-        # gives the same verdicts (measured), but runs that lose tracking differ in digits
-        assert {k: m["verdict"] for k, m in new.items()} == \
-            {k: m["verdict"] for k, m in old.items()}
-        return
-    for k, m in new.items():
-        was = old[k]
-        for field in ("verdict", "reading", "detail", "unit", "rule", "threshold", "group"):
-            assert m[field] == was[field], (k, field, was[field], m[field])
-        a, b = m["value"], was["value"]
-        if isinstance(a, float) and isinstance(b, float) and math.isfinite(b):
-            assert a == pytest.approx(b, rel=1e-9, abs=1e-300), (k, b, a)
-        else:
-            assert a == b, (k, b, a)
+    new = from_json(tmp_path / "claims.json")
+    old = from_json(GALLERY_JSON)
+    assert {m.group for m in new.values()} >= {"theory", "robot", "all"}
+    problems = compare(old, new)
+    assert not problems, "\n".join(problems + [MEANING])
 
 
 def test_a_value_is_printed_with_the_digits_its_side_of_the_threshold_needs():
@@ -225,7 +241,14 @@ def test_a_value_is_printed_with_the_digits_its_side_of_the_threshold_needs():
         if m.threshold is None or m.value is None or not math.isfinite(m.value) \
                 or m.fmt.endswith("d") or m.value == m.threshold:
             continue
-        shown = float(m.text.split()[0])
+        if m.kind == "rounding-level":
+            # printed as a bound: "< b" or "N (to b)", on the value's side of the threshold
+            low, high = ((0.0, m.tolerance) if not m.integer else
+                         (m.integer - m.tolerance, m.integer + m.tolerance))
+            assert (low > m.threshold or high < m.threshold) and \
+                (low > m.threshold) == (m.value > m.threshold), (k, m.text, m.threshold)
+            continue
+        shown = float(m.value_text.lstrip("≈"))
         assert shown != m.threshold and (shown > m.threshold) == (m.value > m.threshold), \
             (k, m.text, m.threshold)
 

@@ -118,3 +118,52 @@ def test_erratum_5_on_the_arm_the_dead_zone_leaves_an_angle_above_the_printed_bo
     assert not active and np.all(dphi == 0) and D < law.D_s
     angle = np.arccos(np.clip(n @ n_star, -1, 1))
     assert angle > alpha * 1.49
+
+
+def test_erratum_1_the_printed_4_1_is_not_the_arms_dynamics():
+    """(4.1) as printed, A(θ)θ̇ + B = Q, against the corrected A(θ)θ̈ + B = Q, both checked
+    against Pinocchio's recursive Newton–Euler torques τ(θ, θ̇, θ̈) for the same arm (its
+    URDF from ``python -m robot urdf``): the corrected equation gives τ, the printed one
+    misses it wherever θ̈ ≠ θ̇."""
+    import subprocess
+    import sys
+    pin = pytest.importorskip("pinocchio")
+    from robot import dynamics as d
+    text = subprocess.run([sys.executable, "-m", "robot", "urdf"], capture_output=True,
+                          text=True, check=True).stdout
+    full = pin.buildModelFromXML(text)
+    locked = [full.getJointId(n) for n in ("phi1", "phi2", "phi3")]
+    arm = pin.buildReducedModel(full, locked, pin.neutral(full))
+    data = arm.createData()
+    for seed in range(3):
+        theta, dtheta = _state(seed)
+        ddtheta = np.random.default_rng(10 + seed).normal(size=6)
+        tau = pin.rnea(arm, data, theta, dtheta, ddtheta)
+        A, B = d.mass_matrix(MODEL, theta), d.bias_forces(MODEL, theta, dtheta)
+        scale = np.abs(tau).max()
+        assert np.abs(A @ ddtheta + B - tau).max() < 1e-9 * scale           # corrected
+        assert np.abs(A @ dtheta + B - tau).max() > 1e-2 * scale            # as printed
+
+
+def test_erratum_6_the_bound_of_theorem_32_is_the_hypothesis_a_not_the_printed_alpha():
+    """The proof of Theorem 3.2 writes its bound α; the only α the paper defines is the
+    dead-zone angle of Section 4, sin⁻¹√(D_s/2), which no length of the arm changes. On the
+    two-link arm with two lengths l2 the measured inf ‖y − y*‖ follows the hypothesis' a =
+    ‖g(x + Δ) − g(x)‖ = 2 l2, not that α."""
+    from theory.counterexamples import workspace_untrackable_target
+    from theory.examples import two_link_arm
+    from theory.laws import damped_law
+    from robot.paper import D_S
+    alpha = float(np.arcsin(np.sqrt(D_S / 2)))
+    infima = []
+    for l2 in (0.6, 0.9):
+        ex = two_link_arm()
+        values = {k: (l2 if str(k) == "l2" else v) for k, v in ex.parameter_values.items()}
+        law = damped_law(ex.system, ex.gains, (2.5, 1.2))
+        cx = workspace_untrackable_target(ex.system, law, ex.shift, ex.x0, 10.0, values,
+                                          known_bound=2 * l2)
+        assert cx.ok
+        infima.append(cx.infimum)
+        assert cx.infimum == pytest.approx(2 * l2, rel=1e-8)
+        assert abs(cx.infimum - alpha) > 1.0
+    assert infima[1] / infima[0] == pytest.approx(1.5, rel=1e-8)

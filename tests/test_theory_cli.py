@@ -1,5 +1,6 @@
 """python -m theory: the demos, the system file, and the refusals (nothing executed)."""
 
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -176,8 +177,15 @@ def test_a_file_in_the_form_41_is_the_same_system_and_gives_the_same_run(capsys)
     code_a, out_a, _ = run(["check", EXAMPLE], capsys)
     code_b, out_b, _ = run(["check", DYNAMICS], capsys)
     assert code_a == code_b == 0
-    line = next(ln for ln in out_a.splitlines() if ln.startswith("Theorem 3.1"))
-    assert line in out_b.splitlines()
+    # the same line but for the deviations, which are rounding (1e-11: the two forms round
+    # differently): the same words and numbers, and every number that differs below 1e-8
+    from paper_figures.claims.reproducibility import skeleton
+    line_a, line_b = (next(ln for ln in out.splitlines() if ln.startswith("Theorem 3.1"))
+                      for out in (out_a, out_b))
+    assert skeleton(line_a) == skeleton(line_b)
+    numbers = [re.findall(r"\d+(?:\.\d+)?(?:e-?\d+)?", ln) for ln in (line_a, line_b)]
+    for x, y in zip(*numbers):
+        assert x == y or max(float(x), float(y)) < 1e-8, (x, y, line_a, line_b)
     assert "Theorem 3.3, law (3.8) corrected, gains (3.0, 2.0): holds" in out_b
 
 

@@ -31,7 +31,8 @@ from dataclasses import dataclass, field
 from typing import Callable, Mapping
 
 __all__ = ["Claim", "Measurement", "RULES", "VERDICTS", "verdict", "evaluate", "to_json",
-           "from_json", "format_value"]
+           "from_json", "format_value", "format_against", "environment_of",
+           "supported_digits", "shorten"]
 
 RULES = ("below", "at_most", "at_least", "erratum", "new")
 VERDICTS = ("holds", "does not hold", "print corrected", "holds as printed", "new result",
@@ -96,6 +97,64 @@ def format_against(value, fmt: str, threshold=None) -> str:
             return text
         digits += 1
         text = format(value, f".{digits}{kind}")
+    return text
+
+
+def supported_digits(spread: float, cap: int = 17) -> int:
+    """The significant digits a value of relative ``spread`` supports: the last one shown is
+    the first that the spread can change (at least 1, at most ``cap``).
+
+    Examples
+    --------
+    >>> supported_digits(0.068), supported_digits(0.27), supported_digits(3e-7)
+    (2, 1, 7)
+    """
+    if not spread > 0:
+        return cap
+    if math.isinf(spread):
+        return 1
+    return max(1, min(cap, math.ceil(-math.log10(spread))))
+
+
+def significant_digits(text: str) -> int:
+    """The significant digits of a printed number ("0.0278" → 3, "1.0e-08" → 2, "380" → 2)."""
+    mantissa = text.strip().lstrip("−-+").split("e")[0]
+    # the trailing zeros of an integer are placeholders ("380" has two digits)
+    digits = (mantissa.replace(".", "") if "." in mantissa else mantissa.rstrip("0")).lstrip("0")
+    return max(1, len(digits))
+
+
+def shorten(text: str, digits: int) -> str:
+    """The printed number ``text`` cut to ``digits`` significant digits in its own style
+    (fixed or exponent); never lengthened.
+
+    Examples
+    --------
+    >>> shorten("11.33", 2), shorten("868", 1), shorten("2.2537860e-11", 3), shorten("0.06", 5)
+    ('11', '900', '2.25e-11', '0.06')
+    """
+    if significant_digits(text) <= digits:
+        return text
+    sign = text[0] if text[0] in "−-" else ""
+    v = abs(float(text.replace("−", "-")))
+    if "e" in text:
+        return sign + format(v, f".{digits - 1}e")
+    r = float(f"{v:.{digits}g}")
+    places = max(0, digits - 1 - math.floor(math.log10(r))) if r else 0
+    return sign + format(r, f".{places}f")
+
+
+def shorten_against(text: str, digits: int, threshold=None) -> str:
+    """:func:`shorten`, unless the shortened number would sit on the threshold or across it
+    (then the shortest that does not)."""
+    if threshold is None:
+        return shorten(text, digits)
+    value = float(text.replace("−", "-"))
+    for d in range(digits, significant_digits(text) + 1):
+        short = shorten(text, d)
+        shown = float(short.replace("−", "-"))
+        if shown != threshold and (shown > threshold) == (value > threshold):
+            return short
     return text
 
 
@@ -177,6 +236,16 @@ class Measurement:
     detail: str
     fmt: str
     group: str
+    #: how far the value reproduces (measured by
+    #: :mod:`paper_figures.claims.reproducibility`; None until measured): the kind
+    #: ("smooth", "rounding-level", "amplified", "chaotic"), the relative spread
+    #: over the variants (absolute, for a rounding-level value), the relative tolerance a
+    #: comparison allows (for a rounding-level value: the bound it is printed with) and the
+    #: integer a rounding-level value sits at
+    kind: str | None = None
+    spread: float | None = None
+    tolerance: float | None = None
+    integer: float | None = None
 
     @classmethod
     def of(cls, claim: Claim, value, detail=""):
@@ -189,10 +258,42 @@ class Measurement:
 
     @property
     def text(self) -> str:
-        """The value as printed, with its unit (with the digits its side of the threshold
-        needs: :func:`format_against`)."""
-        v = format_against(self.value, self.fmt, self.threshold)
+        """The value as printed, with its unit: with the digits its side of the threshold
+        needs (:func:`format_against`) and no more than its reproducibility supports; a
+        rounding-level value as the bound it is below ("< 1e-10", "1 (to 1e-10)"), a
+        chaotic one after "≈"."""
+        v = self.value_text
         return f"{v} {self.unit}".strip() if self.value is not None else v
+
+    @property
+    def value_text(self) -> str:
+        """:attr:`text` without the unit."""
+        if self.value is None or not math.isfinite(self.value):
+            return format_value(self.value, self.fmt)
+        if self.kind == "rounding-level" and self.tolerance:
+            bound = format(self.tolerance, ".0e")
+            return f"< {bound}" if not self.integer else f"{self.integer:g} (to {bound})"
+        text = format_against(self.value, self.fmt, self.threshold)
+        if self.spread is not None and not self.fmt.endswith("d"):
+            text = shorten_against(text, supported_digits(self.spread), self.threshold)
+        return ("≈" + text) if self.kind == "chaotic" else text
+
+    @property
+    def margin_text(self) -> str:
+        """The margin as printed: for a rounding-level value one digit (the margin is the
+        threshold's distance from the integer the value sits at), otherwise the format's
+        digits, no more than the value's spread supports."""
+        if self.margin is None:
+            return ""
+        if self.kind == "rounding-level":
+            return format(self.margin, ".0e")
+        text = format_value(self.margin, self.fmt)
+        if self.spread is not None and self.value and self.margin and \
+                not self.fmt.endswith("d"):
+            # the margin moves as much as the value does: relative to it, more
+            text = shorten(text, supported_digits(self.spread * abs(self.value)
+                                                  / abs(self.margin)))
+        return ("≈" + text) if self.kind == "chaotic" else text
 
     def as_dict(self) -> dict:
         return {k: getattr(self, k) for k in self.__dataclass_fields__}
@@ -220,22 +321,34 @@ def _decode(d: dict) -> dict:
     return {k: (float(v) if v in ("inf", "-inf") else v) for k, v in d.items()}
 
 
-def to_json(measurements: Mapping, path=None) -> str:
+def to_json(measurements: Mapping, path=None, environment: Mapping | None = None) -> str:
     """claims.json: ``{id: {…}}`` in registry order, full precision (float repr); an
-    infinite value is written as the string "inf"."""
-    text = json.dumps({k: _encode(m.as_dict()) for k, m in measurements.items()}, indent=1,
-                      ensure_ascii=False, allow_nan=False) + "\n"
+    infinite value is written as the string "inf"; ``environment`` (what computed the
+    values) first, as ``_environment``."""
+    doc = {"_environment": dict(environment)} if environment else {}
+    doc.update({k: _encode(m.as_dict()) for k, m in measurements.items()})
+    text = json.dumps(doc, indent=1, ensure_ascii=False, allow_nan=False) + "\n"
     if path is not None:
         with open(path, "w", encoding="utf-8") as fh:
             fh.write(text)
     return text
 
 
-def from_json(text_or_path) -> dict:
-    """``{id: Measurement}`` from the text of claims.json or a path to it."""
+def _raw(text_or_path) -> dict:
     text = str(text_or_path)
     if not text.lstrip().startswith("{"):
         with open(text_or_path, encoding="utf-8") as fh:
             text = fh.read()
-    raw = json.loads(text)
-    return {k: Measurement(**_decode(v)) for k, v in raw.items()}
+    return json.loads(text)
+
+
+def from_json(text_or_path) -> dict:
+    """``{id: Measurement}`` from the text of claims.json or a path to it (the keys that
+    start with "_", such as ``_environment``, are not claims)."""
+    return {k: Measurement(**_decode(v)) for k, v in _raw(text_or_path).items()
+            if not k.startswith("_")}
+
+
+def environment_of(text_or_path) -> dict:
+    """What made a claims.json: its ``_environment`` entry ({} if it has none)."""
+    return _raw(text_or_path).get("_environment", {})

@@ -32,11 +32,12 @@ from ..simulate import simulate
 from .alternatives import make_alternative
 from .degradation import IMPERFECTIONS, LOSS_FACTOR, payload_plant, scaled_plant
 from .imperfect import Delayed, Measured, TorqueLimited
+from .metrics import approach
 from .sensing import JointSensor, SampledTarget
 from .variants import NullSpaceDamping, variant_of
 
 __all__ = ["LAWS", "LAW_LABELS", "MASS_FACTORS", "robustness_cases", "law_controller",
-           "robustness_run", "robustness_study", "operational_mass", "NULL_DAMPING"]
+           "robustness_run", "robustness_study", "losses", "operational_mass", "NULL_DAMPING"]
 
 #: the laws compared
 LAWS = ("paper", "paper_damped", "resolved_rate", "joint_space", "mid_feedforward")
@@ -112,9 +113,9 @@ def _imperfect(case, ctrl, peak):
 
 
 def _scalars(run) -> dict:
-    late = run.t >= run.t[-1] - APPROACH_WINDOW - 1e-12
     return {"status": run.status, "t_end": float(run.t[-1]),
-            "late": float(run.err[late].max()) if run.ok else float("inf"),
+            "late": approach(run, APPROACH_BOUND, APPROACH_WINDOW).late_max if run.ok
+            else float("inf"),
             "self_motion_end": float(run.null_speed[-1]),
             "self_motion_peak": float(run.null_speed.max()),
             "cond_end": float(run.cond_J[-1]), "cond_peak": float(run.cond_J.max()),
@@ -157,6 +158,28 @@ def robustness_run(case, law, controller, t_final=T_FINAL, peak=None) -> dict:
 def _case_run(item, controller, t_final, peaks):
     law, case = item
     return robustness_run(case, law, controller, t_final, peaks.get(law))
+
+
+def losses(record: dict, nominal: dict) -> tuple:
+    """Whether a run lost tracking under the two rules: (absolute) its late error is not
+    below the package's Fig. 2 bound, :data:`robot.paper.APPROACH_BOUND`; (relative) it is
+    not within :data:`LOSS_FACTOR` × the same law's nominal late error. A run that stopped
+    has late error ∞ and loses under both.
+
+    Parameters
+    ----------
+    record : dict
+        :func:`robustness_run`'s measures of the run (``late`` is read).
+    nominal : dict
+        The same law's nominal run.
+
+    Returns
+    -------
+    (bool, bool)
+        Lost under the absolute rule, lost under the relative rule.
+    """
+    late = record["late"]
+    return bool(not late < APPROACH_BOUND), bool(not late <= LOSS_FACTOR * nominal["late"])
 
 
 def operational_mass(controller: VelocityAccelerationController, theta) -> float:
@@ -211,11 +234,8 @@ def robustness_study(controller: VelocityAccelerationController, t_final=T_FINAL
     items = [(law, case) for case in robustness_cases() for law in laws]
     runs = pmap(_case_run, items, executor, controller=controller, t_final=t_final,
                 peaks=peaks)
-    cases = []
-    for (law, case), rec in zip(items, runs):
-        lost_abs = not rec["late"] < APPROACH_BOUND
-        lost_rel = not rec["late"] <= LOSS_FACTOR * nominal[law]["late"]
-        cases.append((case, law, rec, lost_abs, lost_rel))
+    cases = [(case, law, rec, *losses(rec, nominal[law]))
+             for (law, case), rec in zip(items, runs)]
     paper_run = simulate(controller, t_final, period=PERIOD, hold="torque")
     lightest = min(operational_mass(controller, th) for th in paper_run.theta)
     return {"nominal": nominal, "cases": cases, "bound": APPROACH_BOUND,

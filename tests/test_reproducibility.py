@@ -1,0 +1,288 @@
+"""Each claim's measured reproducibility (paper_figures/claims/reproducibility.py): the kinds
+on values whose kind is known by hand, the comparisons the snapshot test and the lessons
+make, the digits a value is printed with, and the committed record."""
+import json
+import math
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from paper_figures.claims.reproducibility import (FLOOR, KINDS, RECORD, ROUNDING_ROOM, annotate,
+                                                  classify, compare, disagreement,
+                                                  first_differing_digit, load_record,
+                                                  number_digits, round_numbers, skeleton)
+from paper_figures.readme import GALLERY_JSON
+from theory.claims import (Claim, Measurement, environment_of, from_json, shorten,
+                           significant_digits, supported_digits, to_json)
+
+
+def _m(value, kind=None, spread=None, tolerance=None, integer=None, rule="below",
+       threshold=0.1, fmt=".3g", detail=""):
+    c = Claim("c", "p", "s", "q", lambda r: (value, detail), rule=rule, threshold=threshold,
+              fmt=fmt)
+    return replace(c.evaluate(None), kind=kind, spread=spread, tolerance=tolerance,
+                   integer=integer)
+
+
+# --- kinds, on values whose kind is known by hand ------------------------------------------
+
+def test_a_value_that_moves_by_rounding_alone_is_smooth_with_the_floor_tolerance():
+    r = classify(0.0278, [0.0278 * (1 + 3e-13), 0.0278 * (1 - 1e-12), 0.0278])
+    assert r["kind"] == "smooth" and r["tolerance"] == FLOOR
+    assert r["spread"] == pytest.approx(1e-12, rel=1e-3)
+
+
+def test_a_smooth_value_above_the_floor_gets_ten_times_its_spread():
+    r = classify(0.2, [0.2 * (1 + 5e-9)])
+    assert r["kind"] == "smooth" and r["tolerance"] == pytest.approx(5e-8, rel=1e-6)
+
+
+def test_a_spread_past_the_smooth_limit_is_switching_amplified_and_past_one_percent_chaotic():
+    assert classify(0.2230194, [0.2230193])["kind"] == "amplified"
+    assert classify(379.4, [381.2])["kind"] == "amplified"       # 4.7e-3
+    r = classify(332.7, [404.5, 423.0])
+    assert r["kind"] == "chaotic" and r["spread"] == pytest.approx(90.3 / 332.7, rel=1e-9)
+
+
+def test_the_boundaries_between_kinds_flip_with_the_spread():
+    """The perturbation that flips each kind: the same reference, one run moved further."""
+    ref = 0.5
+    assert classify(ref, [ref * (1 + 0.9e-8)])["kind"] == "smooth"
+    assert classify(ref, [ref * (1 + 1.1e-8)])["kind"] == "amplified"
+    assert classify(ref, [ref * (1 + 0.99e-2)])["kind"] == "amplified"
+    assert classify(ref, [ref * (1 + 1.01e-2)])["kind"] == "chaotic"
+
+
+def test_a_residual_at_rounding_level_is_printed_below_the_next_power_of_ten():
+    r = classify(2.2537860e-11, [2.2537527e-11, 2.4e-11])
+    assert r["kind"] == "rounding-level" and r["integer"] == 0.0
+    assert r["tolerance"] == pytest.approx(1e-10)
+    assert classify(1e-11, [1e-11 * (1 - 1e-3)])["tolerance"] == pytest.approx(1e-10)
+    # an exact zero beside rounding noise is still noise
+    assert classify(0.0, [1.3e-13])["kind"] == "rounding-level"
+
+
+def test_a_ratio_at_one_up_to_the_solve_is_rounding_level_at_one():
+    r = classify(0.9999999999918379, [0.9999999999918, 0.999999999995])
+    assert r["kind"] == "rounding-level" and r["integer"] == 1.0
+    assert r["tolerance"] == pytest.approx(1e-11)
+
+
+def test_a_value_that_leaves_the_integer_in_one_run_is_not_rounding_level():
+    assert classify(1e-12, [0.3])["kind"] == "chaotic"
+    assert classify(1.0, [1.0, 1.0])["kind"] == "smooth"       # an exact 1 is no rounding
+    assert classify(23.0, [23.0])["kind"] == "smooth"          # counts that agree
+
+
+def test_infinite_and_missing_values_reproduce_only_if_every_run_agrees():
+    assert classify(math.inf, [math.inf])["kind"] == "smooth"
+    assert classify(math.inf, [12.0])["kind"] == "chaotic"
+    assert classify(None, [None])["kind"] == "smooth"
+
+
+# --- comparing with the registry -----------------------------------------------------------
+
+def test_a_smooth_value_is_compared_within_its_tolerance():
+    m = _m(0.266929017, kind="smooth", spread=7e-9, tolerance=7e-8)
+    assert disagreement(m, 0.266929017 * (1 + 6e-8)) is None
+    why = disagreement(m, 0.266929017 * (1 + 2e-7))
+    assert why and "significant digit 7" in why and "7e-08" in why
+
+
+def test_a_value_without_a_measured_reproducibility_is_compared_within_the_floor():
+    m = _m(0.2669, kind=None)
+    assert disagreement(m, 0.2669 * (1 + 0.5e-9)) is None
+    assert "not measured yet" in disagreement(m, 0.2669 * (1 + 2e-9))
+
+
+def test_a_chaotic_value_is_compared_by_its_verdict_alone():
+    m = _m(333.0, kind="chaotic", spread=0.27, tolerance=2.7, threshold=1.0, rule="at_least")
+    assert disagreement(m, 423.0) is None
+    assert "verdict" in disagreement(m, 0.5)
+
+
+def test_a_rounding_level_value_stays_near_its_integer():
+    m = _m(2.25e-11, kind="rounding-level", spread=2.3e-11, tolerance=1e-10, integer=0.0,
+           rule="at_most", threshold=1e-6)
+    assert disagreement(m, 3e-11) is None
+    assert disagreement(m, 0.9 * ROUNDING_ROOM * 1e-10) is None
+    assert "no longer within" in disagreement(m, 2 * ROUNDING_ROOM * 1e-10)
+
+
+def test_a_changed_verdict_always_disagrees():
+    m = _m(0.0278, kind="smooth", spread=1e-12, tolerance=1e-9)
+    assert "verdict" in disagreement(m, 0.0278, verdict="does not hold")
+
+
+def test_compare_ignores_the_numbers_of_a_detail_but_not_its_words():
+    old = {"c": _m(0.05, kind="smooth", spread=0.0, tolerance=1e-9,
+                   detail="late error 10.56 m against 0.02784 m")}
+    moved = {"c": replace(old["c"], detail="late error 11.26 m against 0.02784 m")}
+    reworded = {"c": replace(old["c"], detail="late error 10.56 m against 0.02784 s")}
+    assert compare(old, moved) == []
+    assert compare(old, reworded) and "detail" in compare(old, reworded)[0]
+    assert compare(old, {}) and "missing ['c']" in compare(old, {})[0]
+
+
+def test_first_differing_digit():
+    assert first_differing_digit(0.2230194, 0.2230193) == 7
+    assert first_differing_digit(1.0, 2.0) == 1
+    assert first_differing_digit(0.5, 0.5) == 17
+
+
+# --- digits --------------------------------------------------------------------------------
+
+def test_the_digits_a_spread_supports():
+    assert [supported_digits(s) for s in (0.27, 0.068, 4.7e-3, 3.2e-7, 0.0)] == [1, 2, 3, 7, 17]
+    assert [significant_digits(t) for t in ("0.0278", "1.0e-08", "868", "11.33", "380", "0.10")] \
+        == [3, 2, 3, 4, 2, 2]
+    assert shorten("0.02784309", 4) == "0.02784" and shorten("4.33e+03", 2) == "4.3e+03"
+
+
+def test_values_print_with_the_digits_their_kind_allows():
+    assert _m(2.25e-11, kind="rounding-level", tolerance=1e-10, integer=0.0, rule="at_most",
+              threshold=1e-8).text == "< 1e-10"
+    one = _m(0.99999999999, kind="rounding-level", tolerance=1e-10, integer=1.0,
+             rule="at_least", threshold=0.99999999, fmt=".12f")
+    assert one.text == "1 (to 1e-10)" and one.margin_text == "1e-08"
+    chaotic = _m(332.676407, kind="chaotic", spread=0.27, tolerance=2.7, rule="new",
+                 threshold=None, fmt=".4g")
+    assert chaotic.text == "≈300"
+    assert _m(11.33, kind="chaotic", spread=0.068, rule="new", threshold=None,
+              fmt=".4g").text == "≈11"
+    assert _m(0.184474, kind="smooth", spread=1e-12, fmt=".3g").text == "0.184"
+
+
+def test_shortening_never_moves_a_value_onto_or_across_its_threshold():
+    # 0.1004 with a spread that leaves one digit would read "0.1", on the bound
+    m = _m(0.1004, kind="amplified", spread=0.3e-1, fmt=".4f", threshold=0.1)
+    assert float(m.text) > 0.1
+
+
+def test_detail_numbers_are_cut_to_their_own_spread():
+    ref = "late error 11.33 m against 0.02784 m nominal; 23 of 23"
+    runs = ["late error 9.26 m against 0.02784 m nominal; 23 of 23",
+            "late error 12.09 m against 0.02784 m nominal; 23 of 23"]
+    digits = number_digits(ref, runs)
+    assert digits == [1, None, None, None]
+    assert round_numbers(ref, digits) == "late error 10 m against 0.02784 m nominal; 23 of 23"
+    assert number_digits(ref, ["late error 9.26 m, lost"]) is None        # other words
+    assert round_numbers(ref, None) == ref
+    assert skeleton("from −1.000 to 6.819 m at 0 s") == "from # to # m at # s"
+
+
+def test_annotate_never_prints_a_bound_the_value_exceeds():
+    record = {"c": {"kind": "rounding-level", "spread": 2e-13, "tolerance": 1e-12,
+                    "integer": 0.0, "detail_digits": None}}
+    fresh = {"c": _m(4.1e-12, rule="at_most", threshold=1e-8)}
+    assert annotate(fresh, record)["c"].text == "< 1e-11"
+    assert annotate({"c": _m(4e-13, rule="at_most", threshold=1e-8)}, record)["c"].text \
+        == "< 1e-12"
+
+
+def test_the_environment_travels_with_claims_json(tmp_path):
+    ms = {"c": _m(0.05)}
+    to_json(ms, tmp_path / "c.json", environment={"numpy": "2.4.6"})
+    assert environment_of(tmp_path / "c.json") == {"numpy": "2.4.6"}
+    assert from_json(tmp_path / "c.json") == ms
+
+
+# --- the committed record ------------------------------------------------------------------
+
+def test_every_committed_claim_carries_its_measured_kind():
+    ms = from_json(GALLERY_JSON)
+    record = load_record()
+    assert set(record) == set(ms)
+    for cid, m in ms.items():
+        assert m.kind in KINDS, cid
+        assert m.kind == record[cid]["kind"], cid
+        assert m.tolerance is not None and m.tolerance > 0 or m.kind == "rounding-level", cid
+
+
+def test_the_recorded_kinds_follow_from_the_recorded_values():
+    """The kind is measured: classifying the record's values again gives the same kind."""
+    doc = json.loads(RECORD.read_text(encoding="utf-8"))
+    assert len(doc["variants"]) >= 4
+    for cid, r in doc["claims"].items():
+        values = [float(v) if v in ("inf", "-inf") else v for v in r["values"].values()]
+        again = classify(values[0], values[1:])
+        kind = "chaotic" if not r["verdicts_agree"] else again["kind"]
+        assert kind == r["kind"], cid
+        assert r["verdicts_agree"], f"{cid}: a verdict differs between the runs"
+
+
+def test_the_environment_that_made_the_gallery_is_on_record():
+    env = environment_of(GALLERY_JSON)
+    for key in ("python", "numpy", "scipy", "sympy", "symengine", "blas", "cpu", "backend"):
+        assert env.get(key), key
+
+
+def test_no_committed_value_prints_more_digits_than_its_spread_supports():
+    for cid, m in from_json(GALLERY_JSON).items():
+        if m.kind == "rounding-level" or m.fmt.endswith("d") or m.value is None \
+                or not math.isfinite(m.value) or not m.spread:
+            continue
+        shown = m.value_text.lstrip("≈")
+        allowed = supported_digits(m.spread)
+        if significant_digits(shown) > allowed:
+            # only where fewer digits would put the printed value on or across the bound
+            fewer = shorten(shown, allowed)
+            assert m.threshold is not None and \
+                (float(fewer) == m.threshold
+                 or (float(fewer) > m.threshold) != (m.value > m.threshold)), (cid, shown)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("variant", ["coretype_prescott", "generated"])
+def test_the_paper_s_claims_reproduce_under_another_rounding(variant, tmp_path):
+    """The theory and robot groups (every claim of the paper; what the lessons compare
+    with) recomputed in a fresh process under another CPU's BLAS kernel and under the
+    pure-Python backend reproduce the committed claims.json within each claim's recorded
+    reproducibility (the ``--all`` studies are compared on this machine's default by
+    tests/test_claims.py::test_committed_claims_are_current)."""
+    import os
+    import subprocess
+    import sys
+
+    from paper_figures.claims.reproducibility import MEANING, VARIANTS
+    env_extra, _ = VARIANTS[variant]
+    env = {**os.environ, **env_extra, "MPLBACKEND": "Agg"}
+    done = subprocess.run([sys.executable, "-m", "paper_figures", "--only", "robot", "--only",
+                           "theory", "--no-cache", "--out", str(tmp_path)], env=env,
+                          capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr[-3000:]
+    fresh = from_json(tmp_path / "claims.json")
+    old = from_json(GALLERY_JSON)
+    measured_now = {k: m for k, m in fresh.items() if m.group in ("theory", "robot")}
+    assert len(measured_now) > 60
+    problems = compare({k: old[k] for k in measured_now}, measured_now)
+    assert not problems, "\n".join(problems + [MEANING])
+    if variant.startswith("coretype"):
+        assert environment_of(tmp_path / "claims.json")["OPENBLAS_CORETYPE"] == \
+            env_extra["OPENBLAS_CORETYPE"]
+
+
+@pytest.mark.slow
+def test_the_amplified_sweep_values_are_not_dead_zone_switches():
+    """What the docs say of the amplified kind, measured: in the Fig. 3 sweep's run at
+    T = 0.04 s with θ̈ held (an amplified claim) the LLVM and pure-Python backends take the
+    same dead-zone decision at every sample, while their d_a differ by more than a smooth
+    value's 1e-8 and the difference jumps at a sample at which d_a rises within one period."""
+    from robot.backends import llvm_available
+    if not llvm_available():
+        pytest.skip("needs the LLVM backend beside the pure-Python one")
+    from robot.controller import VelocityAccelerationController
+    from robot.model import paper_robot
+    from robot.simulate import simulate
+    runs = [simulate(VelocityAccelerationController(paper_robot(), backend=b), 10.0,
+                     period=0.04, hold="acceleration") for b in ("llvm", "generated")]
+    assert all(r.ok for r in runs)
+    assert np.array_equal(runs[0].active, runs[1].active)
+    rel = np.abs(runs[0].d_a - runs[1].d_a) / runs[0].d_a
+    assert rel.max() > 1e-8
+    # the largest growth of the difference in one period (from above rounding's 1e-12)
+    growth = rel[1:] / np.maximum(rel[:-1], 1e-300) * (rel[:-1] > 1e-12)
+    k = int(np.argmax(growth)) + 1
+    assert rel[k] > 100 * rel[k - 1]
+    assert runs[0].d_a[k] > 1.3 * runs[0].d_a[k - 1] and runs[0].active[k - 1]
