@@ -688,3 +688,49 @@ def test_every_claim_family_is_flipped_here():
     families = {_family(c) for c in CLAIMS}
     assert families == FLIPPED, ("without a flip test", families - FLIPPED,
                                  "listed but not in the registry", FLIPPED - families)
+
+
+# --- every reading of the sampled Fig. 2 and Fig. 3 families: one input change per hold ----
+
+def _sampled(ctrl, hold):
+    run = simulate(ctrl, 10.0, hold=hold)
+    assert run.ok
+    return SimpleNamespace(robot=SimpleNamespace(runs={hold: run}, controller=ctrl))
+
+
+def test_fig2_with_theta_held_flips_with_a_slower_error_equation():
+    """θ̈ held imposes the law's acceleration, so a wrong plant does not reach it; gains
+    (λ1, μ1) = (1, 0.25), a double pole at −0.5 instead of −1 and −2, leave the error above
+    the bound after 10 s."""
+    assert _verdict("fig2_end_acceleration", _sampled(CTRL, "acceleration")) == "holds"
+    slow = VelocityAccelerationController(MODEL, lam1=1.0, mu1=0.25)
+    m = BY_ID["fig2_end_acceleration"].evaluate(_sampled(slow, "acceleration"))
+    assert m.verdict == "does not hold" and m.value > 0.1
+
+
+def test_fig3_with_theta_held_holds_for_a_target_at_half_the_speed():
+    """With θ̈ held the target's turning decides: at half the paper's angular speed the
+    claim, its angle and the excursions all flip. With Q held they do not, not even for a
+    target at rest: there the arm's own motion turns n (the budget rows)."""
+    import dataclasses
+    slower = dataclasses.replace(CTRL, target=dataclasses.replace(CTRL.target,
+                                                                   omega=np.pi / 4))
+    still = dataclasses.replace(CTRL, target=dataclasses.replace(CTRL.target, omega=0.0))
+    paper, half = _sampled(CTRL, "acceleration"), _sampled(slower, "acceleration")
+    for cid in ("fig3_acceleration", "angle_acceleration"):
+        assert _verdict(cid, paper) == "does not hold", cid
+        assert _verdict(cid, half) == "holds", cid
+    assert BY_ID["excursions_acceleration"].evaluate(paper).value > 0
+    assert BY_ID["excursions_acceleration"].evaluate(half).value == 0
+    assert _verdict("fig3_torque", _sampled(still, "torque")) == "does not hold"
+
+
+def test_fig3_with_q_held_holds_with_the_remedy_pair():
+    """With Q held the pair null-space damping k = 2 + the drift-cancelling dead zone gives
+    the claim at the samples, and its angle."""
+    from robot.studies.variants import DriftDeadZone, NullSpaceDamping, variant_of
+    pair = variant_of(CTRL, NullSpaceDamping, DriftDeadZone, null_damping=2.0)
+    paper, fixed = _sampled(CTRL, "torque"), _sampled(pair, "torque")
+    for cid in ("fig3_torque", "angle_torque"):
+        assert _verdict(cid, paper) == "does not hold", cid
+        assert _verdict(cid, fixed) == "holds", cid
