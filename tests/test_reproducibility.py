@@ -255,7 +255,7 @@ def test_the_paper_s_claims_reproduce_under_another_rounding(variant, tmp_path):
     fresh = from_json(tmp_path / "claims.json")
     old = from_json(GALLERY_JSON)
     measured_now = {k: m for k, m in fresh.items() if m.group in ("theory", "robot")}
-    assert len(measured_now) > 60
+    assert set(measured_now) == {k for k, m in old.items() if m.group in ("theory", "robot")}
     problems = compare({k: old[k] for k in measured_now}, measured_now)
     assert not problems, "\n".join(problems + [MEANING])
     if variant.startswith("coretype"):
