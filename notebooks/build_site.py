@@ -47,7 +47,7 @@ LIVE_NOTE = ('<p class="live-in-jupyter"><strong>Live in Jupyter:</strong> the s
 
 #: the guide: the pages of docs/, in reading order (a test checks that none is left out)
 GUIDE = ["theory", "errata", "open_world", "reproduction", "beyond_the_paper", "course",
-         "performance", "concordance", "status_and_layout"]
+         "performance", "concordance", "status_and_layout", "testing"]
 DOCS = ROOT / "docs"
 GALLERY = ROOT / "paper_figures" / "gallery"
 
@@ -71,7 +71,8 @@ API_MODULES = {
                       "robot.studies.foreign_laws", "robot.studies.screw_form"],
     "paper_figures": ["paper_figures.claims", "paper_figures.report", "paper_figures.explore",
                       "paper_figures.widgets", "paper_figures.animation",
-                      "paper_figures.fig_sweeps", "paper_figures.beyond"],
+                      "paper_figures.fig_sweeps", "paper_figures.beyond",
+                      "paper_figures.claims.reproducibility"],
 }
 
 CONF = '''\

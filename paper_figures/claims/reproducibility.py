@@ -178,7 +178,17 @@ def classify(reference, others, threshold=None) -> dict:
 
 
 def skeleton(text: str) -> str:
-    """``text`` with every number replaced by "#": what must be the same in every run."""
+    """``text`` with every number replaced by "#": what must be the same in every run.
+
+    Parameters
+    ----------
+    text : str
+        A detail or a table line.
+
+    Returns
+    -------
+    str
+    """
     return _NUMBER.sub("#", text)
 
 
@@ -189,7 +199,19 @@ def _numbers(text: str) -> list:
 def number_digits(reference: str, others) -> list | None:
     """For each number in ``reference`` (a detail text), the significant digits its spread
     over ``others`` (the same text from the variants) supports, or None where a number does
-    not move; None if the texts differ other than in their numbers."""
+    not move; None if the texts differ other than in their numbers.
+
+    Parameters
+    ----------
+    reference : str
+        The text of the reference run.
+    others : sequence of str
+        The same text from each variant.
+
+    Returns
+    -------
+    list of (int or None), or None
+    """
     skel = skeleton(reference)
     if any(skeleton(o) != skel for o in others):
         return None
@@ -208,6 +230,17 @@ def number_digits(reference: str, others) -> list | None:
 def round_numbers(text: str, digits) -> str:
     """``text`` with its i-th number shortened to ``digits[i]`` significant digits (None:
     left as it is); ``digits`` None leaves the text unchanged.
+
+    Parameters
+    ----------
+    text : str
+        A detail or a table line.
+    digits : list of (int or None), or None
+        From :func:`number_digits`; of another length than the text's numbers: unchanged.
+
+    Returns
+    -------
+    str
 
     Examples
     --------
@@ -235,7 +268,19 @@ def annotate(measurements: dict, record: dict) -> dict:
 
     A rounding-level value is printed below a bound: the recorded one, or the next power of
     ten above this run's value where that is larger (a bound is never printed that the value
-    exceeds)."""
+    exceeds).
+
+    Parameters
+    ----------
+    measurements : dict
+        ``{claim id: theory.claims.Measurement}``.
+    record : dict
+        :func:`load_record`.
+
+    Returns
+    -------
+    dict
+    """
     from dataclasses import replace
     out = {}
     for cid, m in measurements.items():
@@ -261,6 +306,15 @@ ROUNDING_ROOM = 100.0
 
 def first_differing_digit(a: float, b: float) -> int:
     """The first significant digit (1-based) in which ``a`` and ``b`` differ, 17 if none.
+
+    Parameters
+    ----------
+    a, b : float
+        Two values.
+
+    Returns
+    -------
+    int
 
     Examples
     --------
@@ -337,7 +391,19 @@ def compare(recorded: dict, fresh: dict) -> list:
     """Every way the ``fresh`` measurements fail to reproduce the ``recorded`` ones, as
     sentences (empty if they reproduce): the same claims, each with the same verdict,
     reading, unit, rule, threshold and group, its detail the same but for its numbers
-    (:func:`skeleton`), its value as :func:`disagreement` allows."""
+    (:func:`skeleton`), its value as :func:`disagreement` allows.
+
+    Parameters
+    ----------
+    recorded : dict
+        ``{claim id: Measurement}``, the committed ones.
+    fresh : dict
+        The same, computed now.
+
+    Returns
+    -------
+    list of str
+    """
     problems = []
     if list(recorded) != list(fresh):
         problems.append(f"the claims differ: missing {sorted(set(recorded) - set(fresh))}, "
@@ -357,7 +423,13 @@ def compare(recorded: dict, fresh: dict) -> list:
 
 def environment() -> dict:
     """What computed the values: Python, the numerical packages, the BLAS and its kernel,
-    the CPU."""
+    the CPU.
+
+    Returns
+    -------
+    dict
+        What ``claims.json`` stores as ``_environment``.
+    """
     from importlib import metadata
 
     def version(name):
@@ -394,8 +466,22 @@ def study(reference: dict, variants: dict) -> dict:
     its kind and tolerance from ``variants`` (``{variant name: {id: claim dict}}``), the
     values and the digits of its detail's numbers.
 
-    A verdict that differs between the runs is recorded (``verdicts``) and makes the claim
-    chaotic whatever its spread: such a claim is not a result (none is, today)."""
+    A verdict that differs between the runs is recorded (``verdicts_agree``) and makes the
+    claim chaotic whatever its spread: such a claim is not a result (none is, today).
+
+    Parameters
+    ----------
+    reference : dict
+        The reference run's claims.json, parsed.
+    variants : dict
+        ``{variant name: claims.json parsed}``.
+
+    Returns
+    -------
+    dict
+        ``{claim id: {kind, spread, tolerance, integer, values, verdict, verdicts_agree,
+        detail_digits}}``.
+    """
     out = {}
     for cid, m in reference.items():
         if cid.startswith("_"):
@@ -423,7 +509,20 @@ DOCUMENTS = ("imperfections.md", "robustness.md", "comparison.md")
 def document_digits(reference: str, others) -> list:
     """For each line of ``reference`` (a table), :func:`number_digits` over the same line of
     each of ``others``; None for a line whose words differ in some run (or a text of
-    another length)."""
+    another length).
+
+    Parameters
+    ----------
+    reference : str
+        The table of the reference run.
+    others : sequence of str
+        The same table from each variant.
+
+    Returns
+    -------
+    list
+        One entry per line.
+    """
     lines = reference.splitlines()
     rows = [o.splitlines() for o in others]
     if any(len(r) != len(lines) for r in rows):
@@ -433,7 +532,19 @@ def document_digits(reference: str, others) -> list:
 
 def round_document(text: str, digits) -> str:
     """``text`` with each line's numbers cut as :func:`document_digits` recorded (``digits``
-    None, or of another length than the text: unchanged)."""
+    None, or of another length than the text: unchanged).
+
+    Parameters
+    ----------
+    text : str
+        A table as the main command wrote it.
+    digits : list or None
+        Its record.
+
+    Returns
+    -------
+    str
+    """
     lines = text.splitlines()
     if digits is None or len(digits) != len(lines):
         return text
@@ -447,7 +558,19 @@ def _value(v):
 
 def load_record(path=RECORD, part="claims") -> dict:
     """``{claim id: record}`` from the committed study ({} if there is none); with
-    ``part="documents"``, ``{table file: digits per line}``."""
+    ``part="documents"``, ``{table file: digits per line}``.
+
+    Parameters
+    ----------
+    path : path-like
+        The record (default :data:`RECORD`).
+    part : {"claims", "documents"}
+        Which part.
+
+    Returns
+    -------
+    dict
+    """
     path = Path(path)
     if not path.exists():
         return {}
@@ -493,7 +616,18 @@ def _claims(path: Path) -> dict:
 def apply_record(gallery: Path = RECORD.parent) -> int:
     """Carry the record into the committed gallery: each claim's kind, spread and tolerance
     into claims.json (keeping the environment that computed the values), the report, the
-    tables' digits, the README's and docs' marked blocks."""
+    tables' digits, the README's and docs' marked blocks.
+
+    Parameters
+    ----------
+    gallery : pathlib.Path
+        The gallery folder.
+
+    Returns
+    -------
+    int
+        0.
+    """
     from theory.claims import environment_of, from_json, to_json
 
     from ..readme import update_documents
@@ -514,6 +648,18 @@ def apply_record(gallery: Path = RECORD.parent) -> int:
 
 
 def main(argv=None) -> int:
+    """``python -m paper_figures.claims.reproducibility`` (see the module docstring).
+
+    Parameters
+    ----------
+    argv : list of str, optional
+        The arguments (default ``sys.argv[1:]``).
+
+    Returns
+    -------
+    int
+        The exit code.
+    """
     parser = argparse.ArgumentParser(prog="python -m paper_figures.claims.reproducibility",
                                      description=__doc__.split("\n\n")[0])
     parser.add_argument("--runs", type=Path, default=Path("reproducibility_runs"),
