@@ -59,7 +59,7 @@ DELAY_T, DELAY_WINDOW = 20.0, 2.0
 ARM_THEOREM32_T = 5.0
 
 
-def real_arm_study(name, t_final=10.0) -> dict:
+def real_arm_study(name, t_final=10.0, law=None) -> dict:
     """The paper's scenario on a real arm (robot/arms.py's stated choices): both holds at
     T = 0.05 s, joint limits, and the Theorem 3.2 demo. Plain data for the claims.
 
@@ -69,6 +69,9 @@ def real_arm_study(name, t_final=10.0) -> dict:
         A key of :data:`robot.arms.ARMS` (``"ur5"``, ``"panda"``).
     t_final : float
         Horizon in seconds.
+    law : dict, optional
+        Keyword arguments of the controller other than the paper's (gains, D_s; a flip
+        test passes slower gains).
 
     Returns
     -------
@@ -80,7 +83,7 @@ def real_arm_study(name, t_final=10.0) -> dict:
     model = ARMS[name]()
     th0 = START_POSTURES[name]
     target = scaled_circle(model, th0)
-    c = VelocityAccelerationController(model, target=target)
+    c = VelocityAccelerationController(model, target=target, **(law or {}))
     pre = preflight(c, t_final, theta0=th0, phi0=np.zeros(model.gripper_dof))
     rec = {"dof": model.dof, "radius": target.radius, "height": target.height,
            "reach_ok": pre["reach"].ok, "reach": pre["reach"].message}

@@ -734,3 +734,19 @@ def test_fig3_with_q_held_holds_with_the_remedy_pair():
     for cid in ("fig3_torque", "angle_torque"):
         assert _verdict(cid, paper) == "does not hold", cid
         assert _verdict(cid, fixed) == "holds", cid
+
+
+@pytest.mark.parametrize("arm", ["ur5", "panda"])
+def test_a_real_arm_s_fig2_with_theta_held_flips_with_a_slower_error_equation(arm):
+    """Through the real-arm study itself: with θ̈ held, each arm meets the scaled Fig. 2
+    bound with the paper's gains and misses it with (λ1, μ1) = (1, 0.25). (Their Fig. 3
+    readings have no flip yet: at T = 0.01 s, with the remedy pair, at half or a quarter of
+    the target's speed, d_a still rises above 0.1 on both arms.)"""
+    from paper_figures.beyond import real_arm_study
+    cid = f"arm_{arm}_fig2_acceleration"
+
+    def verdict(law):
+        rec = real_arm_study(arm, 10.0, law=law)
+        return _verdict(cid, SimpleNamespace(studies={"real_arms": {arm: rec}}))
+    assert verdict(None) == "holds"
+    assert verdict({"lam1": 1.0, "mu1": 0.25}) == "does not hold"
