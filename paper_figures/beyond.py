@@ -107,10 +107,12 @@ def real_arm_study(name, t_final=10.0, law=None) -> dict:
     return rec
 
 
-def reconstruction_study(name, t_final=10.0) -> dict:
-    """One reconstruction of :data:`RECONSTRUCTIONS`: the reach rule and both holds."""
+def reconstruction_study(name, t_final=10.0, law=None) -> dict:
+    """One reconstruction of :data:`RECONSTRUCTIONS`: the reach rule and both holds (with
+    the paper's law, or the controller's keyword arguments ``law``: a flip test passes
+    other gains)."""
     model = paper_robot(**RECONSTRUCTIONS[name])
-    c = VelocityAccelerationController(model)
+    c = VelocityAccelerationController(model, **(law or {}))
     rc = path_reach(model, c, t_final)
     rec = {"reach_margin": rc.margin, "needed": rc.needed, "reach": rc.reach}
     for hold in HOLDS:

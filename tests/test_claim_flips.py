@@ -750,3 +750,17 @@ def test_a_real_arm_s_fig2_with_theta_held_flips_with_a_slower_error_equation(ar
         return _verdict(cid, SimpleNamespace(studies={"real_arms": {arm: rec}}))
     assert verdict(None) == "holds"
     assert verdict({"lam1": 1.0, "mu1": 0.25}) == "does not hold"
+
+
+@pytest.mark.parametrize("name", ["paper", "zyz_gripper", "other_lengths"])
+def test_each_reconstruction_s_fig2_with_theta_held_flips_with_a_slower_error_equation(name):
+    """Through the reconstruction study itself, every reconstruction's θ̈-held Fig. 2
+    reading: within the bound with the paper's gains, above it with (λ1, μ1) = (1, 0.25)."""
+    from paper_figures.beyond import reconstruction_study
+    cid = f"recon_{name}_fig2_acceleration"
+
+    def verdict(law):
+        rec = reconstruction_study(name, 10.0, law=law)
+        return _verdict(cid, SimpleNamespace(studies={"reconstructions": {name: rec}}))
+    assert verdict(None) == "holds"
+    assert verdict({"lam1": 1.0, "mu1": 0.25}) == "does not hold"
