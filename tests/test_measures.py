@@ -230,3 +230,141 @@ def test_the_feedforward_decay_of_a_known_exponential():
     value, detail = P._feedforward_decay(results)
     assert value == pytest.approx(0.8, rel=1e-9)
     assert "slowest pole −1.000" in detail
+
+
+# --- the boundaries: a value exactly at a level, a sample exactly at a window's edge -------
+
+def test_a_sample_at_the_grasp_radius_or_level_is_outside():
+    err = np.full(len(T), 0.01)
+    d = np.full(len(T), 0.05)
+    err[:_at(4.0)] = 0.2
+    err[_at(4.2)] = 0.05                 # exactly r: not inside
+    run = _run(err=err, d_a=d)
+    assert time_to_grasp(run, GraspCriterion(0.05, 0.1, 0.5)) == 4.25
+    d2 = d.copy()
+    d2[_at(4.2)] = 0.1                   # exactly d: not inside
+    run2 = _run(err=np.where(T < 4.0, 0.2, 0.01), d_a=d2)
+    assert time_to_grasp(run2, GraspCriterion(0.05, 0.1, 0.5)) == 4.25
+    # after the grasp a sample at exactly r counts as lost: 1 of the 116 from 4.25 s
+    err3 = np.where(T < 4.0, 0.2, 0.01)
+    err3[_at(9.0)] = 0.05
+    kept = kept_fraction(_run(err=err3, d_a=d), GraspCriterion(0.05, 0.1, 0.5))
+    assert kept == pytest.approx(1 - 1 / (len(T) - _at(4.0)))
+    d3 = d.copy()
+    d3[_at(9.0)] = 0.1
+    kept = kept_fraction(_run(err=np.where(T < 4.0, 0.2, 0.01), d_a=d3),
+                         GraspCriterion(0.05, 0.1, 0.5))
+    assert kept == pytest.approx(1 - 1 / (len(T) - _at(4.0)))
+
+
+def test_a_grasp_from_the_first_or_in_the_last_samples():
+    inside = _run(err=np.full(len(T), 0.01), d_a=np.full(len(T), 0.05))
+    assert time_to_grasp(inside, GraspCriterion(0.05, 0.1, 0.5)) == 0.0
+    # only the last sample inside, no dwell: the grasp is at 10 s
+    err = np.full(len(T), 0.2)
+    err[-1] = 0.01
+    assert time_to_grasp(_run(err=err), GraspCriterion(0.05, 0.1, 0.0)) == 10.0
+    # inside over the last 0.5 s exactly, dwell 0.5 s: the grasp is at 9.5 s
+    err = np.where(T < 9.5, 0.2, 0.01)
+    assert time_to_grasp(_run(err=err), GraspCriterion(0.05, 0.1, 0.5)) == 9.5
+
+
+def test_a_dwell_that_floating_point_puts_a_hair_short_still_counts():
+    """0.7 − 0.2 is 0.49999999999999994 in floating point: a dwell of 0.5 s from 0.2 s to
+    0.7 s is met (the measure allows 1e-12)."""
+    t = np.array([0.0, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8])
+    assert 0.7 - 0.2 < 0.5
+    err = np.array([0.2, 0.2, 0.01, 0.01, 0.01, 0.01, 0.01, 0.01, 0.2])
+    run = SimpleNamespace(t=t, err=err, d_a=np.zeros(len(t)))
+    assert time_to_grasp(run, GraspCriterion(0.05, 0.1, 0.5)) == 0.2
+
+
+def test_accuracy_includes_the_window_s_first_sample_and_defaults_to_2_s():
+    err = np.full(len(T), 0.01)
+    err[_at(8.0)] = 0.3                  # t[-1] − 2 s exactly
+    err[_at(7.0)] = 0.9                  # inside a 3-s window only
+    assert accuracy(_run(err=err))[0] == 0.3
+    assert accuracy(_run(err=err), 0.5) == (0.01, 0.06)
+
+
+def test_approach_at_the_bound_and_its_argument_checks():
+    err = np.where(T < 3.0, 1.0, 0.05)
+    err[_at(6.0)] = 0.1                  # exactly the bound: above it
+    a = approach(_run(err=err), 0.1)
+    assert a.exceedances == 1 and a.settled == 6.05
+    always = approach(_run(err=np.full(len(T), 0.01)), 0.1)
+    assert always.first == 0.0 and always.settled == 0.0 and always.exceedances == 0
+    for kw in ({"bound": 0.0}, {"bound": -1.0}):
+        with pytest.raises(ValueError, match="bound"):
+            approach(_run(), **kw)
+    with pytest.raises(ValueError, match="window"):
+        approach(_run(), 0.1, 0.0)
+    assert approach(_run(), 0.1, 0.5).late_max == 0.05
+
+
+def test_excursions_one_sample_apart_are_two_and_the_first_sample_has_no_predecessor():
+    d = np.full(len(T), 0.06)
+    d[_at(5.0)] = d[_at(5.1)] = 0.2      # one sample (5.05 s) below between them
+    assert [(e.start, e.samples) for e in excursions(_run(d_a=d), 0.1, 2.5)] == \
+        [(5.0, 1), (5.1, 1)]
+    d = np.full(len(T), 0.06)
+    d[0] = d[1] = 0.3
+    active = np.ones(len(T), bool)
+    active[-1] = False                    # not the sample before the first
+    ev = excursions(_run(d_a=d, active=active), 0.1, -1.0)
+    assert ev[0].start == 0.0 and ev[0].after_dead_zone is False
+    d = np.full(len(T), 0.06)
+    d[1] = 0.3
+    active = np.ones(len(T), bool)
+    active[0] = False
+    ev = excursions(_run(d_a=d, active=active), 0.1, -1.0)
+    assert ev[0].start == 0.05 and ev[0].after_dead_zone is True
+
+
+def test_the_fig2_claim_s_detail_ends_with_the_run_s_last_sample():
+    err = np.where(T < 3.0, 1.0, 0.05)
+    err[0], err[-1] = 6.819, 0.0216
+    value, detail = P._approach(SimpleNamespace(robot=SimpleNamespace(
+        runs={"torque": _run(err=err)})), "torque")
+    assert detail.endswith("from 6.819 m at 0 s, 0.0216 m at 10 s")
+
+
+def test_the_fig3_claim_s_detail_for_the_continuous_and_the_grasp_runs():
+    d = np.full(len(T), 0.06)
+    d[0] = 0.603
+    cont = _run(d_a=d)
+    robot = SimpleNamespace(runs={"continuous": cont}, controller=SimpleNamespace(lam2=2.0))
+    value, detail = P._late_max(SimpleNamespace(robot=robot), "continuous")
+    assert value == 0.06
+    # 0.1 e^(2 · 2.5 / 2) = 1.218
+    assert "d_a(0) = 0.603" in detail and "= 1.218 it would fail" in detail
+    grasp = _run(d_a=d, grasp_time=5.0)
+    robot = SimpleNamespace(runs={"grasp": grasp}, controller=SimpleNamespace(lam2=2.0))
+    assert P._late_max(SimpleNamespace(robot=robot), "grasp")[1].endswith(
+        "n* frozen at t = 5 s")
+    grasp.grasp_time = None
+    assert P._late_max(SimpleNamespace(robot=robot), "grasp")[1].endswith(
+        "never inside the radius")
+    assert "d_a(0)" not in P._late_max(SimpleNamespace(robot=SimpleNamespace(
+        runs={"torque": _run()})), "torque")[1]
+
+
+def test_no_excursion_counts_zero():
+    results = SimpleNamespace(robot=SimpleNamespace(runs={"torque": _run()}))
+    assert P._excursions(results, "torque") == (0, "none")
+
+
+def test_the_feedforward_decay_on_a_sum_of_two_exponentials():
+    """e = e^−t + e^−3t from 0 to 10 s, gains (5, 6) (poles −2 and −3, the slowest 2/s): the
+    rate over the second half [5, 10] s is −ln(e(10)/e(5))/5, worked out here, over 2."""
+    import math
+    t = np.linspace(0, 10, 1001)
+    e = np.exp(-t) + np.exp(-3 * t)
+    cf = SimpleNamespace(t=t, error_norm=e)
+    results = SimpleNamespace(theory={"confirmation": SimpleNamespace(with_feedforward=cf),
+                                      "pendulum": SimpleNamespace(gains=(5.0, 6.0))})
+    rate = -math.log((math.exp(-10) + math.exp(-30)) / (math.exp(-5) + math.exp(-15))) / 5
+    value, detail = P._feedforward_decay(results)
+    assert value == pytest.approx(rate / 2, rel=1e-12)
+    assert detail.startswith(f"‖e‖ = {math.exp(-10) + math.exp(-30):.1e} at t = 10 s")
+    assert "slowest pole −2.000" in detail

@@ -286,3 +286,105 @@ def test_the_amplified_sweep_values_are_not_dead_zone_switches():
     k = int(np.argmax(growth)) + 1
     assert rel[k] > 100 * rel[k - 1]
     assert runs[0].d_a[k] > 1.3 * runs[0].d_a[k - 1] and runs[0].active[k - 1]
+
+
+# --- the edges, worked out by hand ---------------------------------------------------------
+
+def test_rounding_level_near_a_large_integer_and_just_outside_it_near_one():
+    r = classify(1000.0005, [1000.0004])        # 5e-7 of 1000: within 1e-6 relative
+    assert r["kind"] == "rounding-level" and r["integer"] == 1000.0
+    assert r["tolerance"] == pytest.approx(1e-3)
+    assert classify(1 - 1.2e-6, [1 - 1.3e-6])["kind"] != "rounding-level"   # 1.2e-6 > 1e-6
+    assert classify(1 - 0.9e-6, [1 - 0.8e-6])["kind"] == "rounding-level"
+
+
+def test_a_zero_reference_and_noise_that_is_an_exact_power_of_ten():
+    r = classify(0.0, [1e-12])                   # the noise is the bound: one decade up
+    assert r["kind"] == "rounding-level" and r["tolerance"] == pytest.approx(1e-11)
+    assert r["integer"] == 0.0 and str(r["integer"]) == "0.0"
+    r = classify(0.0, [0.5])                     # a zero reference: the spread is absolute
+    assert r["kind"] == "chaotic" and r["spread"] == 0.5
+    r = classify(-2.0, [-2.0 * (1 + 3e-9)])      # negative values: |reference| scales
+    assert r["kind"] == "smooth" and r["spread"] == pytest.approx(3e-9, rel=1e-6)
+
+
+def test_missing_values_that_disagree_are_chaotic():
+    assert classify(None, [0.3])["kind"] == "chaotic"
+    assert classify(0.3, [None])["kind"] == "chaotic"
+    assert classify(math.inf, [math.inf, math.inf])["tolerance"] == FLOOR
+
+
+def test_number_digits_by_hand():
+    assert number_digits("a 0 b 2.5", ["a 0.001 b 2.5"]) == [1, None]      # from 0: one digit
+    assert number_digits("x 100", ["x 101", "x 99.5"]) == [2]              # 1e-2 relative
+    assert number_digits("x 100", ["x 100.001"]) == [5]                    # 1e-5 relative
+    assert number_digits("x 1 y", ["x 1 y", "x 1 z"]) is None              # one text differs
+    assert number_digits("x 1 y", []) == [None]
+
+
+def test_first_differing_digit_to_the_last():
+    assert first_differing_digit(1.0, 1.0 + 2.3e-16) == 17
+    assert first_differing_digit(1.0, 1.0 + 2e-15) == 16
+    assert first_differing_digit(1.23, 1.24) == 3
+
+
+def test_disagreement_with_missing_and_infinite_values():
+    stopped = _m(math.inf, kind="smooth", spread=0.0, tolerance=1e-9, threshold=0.1)
+    assert disagreement(stopped, math.inf) is None
+    assert "verdict" in disagreement(stopped, 0.05)
+    unmeasured = _m(None, kind="smooth", spread=0.0, tolerance=1e-9)
+    assert disagreement(unmeasured, None) is None
+    new = _m(12.0, kind="smooth", spread=0.0, tolerance=1e-9, rule="new", threshold=None)
+    assert "12.0" in disagreement(new, math.inf)
+    zero = _m(0.0, kind="smooth", spread=0.0, tolerance=1e-9, rule="new", threshold=None)
+    assert disagreement(zero, 0.0) is None and disagreement(zero, 1e-3) is not None
+    ratio = _m(0.99999999999, kind="rounding-level", spread=1e-11, tolerance=1e-10,
+               integer=1.0, rule="at_least", threshold=0.9)
+    assert disagreement(ratio, 1 - 5e-9) is None                  # within 100 × 1e-10 of 1
+    assert "no longer within 1e-08 of 1" in disagreement(ratio, 1 - 2e-8)
+    negative = _m(-1.1472, kind="smooth", spread=1e-10, tolerance=1e-9, rule="new",
+                  threshold=None)
+    assert disagreement(negative, -1.1472 * (1 + 5e-10)) is None
+    assert "differ from significant digit 9" in disagreement(negative, -1.1472 * (1 + 5e-9))
+
+
+def test_annotate_leaves_what_the_record_does_not_hold_and_keeps_a_bound_above_the_value():
+    record = {"c": {"kind": "rounding-level", "spread": 2e-13, "tolerance": 1e-12,
+                    "integer": 1.0, "detail_digits": None}}
+    near_one = _m(1 - 3e-11, rule="at_least", threshold=0.9)
+    assert annotate({"c": near_one}, record)["c"].tolerance == pytest.approx(1e-10)
+    zero = dict(record["c"], integer=0.0)
+    at_bound = _m(1e-12, rule="at_most", threshold=1e-8)           # the bound itself: up
+    assert annotate({"c": at_bound}, {"c": zero})["c"].tolerance == pytest.approx(1e-11)
+    assert annotate({"c": _m(0.2), "d": None}, {})["c"].kind is None
+    assert annotate({"d": None}, record) == {"d": None}
+    stopped = annotate({"c": _m(math.inf, rule="at_least", threshold=0.9)}, record)["c"]
+    assert stopped.tolerance == 1e-12
+
+
+def test_tables_are_cut_line_by_line():
+    from paper_figures.claims.reproducibility import document_digits, round_document
+    ref = "| a | 11.33 |\n| b | 0.5 |\n"
+    digits = document_digits(ref, ["| a | 9.26 |\n| b | 0.5 |\n"])
+    assert digits == [[1], [None]]
+    assert round_document(ref, digits) == "| a | 10 |\n| b | 0.5 |\n"
+    assert round_document(ref.rstrip("\n"), digits) == "| a | 10 |\n| b | 0.5 |"
+    assert document_digits(ref, ["| a | 9.26 |\n"]) == [None, None]
+    assert document_digits(ref, ["| a | 9 |\n| b | lost |\n"]) == [[1], None]
+    assert round_document(ref, None) == ref and round_document(ref, [[1]]) == ref
+
+
+def test_shortening_by_hand():
+    assert shorten("−0.0187", 2) == "−0.019" and shorten("-1234.5", 2) == "-1200"
+    assert shorten("0.0", 1) == "0.0" and shorten("0.000", 1) == "0.000"
+    assert shorten("1.25e-07", 1) == "1e-07" and shorten("99.96", 3) == "100"
+    assert supported_digits(0.5) == 1 and supported_digits(0.099) == 2
+    assert supported_digits(1e-30) == 17 and supported_digits(1e-30, cap=5) == 5
+    assert supported_digits(math.inf) == 1 and supported_digits(-1.0) == 17
+    from theory.claims import format_against, shorten_against
+    assert shorten_against("0.1004", 1, 0.1) == "0.1004"     # "0.1" would sit on the bound
+    assert shorten_against("0.1004", 1, None) == "0.1"
+    assert shorten_against("0.0996", 2, 0.1) == "0.0996"     # "0.10" would be on it
+    assert shorten_against("0.25", 1, 0.1) == "0.2"
+    assert shorten_against("0.12", 1, 0.1) == "0.1" or float(shorten_against("0.12", 1, 0.1)) > 0.1
+    assert format_against(0.1 + 1e-16, ".3g", 0.1) == format(0.1 + 1e-16, ".17g")

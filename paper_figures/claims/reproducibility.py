@@ -376,9 +376,10 @@ def disagreement(recorded, value, verdict=None) -> str | None:
         return None
     digit = first_differing_digit(v, was)
     what = f"a {kind} value" if kind else "a value whose reproducibility is not measured yet"
+    by = f"{abs(v - was) / abs(was):.1e} relative" if was else f"{abs(v):.1e}"
     return (f"the value is now {v:.{digit + 1}g}, the registry's {was:.{digit + 1}g}: they "
-            f"differ from significant digit {digit} on, by {abs(v - was) / abs(was):.1e} "
-            f"relative, and the registry's tolerance is {tol:.0e} ({what})")
+            f"differ from significant digit {digit} on, by {by}, and the registry's "
+            f"tolerance is {tol:.0e} ({what})")
 
 
 #: what a failed comparison means, for the messages of the tests and the lessons
