@@ -368,3 +368,20 @@ def test_the_feedforward_decay_on_a_sum_of_two_exponentials():
     assert value == pytest.approx(rate / 2, rel=1e-12)
     assert detail.startswith(f"‖e‖ = {math.exp(-10) + math.exp(-30):.1e} at t = 10 s")
     assert "slowest pole −2.000" in detail
+
+
+def test_the_feedforward_decay_window_starts_at_the_first_sample_past_half_the_run():
+    """On samples 0.3 s apart ending at 9.9 s the second half starts at 5.1 s (the first
+    sample at or after 4.95 s)."""
+    import math
+    t = np.arange(34) * 0.3
+    e = np.exp(-t) + np.exp(-3 * t)
+    cf = SimpleNamespace(t=t, error_norm=e)
+    results = SimpleNamespace(theory={"confirmation": SimpleNamespace(with_feedforward=cf),
+                                      "pendulum": SimpleNamespace(gains=(5.0, 6.0))})
+
+    def e_at(x):
+        return math.exp(-x) + math.exp(-3 * x)
+    rate = -math.log(e_at(t[-1]) / e_at(t[17])) / (t[-1] - t[17])
+    assert t[17] == pytest.approx(5.1)
+    assert P._feedforward_decay(results)[0] == pytest.approx(rate / 2, rel=1e-12)

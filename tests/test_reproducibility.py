@@ -87,7 +87,7 @@ def test_a_smooth_value_is_compared_within_its_tolerance():
     m = _m(0.266929017, kind="smooth", spread=7e-9, tolerance=7e-8)
     assert disagreement(m, 0.266929017 * (1 + 6e-8)) is None
     why = disagreement(m, 0.266929017 * (1 + 2e-7))
-    assert why and "significant digit 7" in why and "7e-08" in why
+    assert why and "significant digit 8" in why and "7e-08" in why   # 26692901|7 vs 26692907|0
 
 
 def test_a_value_without_a_measured_reproducibility_is_compared_within_the_floor():
@@ -345,7 +345,7 @@ def test_disagreement_with_missing_and_infinite_values():
     negative = _m(-1.1472, kind="smooth", spread=1e-10, tolerance=1e-9, rule="new",
                   threshold=None)
     assert disagreement(negative, -1.1472 * (1 + 5e-10)) is None
-    assert "differ from significant digit 9" in disagreement(negative, -1.1472 * (1 + 5e-9))
+    assert "differ from significant digit 10" in disagreement(negative, -1.1472 * (1 + 5e-9))
 
 
 def test_annotate_leaves_what_the_record_does_not_hold_and_keeps_a_bound_above_the_value():
@@ -388,3 +388,18 @@ def test_shortening_by_hand():
     assert shorten_against("0.25", 1, 0.1) == "0.2"
     assert shorten_against("0.12", 1, 0.1) == "0.1" or float(shorten_against("0.12", 1, 0.1)) > 0.1
     assert format_against(0.1 + 1e-16, ".3g", 0.1) == format(0.1 + 1e-16, ".17g")
+
+
+def test_the_messages_and_the_floor_by_hand():
+    m = _m(0.25, kind="smooth", spread=1e-8, tolerance=1e-7)
+    why = disagreement(m, 0.25 * (1 + 2e-7))
+    # 0.25 and 0.25000005 first differ in the 8th significant digit (2500000|0 vs 2500000|5)
+    assert why.startswith("the value is now 0.25000005, the registry's 0.25: they "
+                          "differ from significant digit 8 on, by 2.0e-07 relative")
+    assert first_differing_digit(0.25000005, 0.25) == 8
+    assert first_differing_digit(0.0999, 0.1001) == 1 and first_differing_digit(-1.0, 1.0) == 1
+    unmeasured = replace(m, kind=None)          # a tolerance without a kind is not used
+    assert disagreement(unmeasured, 0.25 * (1 + 5e-8)) is not None
+    assert classify(None, [None])["spread"] == 0.0
+    from paper_figures.claims.reproducibility import document_digits
+    assert document_digits("a 1\nb 2\n", ["a 1\nb 3\n", "a 1\n"]) == [None, None]

@@ -321,9 +321,14 @@ def first_differing_digit(a: float, b: float) -> int:
     >>> first_differing_digit(0.2669290175435141, 0.26692901936), first_differing_digit(2.0, 2.0)
     (9, 17)
     """
-    for digits in range(1, 17):
-        if f"{a:.{digits - 1}e}" != f"{b:.{digits - 1}e}":
-            return digits
+    # the digits themselves, not the numbers rounded to each length (0.25 and 0.25000005
+    # round to "2e-01" and "3e-01" at one digit)
+    (ma, ea), (mb, eb) = (f"{abs(x):.16e}".split("e") for x in (a, b))
+    if ea != eb or (a < 0) != (b < 0):
+        return 1 if a != b else 17
+    for i, (x, y) in enumerate(zip(ma.replace(".", ""), mb.replace(".", "")), 1):
+        if x != y:
+            return i
     return 17
 
 
@@ -360,8 +365,7 @@ def disagreement(recorded, value, verdict=None) -> str | None:
         return (f"the verdict is now {now!r} (value {v!r}), the registry's "
                 f"{recorded.verdict!r} (value {was!r})")
     if v is None or was is None or not (math.isfinite(v) and math.isfinite(was)):
-        return None if (v == was or (v is None and was is None)) else \
-            f"the value is now {v!r}, the registry's {was!r}"
+        return None if v == was else f"the value is now {v!r}, the registry's {was!r}"
     kind = recorded.kind
     if kind == "chaotic":
         return None
