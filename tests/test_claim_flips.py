@@ -6,7 +6,6 @@ perturbation here runs to its end.
 
 ``FLIPPED`` lists the families shown here; the registry check at the end requires it to be
 every family of the registry, so a new family needs its flip test before it lands."""
-from functools import partial
 from types import SimpleNamespace
 
 import numpy as np

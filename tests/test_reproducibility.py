@@ -13,7 +13,7 @@ from paper_figures.claims.reproducibility import (FLOOR, KINDS, RECORD, ROUNDING
                                                   first_differing_digit, load_record,
                                                   number_digits, round_numbers, skeleton)
 from paper_figures.readme import GALLERY_JSON
-from theory.claims import (Claim, Measurement, environment_of, from_json, shorten,
+from theory.claims import (Claim, environment_of, from_json, shorten,
                            significant_digits, supported_digits, to_json)
 
 

@@ -4,8 +4,8 @@ the level of rounding, the spread kept as the claim's tolerance, the value class
 A value computed on another machine differs from the committed one by rounding: another
 CPU's BLAS kernel sums in another order, the other backend of the dynamics evaluates the
 same expressions in another order. How much that moves a value depends on the value: Fig. 2's
-worst error moves by 1e-12 relative, a maximum of d_a taken near the dead zone's switching by
-1e-7, a run that loses tracking by tens of per cent. So each claim carries its own measured
+worst error moves by 1e-12 relative, some maxima of d_a in the Fig. 3 sweep by up to 5e-7, a
+run that loses tracking by tens of per cent. So each claim carries its own measured
 reproducibility, and everything that compares with ``claims.json`` (the snapshot test, the
 lessons' asserted prose) or prints its values (the report, the README's blocks, the tables)
 uses it.
@@ -28,8 +28,8 @@ Kinds, decided from the measured values (:func:`classify`), never from a claim's
 ``rounding-level``
     in every run the value is within :data:`ROUNDING_LEVEL` (relative) of the same integer
     (0 for a residual, 1 for a ratio) without being it: what lies past the integer is
-    rounding and solver error (every solve of the registry runs at tolerances of 1e-8 or
-    tighter). Printed as a bound ("< 1e-10", "1 (to 1e-10)"); only its verdict is compared.
+    rounding and the solver's error. Printed as a bound ("< 1e-10", "1 (to 1e-10)"); only
+    its verdict is compared.
 ``amplified``
     a spread between :data:`SMOOTH_SPREAD` and :data:`CHAOTIC_SPREAD`: the run amplified
     rounding far more than a smooth function of the inputs would, yet not without bound.
@@ -68,16 +68,17 @@ from pathlib import Path
 from theory.claims import shorten, supported_digits
 
 __all__ = ["VARIANTS", "KINDS", "SAFETY", "FLOOR", "SMOOTH_SPREAD", "CHAOTIC_SPREAD",
-           "ROUNDING_LEVEL", "classify", "number_digits", "round_numbers",
-           "skeleton", "study", "annotate", "disagreement", "compare", "first_differing_digit",
-           "MEANING", "DOCUMENTS", "apply_record", "document_digits", "round_document", "environment", "RECORD", "load_record", "main"]
+           "ROUNDING_LEVEL", "ROUNDING_ROOM", "MEANING", "DOCUMENTS", "RECORD", "classify",
+           "disagreement", "compare", "annotate", "study", "environment", "load_record",
+           "apply_record", "skeleton", "number_digits", "round_numbers", "document_digits",
+           "round_document", "first_differing_digit", "main"]
 
 ROOT = Path(__file__).resolve().parents[2]
 #: the committed record of the study
 RECORD = ROOT / "paper_figures" / "gallery" / "reproducibility.json"
 
 KINDS = ("smooth", "rounding-level", "amplified", "chaotic")
-#: a tolerance is this many times the measured spread (four runs are a small sample)
+#: a tolerance is this many times the measured spread (a handful of runs is a small sample)
 SAFETY = 10.0
 #: the smallest relative tolerance of a smooth value
 FLOOR = 1e-9
