@@ -11,8 +11,9 @@ Three functions are used in the notebooks:
     ``None``. A check never raises on a wrong answer.
 
 ``registry(claim_id)``
-    the value of a claim in the committed registry (``paper_figures/gallery/claims.json``),
-    so that a notebook's run is checked against the number the report prints.
+    the value of a claim in the committed registry (``paper_figures/gallery/claims.json``);
+    to check a notebook's run against the number the report prints, pass ``claim_id`` to
+    ``claim``, which compares within the claim's measured reproducibility.
 
 ``claim(statement, value, expected=None, rtol=..., atol=...)``
     asserts a number or comparison that the notebook's prose states (default tolerance
