@@ -21,6 +21,8 @@ from robot.simulate import simulate
 MODEL = paper_robot()
 CTRL = VelocityAccelerationController(MODEL)
 BY_ID = {c.id: c for c in CLAIMS}
+#: (λ1, μ1) = (1, 0.25): a double pole at −0.5 instead of the paper's −1 and −2
+SLOW_GAINS = {"lam1": 1.0, "mu1": 0.25}
 
 
 def _family(claim):
@@ -702,7 +704,7 @@ def test_fig2_with_theta_held_flips_with_a_slower_error_equation():
     (λ1, μ1) = (1, 0.25), a double pole at −0.5 instead of −1 and −2, leave the error above
     the bound after 10 s."""
     assert _verdict("fig2_end_acceleration", _sampled(CTRL, "acceleration")) == "holds"
-    slow = VelocityAccelerationController(MODEL, lam1=1.0, mu1=0.25)
+    slow = VelocityAccelerationController(MODEL, **SLOW_GAINS)
     m = BY_ID["fig2_end_acceleration"].evaluate(_sampled(slow, "acceleration"))
     assert m.verdict == "does not hold" and m.value > 0.1
 
@@ -735,31 +737,23 @@ def test_fig3_with_q_held_holds_with_the_remedy_pair():
         assert _verdict(cid, fixed) == "holds", cid
 
 
-@pytest.mark.parametrize("arm", ["ur5", "panda"])
-def test_a_real_arm_s_fig2_with_theta_held_flips_with_a_slower_error_equation(arm):
-    """Through the real-arm study itself: with θ̈ held, each arm meets the scaled Fig. 2
-    bound with the paper's gains and misses it with (λ1, μ1) = (1, 0.25). (Their Fig. 3
-    readings have no flip yet: at T = 0.01 s, with the remedy pair, at half or a quarter of
-    the target's speed, d_a still rises above 0.1 on both arms.)"""
-    from paper_figures.beyond import real_arm_study
-    cid = f"arm_{arm}_fig2_acceleration"
+@pytest.mark.parametrize("study, name, cid", [
+    ("real_arms", "ur5", "arm_ur5_fig2_acceleration"),
+    ("real_arms", "panda", "arm_panda_fig2_acceleration"),
+    ("reconstructions", "paper", "recon_paper_fig2_acceleration"),
+    ("reconstructions", "zyz_gripper", "recon_zyz_gripper_fig2_acceleration"),
+    ("reconstructions", "other_lengths", "recon_other_lengths_fig2_acceleration"),
+])
+def test_every_arm_s_fig2_with_theta_held_flips_with_a_slower_error_equation(study, name, cid):
+    """Through the real-arm and reconstruction studies themselves, each arm's θ̈-held Fig. 2
+    reading: within its bound with the paper's gains, above it with :data:`SLOW_GAINS`.
+    (The real arms' Fig. 3 readings have no flip yet: at T = 0.01 s, with the remedy pair,
+    at half or a quarter of the target's speed, d_a still rises above 0.1 on both.)"""
+    from paper_figures.beyond import real_arm_study, reconstruction_study
+    run = {"real_arms": real_arm_study, "reconstructions": reconstruction_study}[study]
 
     def verdict(law):
-        rec = real_arm_study(arm, 10.0, law=law)
-        return _verdict(cid, SimpleNamespace(studies={"real_arms": {arm: rec}}))
+        rec = run(name, 10.0, law=law)
+        return _verdict(cid, SimpleNamespace(studies={study: {name: rec}}))
     assert verdict(None) == "holds"
-    assert verdict({"lam1": 1.0, "mu1": 0.25}) == "does not hold"
-
-
-@pytest.mark.parametrize("name", ["paper", "zyz_gripper", "other_lengths"])
-def test_each_reconstruction_s_fig2_with_theta_held_flips_with_a_slower_error_equation(name):
-    """Through the reconstruction study itself, every reconstruction's θ̈-held Fig. 2
-    reading: within the bound with the paper's gains, above it with (λ1, μ1) = (1, 0.25)."""
-    from paper_figures.beyond import reconstruction_study
-    cid = f"recon_{name}_fig2_acceleration"
-
-    def verdict(law):
-        rec = reconstruction_study(name, 10.0, law=law)
-        return _verdict(cid, SimpleNamespace(studies={"reconstructions": {name: rec}}))
-    assert verdict(None) == "holds"
-    assert verdict({"lam1": 1.0, "mu1": 0.25}) == "does not hold"
+    assert verdict(SLOW_GAINS) == "does not hold"

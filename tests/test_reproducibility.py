@@ -386,7 +386,7 @@ def test_shortening_by_hand():
     assert shorten_against("0.1004", 1, None) == "0.1"
     assert shorten_against("0.0996", 2, 0.1) == "0.0996"     # "0.10" would be on it
     assert shorten_against("0.25", 1, 0.1) == "0.2"
-    assert shorten_against("0.12", 1, 0.1) == "0.1" or float(shorten_against("0.12", 1, 0.1)) > 0.1
+    assert shorten_against("0.12", 1, 0.1) == "0.12"         # "0.1" would be on it
     assert format_against(0.1 + 1e-16, ".3g", 0.1) == format(0.1 + 1e-16, ".17g")
 
 
