@@ -6,6 +6,7 @@ runs it and returns plain data, which :mod:`paper_figures.claims.beyond` measure
 from __future__ import annotations
 
 import concurrent.futures as cf
+import dataclasses
 import re
 
 import numpy as np
@@ -13,11 +14,11 @@ import numpy as np
 from robot.arms import ARMS, START_POSTURES, joint_limit_violations, scaled_circle
 from robot.controller import VelocityAccelerationController
 from robot.model import paper_robot
-from robot.paper import APPROACH_BOUND, APPROACH_RATIO, HOLDS
+from robot.paper import APPROACH_BOUND, APPROACH_RATIO, HOLDS, PERIOD
 from robot.parallel import pmap
 from robot.preflight import preflight
 from robot.simulate import simulate
-from robot.studies.degradation import (imperfection_study, mismatch_sweep)
+from robot.studies.degradation import imperfection_study, mismatch_sweep, scaled_plant
 from robot.studies.convergence import path_reach, period_convergence
 from robot.studies.imperfect import Delayed
 from robot.studies.metrics import approach, late_direction_error
@@ -30,7 +31,8 @@ from theory.error_dynamics import ErrorDynamics
 from .comparison import IMPORTED_ARM, comparison_study
 
 __all__ = ["compute_studies", "imperfection_table", "robustness_table", "case_text",
-           "CONVERGENCE_PERIODS", "RECONSTRUCTIONS", "real_arm_study", "ARM_TEXT"]
+           "CONVERGENCE_PERIODS", "RECONSTRUCTIONS", "real_arm_study", "reconstruction_study",
+           "theorem32_record", "ARM_TEXT"]
 
 CONVERGENCE_PERIODS = (0.05, 0.02, 0.01, 0.005, 0.0025, 0.001)
 #: arms that all satisfy the stated reconstruction rules (6 revolute joints, p at l from
@@ -59,7 +61,21 @@ DELAY_T, DELAY_WINDOW = 20.0, 2.0
 ARM_THEOREM32_T = 5.0
 
 
-def real_arm_study(name, t_final=10.0, law=None) -> dict:
+def _moved(target, speed):
+    """``target`` with its angular speed scaled by ``speed`` (a flip test's input)."""
+    if speed == 1.0:
+        return target
+    return dataclasses.replace(target, omega=target.omega * speed)
+
+
+def _plant(model, scale, hold):
+    """The plant of a run: None (the law's own model; always with θ̈ held, which imposes
+    the law's acceleration) or ``model`` scaled by ``scale``."""
+    return None if scale == 1.0 or hold != "torque" else scaled_plant(model, scale)
+
+
+def real_arm_study(name, t_final=10.0, law=None, period=PERIOD, speed=1.0,
+                   plant_scale=1.0, theorem32=True) -> dict:
     """The paper's scenario on a real arm (robot/arms.py's stated choices): both holds at
     T = 0.05 s, joint limits, and the Theorem 3.2 demo. Plain data for the claims.
 
@@ -72,6 +88,15 @@ def real_arm_study(name, t_final=10.0, law=None) -> dict:
     law : dict, optional
         Keyword arguments of the controller other than the paper's (gains, D_s; a flip
         test passes slower gains).
+    period : float
+        The sampling period (s); the study's is the paper's 0.05 s.
+    speed : float
+        The target's angular speed as a multiple of the scaled circle's (1: the study's).
+    plant_scale : float
+        The plant's masses and inertias as a multiple of the law's model's, with Q held
+        (1: the study's).
+    theorem32 : bool
+        Also the Theorem 3.2 demo (the slowest part).
 
     Returns
     -------
@@ -82,13 +107,14 @@ def real_arm_study(name, t_final=10.0, law=None) -> dict:
     """
     model = ARMS[name]()
     th0 = START_POSTURES[name]
-    target = scaled_circle(model, th0)
+    target = _moved(scaled_circle(model, th0), speed)
     c = VelocityAccelerationController(model, target=target, **(law or {}))
-    pre = preflight(c, t_final, theta0=th0, phi0=np.zeros(model.gripper_dof))
+    pre = preflight(c, t_final, period=period, theta0=th0, phi0=np.zeros(model.gripper_dof))
     rec = {"dof": model.dof, "radius": target.radius, "height": target.height,
            "reach_ok": pre["reach"].ok, "reach": pre["reach"].message}
     for hold in HOLDS:
-        r = simulate(c, t_final, hold=hold, theta0=th0, phi0=np.zeros(model.gripper_dof))
+        r = simulate(c, t_final, period=period, hold=hold, theta0=th0,
+                     phi0=np.zeros(model.gripper_dof), plant=_plant(model, plant_scale, hold))
         late = late_direction_error(r)
         bad = joint_limit_violations(model, r)
         rec[hold] = {"status": r.status, "t_end": float(r.t[-1]), "message": r.message,
@@ -97,26 +123,66 @@ def real_arm_study(name, t_final=10.0, law=None) -> dict:
                      if r.ok else None,
                      "max_d_a": late.max if late else None,
                      "limits": [[v.joint, v.first_time, v.worst] for v in bad]}
-    demo = theorem32_demo(model, ARM_THEOREM32_T, theta0=th0)
-    cx, cf = demo.counterexample, demo.confirmation
-    rec["theorem32"] = {"status": cx.status, "infimum": float(cx.infimum),
-                        "bound": float(demo.bound),
-                        "solve_infimum": float(np.linalg.norm(cf.without_feedforward.error,
-                                                              axis=-1).min()),
-                        "full_law_end": float(cf.with_feedforward.error_norm[-1])}
+    if theorem32:
+        rec["theorem32"] = theorem32_record(theorem32_demo(model, ARM_THEOREM32_T,
+                                                           theta0=th0))
     return rec
 
 
-def reconstruction_study(name, t_final=10.0, law=None) -> dict:
-    """One reconstruction of :data:`RECONSTRUCTIONS`: the reach rule and both holds (with
-    the paper's law, or the controller's keyword arguments ``law``: a flip test passes
-    other gains)."""
+def theorem32_record(demo) -> dict:
+    """The plain data of a Theorem 3.2 demo (:func:`robot.tracking_system.theorem32_demo`,
+    or one whose confirmation was re-solved): the construction's status and infimum, the
+    bound a, the infimum of the independent solve without p̈* and the full law's end error.
+
+    Parameters
+    ----------
+    demo : robot.tracking_system.Theorem32Demo
+        The demo.
+
+    Returns
+    -------
+    dict
+    """
+    cx, cf = demo.counterexample, demo.confirmation
+    return {"status": cx.status, "infimum": float(cx.infimum), "bound": float(demo.bound),
+            "solve_infimum": float(np.linalg.norm(cf.without_feedforward.error,
+                                                  axis=-1).min()),
+            "full_law_end": float(cf.with_feedforward.error_norm[-1])}
+
+
+def reconstruction_study(name, t_final=10.0, law=None, period=PERIOD, speed=1.0,
+                         plant_scale=1.0) -> dict:
+    """One reconstruction of :data:`RECONSTRUCTIONS`: the reach rule and both holds.
+
+    Parameters
+    ----------
+    name : str
+        A key of :data:`RECONSTRUCTIONS`.
+    t_final : float
+        Horizon in seconds.
+    law : dict, optional
+        Keyword arguments of the controller other than the paper's (a flip test passes
+        other gains).
+    period : float
+        The sampling period (s); the study's is the paper's 0.05 s.
+    speed : float
+        The target's angular speed as a multiple of the paper's (1: the study's).
+    plant_scale : float
+        The plant's masses and inertias as a multiple of the law's model's, with Q held
+        (1: the study's).
+
+    Returns
+    -------
+    dict
+        The reach margin, and per hold the run's status, end error, approach and late d_a.
+    """
     model = paper_robot(**RECONSTRUCTIONS[name])
     c = VelocityAccelerationController(model, **(law or {}))
+    c = dataclasses.replace(c, target=_moved(c.target, speed))
     rc = path_reach(model, c, t_final)
     rec = {"reach_margin": rc.margin, "needed": rc.needed, "reach": rc.reach}
     for hold in HOLDS:
-        r = simulate(c, t_final, hold=hold)
+        r = simulate(c, t_final, period=period, hold=hold, plant=_plant(model, plant_scale, hold))
         late = late_direction_error(r)
         rec[hold] = {"max_d_a": late.max if late else None, "end_error": float(r.err[-1]),
                      "approach": approach(r, APPROACH_BOUND)._asdict() if r.ok else None,
