@@ -600,19 +600,21 @@ def test_the_gripper_terms_cancel_once_every_onset_starts_at_rest(q_held):
     assert abs(rest["target"] + rest["task"] + rest["null"] - 1.0) < 1e-6, rest
 
 
-# --- Theorem 3.1 on Modern Robotics' law: the separate solves with the laws swapped --------
+# --- Theorem 3.1 on Modern Robotics' law: the separate solves with other gains --------
 
-def test_the_modern_robotics_claims_flip_when_the_solves_swap_laws():
+def test_the_modern_robotics_claims_flip_when_the_solves_run_other_gains():
     """The six-joint study's measure on a two-joint arm over 0.5 s (the same code, seconds
-    instead of minutes): fed the law given θ̈_d where the law without it belongs, the error
-    no longer stays at e0; fed the law without θ̈_d where the θ̈_d law belongs, the error no
-    longer follows ‖e0‖(2e^−t − e^−2t)."""
-    import dataclasses
-
+    instead of minutes). The built target fed, in new LSODA solves, to Modern Robotics' law
+    with gains other than the ones it was built for (K_p = 8, K_d = 6): without θ̈_d the
+    error no longer stays at e0, and with θ̈_d it no longer follows ‖e0‖(2e^−t − e^−2t)
+    (that curve is K_p = 2, K_d = 3's)."""
     pytest.importorskip("modern_robotics")
     from paper_figures.beyond import mr_six_joint_record
     from robot.model import random_arm
-    from robot.studies.foreign_laws import mr_theorem31
+    from robot.studies.foreign_laws import (MRTheorem31, joint_space_system,
+                                            mr_computed_torque, mr_theorem31)
+    from theory.closed_loop import confirm_untrackable
+    from theory.integrate import SolverSettings
     model = random_arm(2, seed=4)
     offset = np.full(2, 0.05)
     r = mr_theorem31(model, np.zeros(2), offset, 0.5)
@@ -623,10 +625,11 @@ def test_the_modern_robotics_claims_flip_when_the_solves_swap_laws():
         res = SimpleNamespace(studies={"mr_six_joint": rec})
         return [_verdict(k, res) for k in ("mr6_theorem31", "mr6_feedforward")]
     assert verdicts(r) == ["holds", "holds"]
-    c = r.confirmation
-    swapped = dataclasses.replace(r, confirmation=dataclasses.replace(
-        c, without_feedforward=c.with_feedforward, with_feedforward=c.without_feedforward))
-    assert verdicts(swapped) == ["does not hold", "does not hold"]
+    other = confirm_untrackable(joint_space_system(model), r.counterexample,
+                                mr_computed_torque(model, 8.0, 6.0, False),
+                                mr_computed_torque(model, 8.0, 6.0, True),
+                                settings=SolverSettings(method="LSODA", rtol=1e-10, atol=1e-10))
+    assert verdicts(MRTheorem31(r.counterexample, other)) == ["does not hold", "does not hold"]
 
 
 # --- the remedy study: a shorter period in place of the study's 0.05 s ---------------------

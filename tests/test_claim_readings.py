@@ -279,6 +279,54 @@ def test_each_reconstruction_s_reach_margin_flips_with_shorter_upper_links(name)
     assert verdict(paper_robot(lengths=tuple(lengths), **kw)) == "does not hold"
 
 
+# --- the robustness study: each law under each loss rule ------------------------------------
+
+#: the imperfections tried in order, each as one case of the study (robustness_cases' form)
+ROBUST_TRIES = [("mass", "", 0.95), ("delay", "", 1), ("mass", "", 0.3), ("payload", "", 1.0),
+                ("torque", "", 0.9)]
+#: (law, rule) → why no imperfection of the list changes its count
+ROBUST_NO_FLIP = {
+    ("resolved_rate", "stopped"): "none of ROBUST_TRIES stops resolved-rate control",
+    ("resolved_rate", "relative"): "none of ROBUST_TRIES takes its late error past 10 × its "
+                                   "own nominal one",
+}
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("law", ["paper", "paper_damped", "resolved_rate", "joint_space",
+                                 "mid_feedforward"])
+def test_every_law_s_robustness_counts_move_through_the_study(law, monkeypatch):
+    """Through ``robustness_study`` itself on one case at a time: every count is 0 with no
+    imperfection (the plant equal to the model; for the absolute rule with the target at a
+    quarter speed, since two laws miss the bound even then), and the first imperfection of
+    :data:`ROBUST_TRIES` that loses the run makes it 1, under each rule."""
+    from robot.parallel import SerialExecutor
+    from robot.studies import robustness
+
+    def counts(case, ctrl=CTRL):
+        monkeypatch.setattr(robustness, "robustness_cases", lambda: [case])
+        rec = robustness.robustness_study(ctrl, 10.0, laws=(law,), executor=SerialExecutor())
+        res = SimpleNamespace(studies={"robustness": rec})
+        return {r: BY_ID[f"robust_{law}_{r}"].evaluate(res).value
+                for r in ("stopped", "absolute", "relative")}
+    none = counts(("mass", "", 1.0))
+    none["absolute"] = counts(("mass", "", 1.0), _slower(CTRL, QUARTER))["absolute"]
+    assert none == {"stopped": 0, "absolute": 0, "relative": 0}, none
+    found = {}
+    for case in ROBUST_TRIES:
+        for rule, n in counts(case).items():
+            if n == 1:
+                found.setdefault(rule, case)
+        if len(found) == 3:
+            break
+    for rule in ("stopped", "absolute", "relative"):
+        if (law, rule) in ROBUST_NO_FLIP:
+            assert rule not in found, (f"{law} {rule} now flips with {found[rule]}: take it "
+                                       f"out of ROBUST_NO_FLIP")
+        else:
+            assert rule in found, (law, rule, found)
+
+
 # --- the paper arm's remaining readings: the θ̈-held budget and dense d_a, the grasp run ----
 
 def test_the_theta_held_budget_closes_only_with_enough_quadrature_nodes():
