@@ -167,3 +167,37 @@ def test_erratum_6_the_bound_of_theorem_32_is_the_hypothesis_a_not_the_printed_a
         assert cx.infimum == pytest.approx(2 * l2, rel=1e-8)
         assert abs(cx.infimum - alpha) > 1.0
     assert infima[1] / infima[0] == pytest.approx(1.5, rel=1e-8)
+
+
+def test_erratum_1_with_the_printed_extra_dot_theorem_33_s_law_falls_under_theorem_31():
+    """(3.1) as printed, ẋ^(l) = f̃ + P(x)u, is a system of order l + 1. Theorem 3.3's law
+    for order l uses y* up to y*^(l), which for that system is the order minus one: the law
+    is of the form (3.2), and Theorem 3.1's construction builds a target it never tracks
+    (the error stays at g(x0) − y0). Read as corrected (order l), the same law carries
+    y*^(l) and the construction refuses it."""
+    from theory.closed_loop import confirm_untrackable
+    from theory.counterexamples import untrackable_target
+    from theory.errors import LawOrderError
+    from theory.examples import pendulum
+    from theory.laws import tracking_law
+    from theory.system import TrackingSystem
+    ex = pendulum()
+    corrected = ex.system
+    printed = TrackingSystem([corrected.x[0][0]], list(corrected.drift),
+                             corrected.P, list(corrected.output), order=corrected.order + 1,
+                             parameters=corrected.parameters, name="pendulum as printed")
+    law = tracking_law(corrected, ex.gains)
+    x0 = np.vstack([ex.x0, np.zeros((1, 1))])
+    y0 = ex.x0[0] + ex.y0_offset
+    with pytest.raises(LawOrderError):
+        untrackable_target(corrected, law, ex.x0, y0, 2.0, parameter_values=ex.parameter_values)
+    cx = untrackable_target(printed, law, x0, y0, 2.0, parameter_values=ex.parameter_values)
+    assert cx.status == "ok"
+    # in an independent solve: the error stays at e0 under the law, and the printed
+    # system's own Theorem 3.3 law (three gains, y* to y*^(3)) tracks the same target
+    cf = confirm_untrackable(printed, cx, law, tracking_law(printed, (6, 11, 6)),
+                             parameter_values=ex.parameter_values)
+    e0 = float(np.linalg.norm(cf.expected_error))
+    stays = np.linalg.norm(cf.without_feedforward.error - cf.expected_error, axis=-1).max()
+    assert stays < 1e-6 * e0, stays
+    assert cf.with_feedforward.error_norm[-1] < 0.05 * e0
