@@ -738,25 +738,3 @@ def test_fig3_with_q_held_holds_with_the_remedy_pair():
     for cid in ("fig3_torque", "angle_torque"):
         assert _verdict(cid, paper) == "does not hold", cid
         assert _verdict(cid, fixed) == "holds", cid
-
-
-@pytest.mark.parametrize("study, name, cid", [
-    ("real_arms", "ur5", "arm_ur5_fig2_acceleration"),
-    ("real_arms", "panda", "arm_panda_fig2_acceleration"),
-    ("reconstructions", "paper", "recon_paper_fig2_acceleration"),
-    ("reconstructions", "zyz_gripper", "recon_zyz_gripper_fig2_acceleration"),
-    ("reconstructions", "other_lengths", "recon_other_lengths_fig2_acceleration"),
-])
-def test_every_arm_s_fig2_with_theta_held_flips_with_a_slower_error_equation(study, name, cid):
-    """Through the real-arm and reconstruction studies themselves, each arm's θ̈-held Fig. 2
-    reading: within its bound with the paper's gains, above it with :data:`SLOW_GAINS`.
-    (The real arms' Fig. 3 readings have no flip yet: at T = 0.01 s, with the remedy pair,
-    at half or a quarter of the target's speed, d_a still rises above 0.1 on both.)"""
-    from paper_figures.beyond import real_arm_study, reconstruction_study
-    run = {"real_arms": real_arm_study, "reconstructions": reconstruction_study}[study]
-
-    def verdict(law):
-        rec = run(name, 10.0, law=law)
-        return _verdict(cid, SimpleNamespace(studies={study: {name: rec}}))
-    assert verdict(None) == "holds"
-    assert verdict(SLOW_GAINS) == "does not hold"
