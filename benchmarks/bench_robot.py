@@ -125,6 +125,8 @@ def loop_table(m, with_pinocchio, repeats=7):
     write (benchmarks/plain_pinocchio.py): every implementation once per round, ``repeats``
     rounds interleaved (the machine's speed drifts; interleaving shares the drift), the
     median and the spread (min–max) of each, and the median's ratio to the plain loop's."""
+    from theory.integrate import SolverSettings
+    python_stepped = SolverSettings(rtol=1e-10, atol=1e-10, first_step=0.05)
     runs = {}
     for name in ("generated", "llvm") + (("pinocchio",) if with_pinocchio else ()):
         try:
@@ -133,10 +135,13 @@ def loop_table(m, with_pinocchio, repeats=7):
             continue
         simulate(c, 0.5)                              # code built, caches warm
         runs[name] = (lambda c=c: simulate(c, 10.0))
+        if name == "llvm":
+            runs["llvm_python"] = (lambda c=c: simulate(c, 10.0, settings=python_stepped))
     if with_pinocchio:
         sys.path.insert(0, str(Path(__file__).parent))
         from plain_pinocchio import plain_loop
-        runs = {"plain": lambda: plain_loop(m), **runs}
+        runs = {"plain": lambda: plain_loop(m),
+                "plain_fortran": lambda: plain_loop(m, method="DOP853-Fortran"), **runs}
     times = {name: [] for name in runs}
     last = {}
     for _ in range(repeats):
@@ -145,25 +150,31 @@ def loop_table(m, with_pinocchio, repeats=7):
             last[name] = fn()
             times[name].append(time.perf_counter() - t0)
     ref = np.median(times["plain"]) if "plain" in times else np.nan
-    labels = {"plain": "the plain Pinocchio loop (reference)",
+    ref2 = np.median(times["plain_fortran"]) if "plain_fortran" in times else np.nan
+    labels = {"plain": "the plain Pinocchio loop, SciPy's DOP853 (ref. 1)",
+              "plain_fortran": "the same loop, Fortran DOP853 (ref. 2)",
               "generated": "the package, generated pure-Python code",
               "llvm": "the package, LLVM (the default backend)",
+              "llvm_python": "the package, LLVM, SciPy's DOP853",
               "pinocchio": "the package's loop on its Pinocchio backend"}
     print(f"\npaper scenario, 10 s, Q held, T = 0.05 s ({repeats} interleaved rounds):\n"
           f"  {'implementation':46s} {'median [s]':>10s} {'spread [s]':>15s} "
-          f"{'ratio':>7s} {'evaluations':>12s} {'‖p* − p‖(10 s)':>15s}")
+          f"{'ratio':>7s} {'ratio':>7s} {'evals':>8s} {'‖p* − p‖(10 s)':>15s}")
+    print(f"  {'':46s} {'':10s} {'':15s} {'ref. 1':>7s} {'ref. 2':>7s}")
     for name, ts in times.items():
         out = last[name]
-        err, nfev = (out[0][-1], out[1]) if name == "plain" else (out.err[-1], out.nfev)
+        err, nfev = (out[0][-1], out[1]) if name.startswith("plain") else (out.err[-1], out.nfev)
         med = np.median(ts)
         print(f"  {labels[name]:46s} {med:10.3f} {min(ts):7.3f}–{max(ts):<7.3f} "
-              f"{med / ref:6.2f}× {nfev:12d} {err:15.6f}")
-    targets = {"llvm": 1.0, "generated": 3.5}
+              f"{med / ref:6.2f}× {med / ref2:6.2f}× {nfev:8d} {err:15.6f}")
+    targets = {"llvm": 0.7, "generated": 3.0}
     for name, goal in targets.items():
         if name in times and ref == ref:
             ratio = np.median(times[name]) / ref
-            print(f"  target for {name}: ≤ {goal:g}× the plain loop: "
-                  + ("met" if ratio <= goal else f"missed ({ratio:.2f}×)"))
+            print(f"  target for {name}: ≤ {goal:g}× the plain loop (ref. 1): "
+                  + ("met" if ratio <= goal else f"missed ({ratio:.2f}×)")
+                  + f"; against the same loop on the Fortran DOP853 (ref. 2): "
+                  f"{np.median(times[name]) / ref2:.2f}×")
     # what dominates each of the package's runs: the same run once more, its parts timed
     for name in ("generated", "llvm"):
         if name in times:

@@ -3,8 +3,10 @@ benchmark (benchmarks/bench_robot.py), written without the package's loop.
 
 The law (4.4) from ``pin.crba``, ``pin.nonLinearEffects``, the frame Jacobian at p and its
 classical acceleration; (4.9) with its dead zone from the gripper frame's rotation and
-angular Jacobian; per period the plant ``pin.aba`` integrated by the same one-step DOP853
-as the package (``theory.integrate``, rtol = atol = 1e-10, first step T). Only the robot's
+angular Jacobian; per period the plant ``pin.aba`` integrated by DOP853 at rtol = atol =
+1e-10, first step T: SciPy's, stepped from Python (``method="DOP853"``, what a Pinocchio
+user writes with ``solve_ivp``) or Hairer's Fortran one that the package uses by default
+(``method="DOP853-Fortran"``, through ``theory.integrate.stepper``). Only the robot's
 URDF (exported by the package), its gravity, the target and the paper's numbers come from
 the package.
 """
@@ -14,14 +16,14 @@ import pinocchio as pin
 from robot.paper import D_S, LAM1, LAM2, MU1, PERIOD, PHI0, T_FINAL, THETA0
 from robot.targets import PAPER_CIRCLE
 from robot.urdf import to_urdf
-from theory.integrate import SolverSettings, integrate
+from theory.integrate import SolverSettings, stepper
 
 
 def _skew(v):
     return np.array([[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]], [-v[1], v[0], 0.0]])
 
 
-def plain_loop(model, t_final=T_FINAL, T=PERIOD, target=PAPER_CIRCLE):
+def plain_loop(model, t_final=T_FINAL, T=PERIOD, target=PAPER_CIRCLE, method="DOP853"):
     """Run the sampled loop, Q held; returns (‖p* − p‖ at each sample, plant evaluations).
 
     Parameters
@@ -32,6 +34,8 @@ def plain_loop(model, t_final=T_FINAL, T=PERIOD, target=PAPER_CIRCLE):
         The horizon and the sampling period (s).
     target : object with ``jet(t)``
         p*, ṗ*, p̈*.
+    method : {"DOP853", "DOP853-Fortran"}
+        The integrator of a period.
 
     Returns
     -------
@@ -46,7 +50,7 @@ def plain_loop(model, t_final=T_FINAL, T=PERIOD, target=PAPER_CIRCLE):
     world = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
     N, zero = arm.nv, np.zeros(arm.nv)
     th, dth, phi = np.array(THETA0, float), np.zeros(N), np.array(PHI0, float)
-    settings = SolverSettings(rtol=1e-10, atol=1e-10, first_step=T)
+    step = stepper(SolverSettings(method=method, rtol=1e-10, atol=1e-10, first_step=T))
     steps = int(round(t_final / T))
     errors, nfev = [], 0
     for k in range(steps + 1):
@@ -84,7 +88,7 @@ def plain_loop(model, t_final=T_FINAL, T=PERIOD, target=PAPER_CIRCLE):
 
         def rhs(_t, s, Q=Q):
             return np.concatenate([s[N:], pin.aba(arm, ad, s[:N], s[N:], Q)])
-        run = integrate(rhs, (t, t + T), np.concatenate([th, dth]), settings, dense=False)
+        run = step(rhs, (t, t + T), np.concatenate([th, dth]))
         nfev += run.nfev
         th, dth = run.y[-1, :N], run.y[-1, N:]
         phi = phi + dphi * T

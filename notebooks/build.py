@@ -77,15 +77,71 @@ def kernel():
                 run_sync(km.shutdown_kernel)(now=True)
 
 
-def execute(nb, folder: Path, timeout: int = 600):
-    """Run ``nb`` top to bottom in a fresh kernel (:func:`kernel`) with ``folder`` as its
-    working directory; raises if a plotting cell shows no figure."""
+#: the longest a cell may run (s): the slowest cell of the six lessons took 4.9 s here
+CELL_TIMEOUT = 120
+#: how long one wait on a kernel channel lasts before it looks again (s)
+POLL_SLICE = 0.25
+
+
+def _sliced(inner):
+    """A channel's ``get_msg`` (``inner``) that waits in slices of :data:`POLL_SLICE` up to the same
+    deadline. A single long wait can miss the socket's wake-up (zmq's descriptor signals
+    edges, and a message that lands as the wait is being armed goes unnoticed): the wait
+    then ends only at its timeout, where the message is found and the run goes on as if
+    nothing happened. Lesson 02's check cell was seen to wait the whole per-cell limit
+    (600 s, then 40 s with a limit of 40 s) in about one run in four under load; each
+    slice's end looks again."""
+    import time
+    from queue import Empty
+
+    async def get_msg(timeout=None, **kw):
+        deadline = None if timeout is None else time.monotonic() + timeout
+        while True:
+            left = POLL_SLICE if deadline is None else \
+                min(POLL_SLICE, max(0.0, deadline - time.monotonic()))
+            try:
+                return await inner(timeout=left, **kw)
+            except Empty:
+                if deadline is not None and time.monotonic() >= deadline:
+                    raise
+    return get_msg
+
+
+def client(nb, km, **kw):
+    """An ``nbclient.NotebookClient`` for ``nb`` on the kernel manager ``km`` whose
+    channel waits are sliced (:func:`_sliced`); ``kw`` as nbclient takes them.
+
+    Parameters
+    ----------
+    nb : nbformat.NotebookNode
+        The notebook.
+    km : jupyter_client.AsyncKernelManager
+        From :func:`kernel`.
+    **kw
+        NotebookClient's options (``timeout``, ``allow_errors``, ``resources``, …).
+
+    Returns
+    -------
+    nbclient.NotebookClient
+    """
     import nbclient
 
+    class Client(nbclient.NotebookClient):
+        async def async_start_new_kernel_client(self):
+            kc = await super().async_start_new_kernel_client()
+            for channel in (kc.shell_channel, kc.iopub_channel):
+                channel.get_msg = _sliced(channel.get_msg)
+            return kc
+    return Client(nb, km=km, kernel_name="python3", **kw)
+
+
+def execute(nb, folder: Path, timeout: int = CELL_TIMEOUT):
+    """Run ``nb`` top to bottom in a fresh kernel (:func:`kernel`) with ``folder`` as its
+    working directory; raises if a plotting cell shows no figure, or if a cell runs
+    longer than ``timeout`` seconds."""
     with kernel() as (km, env):
-        nbclient.NotebookClient(nb, km=km, timeout=timeout, kernel_name="python3",
-                                resources={"metadata": {"path": str(folder)}}
-                                ).execute(env=env)
+        client(nb, km, timeout=timeout, resources={"metadata": {"path": str(folder)}}
+               ).execute(env=env)
     missing = cells_without_figures(nb)
     if missing:
         raise RuntimeError(f"{nb.metadata.get('title', 'notebook')}: the plotting cells "

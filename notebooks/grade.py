@@ -264,7 +264,6 @@ def _errors_in(cells):
 def run_submission(path: Path, student: str, timeout: float = TIMEOUT,
                    keep: Path | None = None) -> NotebookGrade:
     """Run one submitted notebook and grade its exercises (see the module's docstring)."""
-    import nbclient
     import nbformat
     from nbclient.exceptions import CellTimeoutError, DeadKernelError
 
@@ -289,10 +288,8 @@ def run_submission(path: Path, student: str, timeout: float = TIMEOUT,
             build.kernel() as (km, env):
         shutil.copy2(HERE / "checks.py", Path(work) / "checks.py")
         # nbclient takes whole seconds (a float, as --timeout gives, is refused)
-        client = nbclient.NotebookClient(nb, km=km, timeout=math.ceil(timeout),
-                                         allow_errors=True,
-                                         kernel_name="python3",
-                                         resources={"metadata": {"path": work}})
+        client = build.client(nb, km, timeout=math.ceil(timeout), allow_errors=True,
+                              resources={"metadata": {"path": work}})
         last = 0
         try:
             with client.setup_kernel(env=env):

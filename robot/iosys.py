@@ -22,14 +22,14 @@ from __future__ import annotations
 import control
 import numpy as np
 
-from theory.integrate import SolverSettings, StopIntegration
+from theory.integrate import SolverSettings, StopIntegration, stepper
 from theory.responses import system_name
 
 from .controller import ControllerSingularity, VelocityAccelerationController, papers_rules
 from .paper import PERIOD, check_hold
 from .preflight import check_seconds
 from .results import csv_columns
-from .simulate import hold_period, resolve_plant
+from .simulate import hold_period, period_settings, resolve_plant
 
 __all__ = ["continuous_iosys", "sampled_iosys", "OUTPUTS"]
 
@@ -140,7 +140,8 @@ def sampled_iosys(controller: VelocityAccelerationController, period=PERIOD, hol
     check_hold(hold)
     _refuse_memory(controller, "sampled_iosys")
     plant = resolve_plant(controller, plant, hold)
-    settings = settings or SolverSettings(rtol=1e-10, atol=1e-10, first_step=period)
+    settings = settings or period_settings(period)
+    step = stepper(settings)
     model = controller.model
     N = model.dof
 
@@ -150,7 +151,7 @@ def sampled_iosys(controller: VelocityAccelerationController, period=PERIOD, hol
             out = controller(t, th, dth, ph, period=period)
         except ControllerSingularity as exc:
             raise StopIntegration("singular", str(exc)) from exc
-        run = hold_period(plant, hold, t, th, dth, out, period, settings)
+        run = hold_period(plant, hold, t, th, dth, out, period, settings, step)
         if run is None:
             th_next = th + dth * period + 0.5 * out.ddtheta * period**2
             dth_next = dth + out.ddtheta * period

@@ -6,7 +6,8 @@ Hold modes
 ``"torque"``
     Zero-order hold of Q and φ̇ (the natural reading of the paper): between samples
     θ̈ = A⁻¹(θ)(Q_k − B(θ, θ̇)) is integrated with :func:`theory.integrate.integrate`
-    (DOP853, rtol = atol = 1e-10, one first step of T, no dense output, by default;
+    (Hairer's DOP853 in Fortran, rtol = atol = 1e-10, one first step of T, no dense
+    output, by default; SciPy's Python-stepped DOP853 with ``ZH_INTEGRATOR=DOP853``;
     recorded); φ moves by φ̇_k (t − t_k). The right-hand side is the plant's forward
     dynamics: by default the controller's own :class:`~robot.backends.Dynamics`
     (``controller.dynamics``), or ``plant=`` (another backend, another model of the same
@@ -29,7 +30,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from theory.integrate import SolverSettings, integrate
+import os
+
+from theory.integrate import SolverSettings, stepper
 
 from .backends import BACKENDS, Dynamics, make_dynamics
 from .controller import ControllerSingularity, VelocityAccelerationController
@@ -38,7 +41,33 @@ from .paper import PERIOD, PHI0, T_FINAL, THETA0, check_hold
 from .preflight import TargetUnreachable, check_run
 from .results import Log
 
-__all__ = ["simulate", "hold_period", "resolve_plant"]
+__all__ = ["simulate", "hold_period", "resolve_plant", "period_settings", "INTEGRATORS"]
+
+#: the integrators a held-Q period can use: Hairer's DOP853 stepped in Fortran (the
+#: default) and SciPy's DOP853 stepped from Python (the reference); ``ZH_INTEGRATOR``
+#: picks the default
+INTEGRATORS = ("DOP853-Fortran", "DOP853")
+
+
+def period_settings(period, method=None) -> SolverSettings:
+    """The integrator of a held-Q period: DOP853 at rtol = atol = 1e-10, first step T.
+
+    Parameters
+    ----------
+    period : float
+        The sampling period T (the first step).
+    method : {"DOP853-Fortran", "DOP853"}, optional
+        Default the environment's ``ZH_INTEGRATOR``, else ``"DOP853-Fortran"``.
+
+    Returns
+    -------
+    SolverSettings
+    """
+    method = method or os.environ.get("ZH_INTEGRATOR") or INTEGRATORS[0]
+    if method not in INTEGRATORS:
+        raise ValueError(f"ZH_INTEGRATOR (or method) must be one of {INTEGRATORS}, "
+                         f"got {method!r}")
+    return SolverSettings(method=method, rtol=1e-10, atol=1e-10, first_step=period)
 
 
 def resolve_plant(controller, plant, hold) -> Dynamics:
@@ -76,7 +105,7 @@ def resolve_plant(controller, plant, hold) -> Dynamics:
     return plant
 
 
-def hold_period(plant: Dynamics, hold, t, theta, dtheta, out, period, settings):
+def hold_period(plant: Dynamics, hold, t, theta, dtheta, out, period, settings, step=None):
     """One period of the held loop from (θ, θ̇) at t_k with the controls ``out`` of t_k:
     the plant's integration under held Q (an :class:`~theory.integrate.Integration`), or
     None for the held θ̈ (then θ is exactly quadratic over the period).
@@ -97,6 +126,9 @@ def hold_period(plant: Dynamics, hold, t, theta, dtheta, out, period, settings):
         The sampling period T.
     settings : SolverSettings
         The integrator of a held-Q period.
+    step : callable, optional
+        A :func:`theory.integrate.stepper` of ``settings``, kept over a run's periods
+        (default: a new one).
 
     Returns
     -------
@@ -114,8 +146,8 @@ def hold_period(plant: Dynamics, hold, t, theta, dtheta, out, period, settings):
             # checks (non-finite, max_norm) then stop it
             with np.errstate(over="ignore", invalid="ignore"):
                 return np.concatenate([s[N:], fd(s[:N], s[N:], Q)])
-    return integrate(rhs, (t, t + period), np.concatenate([theta, dtheta]), settings,
-                     dense=False)
+    step = step or stepper(settings)
+    return step(rhs, (t, t + period), np.concatenate([theta, dtheta]))
 
 
 def simulate(controller: VelocityAccelerationController, t_final=T_FINAL, period=PERIOD,
@@ -142,7 +174,8 @@ def simulate(controller: VelocityAccelerationController, t_final=T_FINAL, period
     phi0 : array (3,)
         Initial gripper angles.
     settings : SolverSettings, optional
-        The integrator of a held-Q period (default DOP853, rtol = atol = 1e-10).
+        The integrator of a held-Q period (default :func:`period_settings`: DOP853 in
+        Fortran, rtol = atol = 1e-10, first step T).
     plant : None, str, ArmModel or Dynamics
         Held-torque runs only: what the arm really is, when it differs from what the law
         assumes. None: the controller's dynamics; a backend name of
@@ -163,7 +196,8 @@ def simulate(controller: VelocityAccelerationController, t_final=T_FINAL, period
     plant = resolve_plant(controller, plant, hold)
     steps, theta, dtheta, phi = check_run(controller, t_final, period, theta0, dtheta0, phi0,
                                           controller.reach)
-    settings = settings or SolverSettings(rtol=1e-10, atol=1e-10, first_step=period)
+    settings = settings or period_settings(period)
+    step = stepper(settings)
     law, log, N = controller.sampled(period), Log(), controller.model.dof
     status, message, nfev = "ok", f"reached t = {t_final} s", 0
     for k in range(steps + 1):
@@ -183,7 +217,7 @@ def simulate(controller: VelocityAccelerationController, t_final=T_FINAL, period
         if k == steps:
             break
         # zero-order hold over [t_k, t_k + T): Q (the plant integrated) or θ̈ (exact), and φ̇
-        run = hold_period(plant, hold, t, theta, dtheta, out, period, settings)
+        run = hold_period(plant, hold, t, theta, dtheta, out, period, settings, step)
         if run is not None:
             nfev += run.nfev
             if not run.ok:

@@ -16,10 +16,14 @@ from robot.model import paper_robot  # noqa: E402
 from robot.simulate import simulate  # noqa: E402
 
 
-def test_the_plain_loop_is_the_packages_scenario():
+@pytest.mark.parametrize("method", ["DOP853", "DOP853-Fortran"])
+def test_the_plain_loop_is_the_packages_scenario(method):
+    """On each integrator (the package's run on the same one)."""
+    from robot.simulate import period_settings
     model = paper_robot()
-    err, nfev = plain_loop(model, t_final=3.0)
-    run = simulate(VelocityAccelerationController(model), 3.0)
+    err, nfev = plain_loop(model, t_final=3.0, method=method)
+    run = simulate(VelocityAccelerationController(model), 3.0,
+                   settings=period_settings(0.05, method))
     assert nfev == run.nfev and err.shape == run.err.shape
     np.testing.assert_allclose(err, run.err, rtol=0, atol=1e-9)
     # and it is not vacuous: another gain gives another run

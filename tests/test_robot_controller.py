@@ -154,7 +154,13 @@ def test_generated_and_numpy_dynamics_give_the_same_run():
     a = simulate(ctrl, 1.0, plant="generated")
     b = simulate(ctrl, 1.0, plant="numpy")
     np.testing.assert_allclose(a.theta, b.theta, rtol=0, atol=1e-10)
-    assert a.nfev == b.nfev == 20 * 13      # one DOP853 step (12 + 1 evaluations) per period
+    # one DOP853 step a period: 14 evaluations in Hairer's Fortran code (the default), 13
+    # (1 + 12 stages) in SciPy's Python-stepped one
+    assert a.nfev == b.nfev == 20 * 14
+    from robot.simulate import period_settings
+    c = simulate(ctrl, 1.0, settings=period_settings(0.05, "DOP853"))
+    assert c.nfev == 20 * 13
+    np.testing.assert_allclose(c.theta, a.theta, rtol=0, atol=1e-10)
     with pytest.raises(ValueError, match="backend must be"):
         simulate(ctrl, 1.0, plant="fast")
 

@@ -9,6 +9,7 @@ keeps everything computed up to a stop, with the reason and the time.
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -16,11 +17,19 @@ from scipy import integrate as _si
 
 from .status import STATUSES, check_status
 
-__all__ = ["SolverSettings", "Integration", "StopIntegration", "integrate", "STATUSES"]
+__all__ = ["SolverSettings", "Integration", "StopIntegration", "integrate", "stepper",
+           "STATUSES"]
 
 
 _METHODS = {"RK45": _si.RK45, "RK23": _si.RK23, "DOP853": _si.DOP853, "Radau": _si.Radau,
-            "BDF": _si.BDF, "LSODA": _si.LSODA}
+            "BDF": _si.BDF, "LSODA": _si.LSODA, "DOP853-Fortran": None}
+#: Hairer's DOP853 in Fortran (``scipy.integrate.ode``): its return codes → statuses
+_FORTRAN_STOPS = {-1: ("solver_failed", "the input is not consistent"),
+                  -2: ("step_budget", "more than max_steps steps (stiff, or close to a "
+                                      "singularity)"),
+                  -3: ("step_size", "the step size collapsed (finite escape or a singularity "
+                                    "near)"),
+                  -4: ("solver_failed", "the problem is probably stiff")}
 
 
 @dataclass(frozen=True)
@@ -29,7 +38,10 @@ class SolverSettings:
 
     Parameters
     ----------
-    method : {"DOP853", "RK45", "RK23", "Radau", "BDF", "LSODA"}
+    method : {"DOP853", "RK45", "RK23", "Radau", "BDF", "LSODA", "DOP853-Fortran"}
+        SciPy's ``solve_ivp`` solvers, stepped from Python; ``"DOP853-Fortran"`` is
+        Hairer's DOP853 as SciPy ships it (``scipy.integrate.ode``), the same method
+        stepped in compiled code (no dense output; see :func:`integrate`).
     rtol, atol : float
     max_step : float
         Largest step (``inf``: no limit).
@@ -127,6 +139,11 @@ def integrate(rhs, t_span, y0, settings: SolverSettings | None = None,
     y0 = np.asarray(y0, dtype=float)
     if not np.all(np.isfinite(y0)):
         raise ValueError(f"the initial state contains non-finite values: {y0}")
+    if settings.method == "DOP853-Fortran":
+        if dense:
+            raise ValueError('method "DOP853-Fortran" keeps no interpolant: pass dense=False, '
+                             'or use method "DOP853"')
+        return _FortranDOP853(settings)(rhs, (t0, t1), y0)
     solver = _METHODS[settings.method](rhs, t0, y0, t1, rtol=settings.rtol, atol=settings.atol,
                                        max_step=settings.max_step, vectorized=False,
                                        **({} if settings.first_step is None else
@@ -181,3 +198,105 @@ def integrate(rhs, t_span, y0, settings: SolverSettings | None = None,
         t=np.array(ts), y=np.array(ys), solution=solution, status=status, message=message,
         t_stop=float(ts[-1]), nfev=int(solver.nfev), njev=int(solver.njev), nlu=int(solver.nlu),
         settings=settings)
+
+
+
+def stepper(settings: SolverSettings):
+    """A reusable :func:`integrate` for many short runs of one size under ``settings``
+    (a sampled loop's periods): ``step(rhs, t_span, y0)`` → :class:`Integration`, without
+    dense output. For ``"DOP853-Fortran"`` it keeps one compiled solver for every call;
+    for the other methods it is :func:`integrate` itself.
+
+    Parameters
+    ----------
+    settings : SolverSettings
+        The integrator.
+
+    Returns
+    -------
+    callable
+    """
+    if settings.method == "DOP853-Fortran":
+        return _FortranDOP853(settings)
+    return lambda rhs, t_span, y0: integrate(rhs, t_span, y0, settings, dense=False)
+
+
+class _FortranDOP853:
+    """Hairer's DOP853 stepped in Fortran (``scipy.integrate.ode``), with
+    :func:`integrate`'s checks made after each accepted step by the solver's ``solout``
+    call. A :class:`StopIntegration` raised by ``rhs`` cannot cross the Fortran: it is kept,
+    the step it spoiled is thrown away, and the run ends at the step before, as
+    :func:`integrate` does. One solver serves every call."""
+
+    def __init__(self, settings: SolverSettings):
+        self.settings = st = settings
+        self.solver = _si.ode(self._f).set_integrator(
+            "dop853", rtol=st.rtol, atol=st.atol, nsteps=st.max_steps,
+            max_step=st.max_step if np.isfinite(st.max_step) else 0.0)
+        self.solver.set_solout(self._solout)
+
+    def _f(self, t, y):
+        if self.stop:
+            return self.zeros
+        try:
+            return self.rhs(t, y)
+        except StopIntegration as e:
+            self.stop = (e.status, e.message)
+            return self.zeros
+
+    def _solout(self, t, y):
+        if t == self.t0:
+            return 0
+        if self.stop:
+            return -1
+        if not np.all(np.isfinite(y)):
+            self.stop = ("nonfinite", f"non-finite state at t = {t:.6g}")
+            return -1
+        h = t - self.ts[-1]
+        self.ts.append(t)
+        self.ys.append(y.copy())
+        st = self.settings
+        if t < self.t1 and h < st.min_step * max(1.0, abs(t)):
+            self.stop = ("step_size", f"step size collapsed to {h:.3g} at t = {t:.6g} "
+                                      f"(finite escape or a singularity near)")
+            return -1
+        big = np.max(np.abs(y))
+        if big > st.max_norm:
+            self.stop = ("diverged", f"‖state‖∞ = {big:.3g} exceeded max_norm = "
+                                     f"{st.max_norm:.3g} at t = {t:.6g}")
+            return -1
+        return 0
+
+    def __call__(self, rhs, t_span, y0) -> Integration:
+        t0, t1 = map(float, t_span)
+        y0 = np.asarray(y0, dtype=float)
+        self.rhs, self.t0, self.t1, self.stop = rhs, t0, t1, None
+        self.zeros = np.zeros(y0.size)
+        self.ts, self.ys = [t0], [y0.copy()]
+        st, solver = self.settings, self.solver
+        solver._integrator.first_step = (0.0 if st.first_step is None
+                                         else min(st.first_step, t1 - t0))
+        solver.set_initial_value(y0, t0)
+        with np.errstate(all="ignore"), warnings.catch_warnings():
+            warnings.simplefilter("ignore", UserWarning)    # its stops are ours to report
+            solver.integrate(t1)
+        code = solver.get_return_code()
+        if self.stop:
+            status, message = self.stop
+        elif code < 0:
+            status, message = _FORTRAN_STOPS.get(code, ("solver_failed", f"return code {code}"))
+            message = f"{message} by t = {self.ts[-1]:.6g}"
+        else:
+            status, message = "ok", "reached t_final"
+        if check_status(status) != "ok":
+            message = f"{message} (stopped at t = {self.ts[-1]:.6g} of {t1:.6g})"
+        ts, ys = np.array(self.ts), np.array(self.ys)
+        self.rhs = None
+        return Integration(t=ts, y=ys, solution=_no_interpolant, status=status,
+                           message=message, t_stop=float(ts[-1]),
+                           nfev=int(solver._integrator.iwork[16]), njev=0, nlu=0,
+                           settings=st)
+
+
+def _no_interpolant(t):
+    raise ValueError('method "DOP853-Fortran" keeps no interpolant; use .t and .y')

@@ -17,6 +17,10 @@ The changes (:data:`VARIANTS`), each a full ``python -m paper_figures --all --no
     on this one.
 ``generated``
     the pure-Python backend of the dynamics (``ZH_BACKEND=generated``) instead of LLVM.
+``python_stepped``
+    the held-Q periods integrated by SciPy's DOP853 stepped from Python
+    (``ZH_INTEGRATOR=DOP853``) instead of Hairer's DOP853 in Fortran: the same method and
+    tolerances, another implementation of its step control.
 ``theta0_shift``
     θ0 moved by 1e-12 rad in every joint (a change below any physical meaning).
 
@@ -94,6 +98,7 @@ VARIANTS = {
     "coretype_prescott": ({"OPENBLAS_CORETYPE": "Prescott"}, 0.0),
     "coretype_sandybridge": ({"OPENBLAS_CORETYPE": "Sandybridge"}, 0.0),
     "generated": ({"ZH_BACKEND": "generated"}, 0.0),
+    "python_stepped": ({"ZH_INTEGRATOR": "DOP853"}, 0.0),
     "theta0_shift": ({}, 1e-12),
 }
 
