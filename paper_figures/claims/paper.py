@@ -9,6 +9,7 @@ import numpy as np
 
 from robot.paper import (APPROACH_BOUND, APPROACH_WINDOW, CLAIM_LEVEL, CLAIM_TIME, HOLDS, LAM1,
                          MU1, PERIOD)
+from robot.simulate import period_settings
 from robot.studies.mechanism import TERMS, dense_direction_error, excursions
 from robot.studies.metrics import approach, late_direction_error
 from theory.claims import Claim
@@ -375,9 +376,10 @@ def _c(id, paper, source, quantity, measure, group="robot", **kw):
 
 def _robot_claims():
     out = []
+    integrator = f"{period_settings(PERIOD).method} 1e-10 per period"
     for run, name in HOLDS.items():
         reading = {"hold": name, "period": PERIOD, "reconstruction": "paper_robot()",
-                   "integrator": "DOP853 1e-10 per period" if run == "torque" else "exact"}
+                   "integrator": integrator if run == "torque" else "exact"}
         out.append(_c(f"fig2_end_{run}", "p approaches p*", "Fig. 2",
                       f"worst ‖p* − p‖ over the last {APPROACH_WINDOW:g} s of the run (the "
                       f"bound is the package's)", partial(_approach, run=run), unit="m",
