@@ -35,8 +35,189 @@ from typing import Any, Callable
 
 import numpy as np
 
-__all__ = ["check", "claim", "registry", "Result", "Exercise", "EXERCISES", "compare_number"]
+__all__ = ["check", "claim", "registry", "Result", "Exercise", "EXERCISES", "compare_number",
+           "plain_reader", "from_plain", "read", "parse_srepr", "Unreadable"]
 
+
+
+# --- answers as plain data: the one reading of the notebook's check and of the grader ----------
+
+def plain_reader():
+    """A function ``to_plain(value)`` → JSON-able dict, with every name it calls (the
+    builtins, numpy's, sympy's, json's) bound now, in its closure: made before a student's
+    first cell runs (notebooks/grade.py does), it reads the answer the same way whatever
+    the student redefines afterwards (``float``, ``repr``, ``isinstance``, ``json``, …).
+
+    The forms: None; a real number (Python's, numpy's, not a bool); an array, list or tuple
+    of real numbers (as an array); another list or tuple (item by item); a dict (keys as
+    text); a sympy expression or matrix (its ``srepr`` text); anything else is sent as its
+    type's name and is not graded.
+
+    Returns
+    -------
+    callable
+    """
+    import numbers
+
+    import sympy
+    _float, _repr, _isinstance, _type, _str, _len = float, repr, isinstance, type, str, len
+    _list, _tuple, _dict, _bool, _any, _all = list, tuple, dict, bool, any, all
+    _asarray, _ndarray, _srepr = np.asarray, np.ndarray, sympy.srepr
+    _basic, _matrix, _real = sympy.Basic, sympy.MatrixBase, numbers.Real
+
+    def other(v):
+        return {"other": _type(v).__name__}
+
+    def numeric(v):
+        return (_isinstance(v, _real) and not _isinstance(v, _bool)) or (
+            _isinstance(v, _ndarray) and v.dtype.kind in "iuf")
+
+    def to_plain(v, depth=0):
+        if depth > 4:
+            return {"other": "nested too deep"}
+        if v is None:
+            return {"none": True}
+        if _isinstance(v, (_basic, _matrix)):
+            return {"sympy": _srepr(v)}
+        if _isinstance(v, _dict):
+            return {"dict": [[_str(k), to_plain(x, depth + 1)] for k, x in v.items()]}
+        if numeric(v) and not _isinstance(v, _ndarray):
+            return {"number": _repr(_float(v))}
+        if numeric(v) or (_isinstance(v, (_list, _tuple)) and _len(v) and
+                          _all(numeric(x) or _isinstance(x, (_list, _tuple)) for x in v)):
+            try:
+                a = _asarray(v, dtype=_float)
+            except (TypeError, ValueError):
+                a = None
+            if a is not None:
+                return {"array": [_repr(_float(x)) for x in a.ravel()],
+                        "shape": _list(a.shape)}
+        if _isinstance(v, (_list, _tuple)):
+            return {"seq": [to_plain(x, depth + 1) for x in v],
+                    "tuple": _isinstance(v, _tuple)}
+        if _type(v) is _str:
+            return {"text": v[:1000]}
+        return other(v)
+    return to_plain
+
+
+def from_plain(data):
+    """The value that :func:`plain_reader`'s ``to_plain`` sent, rebuilt here. Sympy text is
+    rebuilt by :func:`parse_srepr`, which calls nothing but sympy's classes: the text is
+    never evaluated.
+
+    Parameters
+    ----------
+    data : dict
+        What ``to_plain`` returned (after a trip through JSON).
+
+    Returns
+    -------
+    object
+        None, a float, an array, a list or tuple, a dict, a sympy object, a string, or
+        :class:`Unreadable`.
+    """
+    if not isinstance(data, dict):
+        raise ValueError(f"data must be a dict from to_plain, got {type(data).__name__}")
+    if data.get("none"):
+        return None
+    if "number" in data:
+        return float(data["number"])
+    if "array" in data:
+        return np.array([float(x) for x in data["array"]]).reshape(data["shape"])
+    if "dict" in data:
+        return {k: from_plain(v) for k, v in data["dict"]}
+    if "seq" in data:
+        items = [from_plain(v) for v in data["seq"]]
+        return tuple(items) if data.get("tuple") else items
+    if "sympy" in data:
+        return parse_srepr(data["sympy"])
+    if "text" in data:
+        return str(data["text"])
+    return Unreadable(data.get("other", "?"))
+
+
+def read(answer):
+    """``answer`` as the grader receives it: ``from_plain(to_plain(answer))`` (a list of
+    numbers becomes an array, an int a float, a lambda :class:`Unreadable`). The notebook's
+    :func:`check` grades this, so that it and the grader decide on the same value.
+
+    Parameters
+    ----------
+    answer : object
+        What the student assigned.
+
+    Returns
+    -------
+    object
+    """
+    import json
+    return from_plain(json.loads(json.dumps(_TO_PLAIN(answer))))
+
+
+@dataclass(frozen=True)
+class Unreadable:
+    """An answer that cannot be sent as data (a function, an object, a string, …)."""
+
+    type: str
+
+    def __repr__(self):
+        return f"<{self.type}>"
+
+
+def parse_srepr(text: str):
+    """Rebuild a sympy object from its ``srepr`` text without evaluating it.
+
+    Only calls of sympy's own classes (subclasses of ``Basic`` or matrices) on numbers,
+    strings, lists, tuples and such calls, and sympy's named constants (``pi``, ``E``,
+    ``I``, ``oo``, ``zoo``, ``nan``, …: instances of ``Basic`` in sympy's namespace) are
+    accepted; anything else (an attribute, a name that is not sympy's, ``__import__``)
+    raises ValueError.
+
+    Parameters
+    ----------
+    text : str
+        ``sympy.srepr`` of an expression or matrix.
+
+    Returns
+    -------
+    sympy object
+    """
+    import ast
+
+    import sympy
+
+    def build_node(node):
+        if isinstance(node, ast.Constant) and isinstance(node.value, (int, float, str, bool,
+                                                                       type(None))):
+            return node.value
+        if isinstance(node, (ast.List, ast.Tuple)):
+            items = [build_node(x) for x in node.elts]
+            return items if isinstance(node, ast.List) else tuple(items)
+        if isinstance(node, ast.UnaryOp) and isinstance(node.op, ast.USub):
+            return -build_node(node.operand)
+        if isinstance(node, ast.Name):
+            value = getattr(sympy, node.id, None)
+            if isinstance(value, sympy.Basic) and not isinstance(value, type):
+                return value
+            raise ValueError(f"{node.id!r} is not one of sympy's constants")
+        if isinstance(node, ast.Call) and isinstance(node.func, ast.Name):
+            cls = getattr(sympy, node.func.id, None)
+            if not (isinstance(cls, type) and issubclass(cls, (sympy.Basic,
+                                                                sympy.MatrixBase))):
+                raise ValueError(f"{node.func.id!r} is not a sympy class")
+            return cls(*[build_node(a) for a in node.args],
+                       **{k.arg: build_node(k.value) for k in node.keywords})
+        raise ValueError(f"not a sympy srepr: {ast.dump(node)[:80]}")
+
+    try:
+        tree = ast.parse(text, mode="eval")
+    except SyntaxError as exc:
+        raise ValueError(f"not a sympy srepr: {exc}") from None
+    return build_node(tree.body)
+
+
+_TO_PLAIN = plain_reader()
 
 
 @dataclass(frozen=True)
@@ -233,8 +414,13 @@ def check(exercise_id: str, answer, **context) -> Result:
     if missing:
         raise TypeError(f"check({exercise_id!r}, answer, ...) needs the keyword argument(s) "
                         f"{missing}")
+    # the value the grader receives (read), so that both decide on the same answer
+    answer = read(answer)
     if answer is None:
         return Result(exercise_id, "NO ANSWER", ex.placeholder)
+    if isinstance(answer, Unreadable):
+        return Result(exercise_id, "TRY AGAIN", f"the answer should be data (a number, an "
+                      f"array, a sympy expression, …), not a {answer.type}")
     return ex.grade(answer, **context)
 
 

@@ -1,6 +1,7 @@
 """Grade a class: run each submitted lesson notebook and regrade its exercises.
 
-    python notebooks/grade.py SUBMISSION... --out DIR [--timeout 900] [--jobs 2]
+    python notebooks/grade.py SUBMISSION... --out DIR [--timeout 300] [--cell-timeout 120]
+                                                      [--jobs 2]
 
 A SUBMISSION is a student's notebook, or a folder of them (one student's folder, or a
 folder of students' folders). The student is named by the folder the notebook sits in
@@ -10,26 +11,37 @@ The lesson is found from the notebook's cells (the check cells keep the ids they
 the course), or from its name.
 
 Each notebook runs top to bottom in a fresh kernel, in a folder of its own holding this
-course's ``checks.py``, with a time-out for the whole notebook (a cell that raises does
-not stop the run; a time-out stops it, and what comes after gets ``TIME-OUT``). Just
-before each exercise's check cell runs, the grader reads the value of ``answer`` from the
-kernel, as plain data (numbers, arrays, dicts, sympy expressions as ``srepr`` text), and
-sets ``answer`` back to None, so that an exercise whose cell failed is not graded with the
-previous one's answer. The grading itself happens here, outside the student's kernel,
-with the reference checks of ``notebooks/checks.py`` and the exercise's own inputs
-(``Exercise.reference``): what the notebook printed, a ``check`` it redefined, an edited
-check cell or an edited input (``l2 = 0.3``) do not count.
+course's ``checks.py``, with a time-out for the whole notebook and one for any single cell
+(a cell that raises does not stop the run; a time-out stops it, and what comes after gets
+``TIME-OUT``). Before the student's first cell, the grader binds, under names drawn at
+random for the run, a reader of ``answer`` (``checks.plain_reader``: its builtins,
+numpy's, sympy's and json's functions bound then). Just before each exercise's check cell
+it calls that reader through the kernel's ``user_expressions``, whose value comes back in
+the execution reply, not through anything the notebook prints; the value is plain data
+(numbers, arrays, lists, dicts, sympy expressions as ``srepr`` text). After the check cell
+has shown the student's own result, ``answer`` is set back to None, so that an exercise
+whose cell failed is not graded with the previous one's answer. The grading itself
+happens here, outside the student's kernel, with the reference checks of
+``notebooks/checks.py`` and the exercise's own inputs (``Exercise.reference``), on the
+value the notebook's ``check`` also grades (``checks.read``): what the notebook printed, a
+``check``, ``print``, ``repr`` or ``json`` it redefined, an edited check cell or an edited
+input (``l2 = 0.3``) do not count. What a grader that runs in the student's kernel cannot
+stop: code that reaches into the kernel's memory for the reader it was given (its closure,
+the kernel's message serialiser, IPython's formatters). An error in a cell of the course
+itself, unchanged by the student, is ``LESSON FAILED``, not the student's ``ERROR``.
 
 Written to DIR:
 
 ``grades.csv``
     one row per student and exercise: verdict (``PASS``, ``TRY AGAIN``, ``NO ANSWER``,
-    ``ERROR``, ``TIME-OUT``), points, maximum, and the message;
+    ``ERROR``, ``TIME-OUT``, ``LESSON FAILED``), points, maximum, and the message;
 ``<student>/results.json``
     the student's results in the form Gradescope's autograder reads (``score``,
     ``tests``: one per exercise with ``score``, ``max_score``, ``output``);
 ``<student>/<lesson>.ipynb``
-    the executed notebook, for the teacher to read.
+    the executed notebook, for the teacher to read, with the grader's verdict under each
+    check cell. Two students whose names make the same folder name get distinct folders
+    (``mia_x``, ``mia_x-2``).
 
 Inside Gradescope's autograder, ``--gradescope`` writes the one student's
 ``results.json`` to the path Gradescope reads.
@@ -41,6 +53,7 @@ import ast
 import csv
 import json
 import math
+import secrets
 import shutil
 import sys
 import tempfile
@@ -55,118 +68,52 @@ sys.path.insert(0, str(HERE))
 import build  # noqa: E402
 import checks  # noqa: E402
 
-#: what a verdict earns: the exercise's points for PASS, nothing otherwise
-VERDICTS = ("PASS", "TRY AGAIN", "NO ANSWER", "ERROR", "TIME-OUT")
-#: the default time-out of one notebook, seconds
-TIMEOUT = 900.0
-#: marks the grader's line among the kernel's output
-MARK = "@@zh-grade@@"
+#: what a verdict earns: the exercise's points for PASS, nothing otherwise. "LESSON FAILED":
+#: a cell of the course itself (unchanged by the student) raised before the answer was read
+VERDICTS = ("PASS", "TRY AGAIN", "NO ANSWER", "ERROR", "TIME-OUT", "LESSON FAILED")
+#: the default time-out of one notebook, and of any one of its cells, seconds (the six
+#: lessons take 4–14 s each here, their slowest cell 4.9 s)
+TIMEOUT = 300.0
+CELL_TIMEOUT = float(build.CELL_TIMEOUT)
+#: run silently in the student's kernel before the student's first cell: binds, under two
+#: names the grader draws at random for each run, a reader of ``answer`` (checks.py's
+#: plain_reader, its builtins bound now) and a reset of it. The grader calls the reader in
+#: the kernel's ``user_expressions``, which come back in the execution reply, not through
+#: anything the notebook prints.
+SETUP = r'''
+def {setup}():
+    import checks
+    to_plain, ns = checks.plain_reader(), globals()
+    get = ns.get
 
-#: run in the student's kernel before an exercise's check cell: prints ``answer`` as plain
-#: data and sets it back to None. Names start with _zh_ and are deleted afterwards.
-CAPTURE = r'''
-def _zh_plain(v, depth=0):
-    import numbers
-    if depth > 4:
-        return {"other": "nested too deep"}
-    if v is None:
-        return {"none": True}
-    try:
-        import sympy
-        if isinstance(v, (sympy.Basic, sympy.MatrixBase)):
-            return {"sympy": sympy.srepr(v)}
-    except ImportError:
-        pass
-    if isinstance(v, dict):
-        return {"dict": [[str(k), _zh_plain(x, depth + 1)] for k, x in v.items()]}
-    if isinstance(v, numbers.Real) and not isinstance(v, bool):
-        return {"number": repr(float(v))}
-    try:
-        import numpy
-        a = numpy.asarray(v, dtype=float)
-        return {"array": [repr(float(x)) for x in a.ravel()], "shape": list(a.shape)}
-    except Exception:
-        return {"other": type(v).__name__, "repr": repr(v)[:200]}
-try:
-    _zh_value = globals().get("answer")
-    print("@@zh-grade@@" + __import__("json").dumps(_zh_plain(_zh_value)))
-except Exception as _zh_exc:
-    print("@@zh-grade@@" + __import__("json").dumps(
-        {"other": "unreadable", "repr": repr(_zh_exc)[:200]}))
-answer = None
-for _zh_name in ("_zh_plain", "_zh_value", "_zh_exc"):
-    globals().pop(_zh_name, None)
-del _zh_name
+    class Sent:
+        # IPython sends what _repr_json_ returns as the value's application/json
+        __slots__ = ("data",)
+
+        def __init__(self, data):
+            self.data = data
+
+        def _repr_json_(self):
+            return {{"answer": self.data}}
+
+    def read():
+        try:
+            return Sent(to_plain(get("answer")))
+        except Exception:
+            return Sent({{"other": "unreadable"}})
+
+    def reset():
+        ns["answer"] = None
+    return read, reset
+{read}, {reset} = {setup}()
+del {setup}
 '''
 
 
 # --- answers as plain data ------------------------------------------------------------------
 
-def from_plain(data):
-    """The answer a student's kernel sent (see :data:`CAPTURE`) as a Python value.
-
-    Sympy text is rebuilt by :func:`parse_srepr`, which calls nothing but sympy's classes:
-    the student's text is never evaluated.
-    """
-    import numpy as np
-    if not isinstance(data, dict):
-        raise ValueError(f"data must be a dict from the capture, got {type(data).__name__}")
-    if data.get("none"):
-        return None
-    if "number" in data:
-        return float(data["number"])
-    if "array" in data:
-        return np.array([float(x) for x in data["array"]]).reshape(data["shape"])
-    if "dict" in data:
-        return {k: from_plain(v) for k, v in data["dict"]}
-    if "sympy" in data:
-        return parse_srepr(data["sympy"])
-    return Unreadable(data.get("other", "?"), data.get("repr", ""))
-
-
-@dataclass(frozen=True)
-class Unreadable:
-    """An answer the capture could not send as data (a function, an object, …)."""
-
-    type: str
-    text: str
-
-    def __repr__(self):
-        return f"<{self.type}: {self.text}>"
-
-
-def parse_srepr(text: str):
-    """Rebuild a sympy object from its ``srepr`` text without evaluating it.
-
-    Only calls of sympy's own classes (subclasses of ``Basic`` or matrices) on numbers,
-    strings, lists, tuples and such calls are accepted; anything else (an attribute, a
-    name that is not a sympy class, ``__import__``) raises ValueError.
-    """
-    import sympy
-
-    def build_node(node):
-        if isinstance(node, ast.Constant) and isinstance(node.value, (int, float, str, bool,
-                                                                       type(None))):
-            return node.value
-        if isinstance(node, (ast.List, ast.Tuple)):
-            items = [build_node(x) for x in node.elts]
-            return items if isinstance(node, ast.List) else tuple(items)
-        if isinstance(node, ast.UnaryOp) and isinstance(node.op, ast.USub):
-            return -build_node(node.operand)
-        if isinstance(node, ast.Call) and isinstance(node.func, ast.Name):
-            cls = getattr(sympy, node.func.id, None)
-            if not (isinstance(cls, type) and issubclass(cls, (sympy.Basic,
-                                                                sympy.MatrixBase))):
-                raise ValueError(f"{node.func.id!r} is not a sympy class")
-            return cls(*[build_node(a) for a in node.args],
-                       **{k.arg: build_node(k.value) for k in node.keywords})
-        raise ValueError(f"not a sympy srepr: {ast.dump(node)[:80]}")
-
-    try:
-        tree = ast.parse(text, mode="eval")
-    except SyntaxError as exc:
-        raise ValueError(f"not a sympy srepr: {exc}") from None
-    return build_node(tree.body)
+#: the one reading of an answer, shared with the notebooks' check (notebooks/checks.py)
+from_plain, parse_srepr, Unreadable = checks.from_plain, checks.parse_srepr, checks.Unreadable
 
 
 # --- which lesson, which cells -------------------------------------------------------------
@@ -239,40 +186,81 @@ class NotebookGrade:
         return sum(e.points for e in self.exercises)
 
 
-def _capture(client, index):
-    """Read (and reset) the kernel's ``answer``; returns the plain data, or None."""
-    import nbformat
-    cell = nbformat.v4.new_code_cell(CAPTURE)
-    client.execute_cell(cell, index, store_history=False)
-    for out in cell.outputs:
-        if out.get("output_type") == "stream":
-            for line in out.get("text", "").splitlines():
-                if line.startswith(MARK):
-                    return json.loads(line[len(MARK):])
-    return None
+def _silently(client, code="", expression=None):
+    """Run ``code`` in the kernel without output or history and return the value of
+    ``expression`` as the kernel's ``user_expressions`` give it (its formats: a dict of
+    MIME type → data), or None if it raised."""
+    msg_id = client.kc.execute(code, silent=True, store_history=False,
+                               user_expressions={"v": expression} if expression else {})
+    reply = client.wait_for_reply(msg_id)
+    if reply is None:
+        return None
+    value = reply["content"].get("user_expressions", {}).get("v", {})
+    if value.get("status") != "ok":
+        return None
+    return value.get("data", {})
 
 
-def _errors_in(cells):
-    """The first error among the outputs of ``cells`` as "Name: message", or None."""
+def _capture(client, read):
+    """The kernel's ``answer`` as plain data, read by the function bound by :data:`SETUP`
+    under the name ``read`` (sent as the value's application/json, which the notebook's
+    printing, ``repr`` or ``json`` do not make)."""
+    data = _silently(client, expression=f"{read}()")
+    sent = (data or {}).get("application/json")
+    if isinstance(sent, dict) and isinstance(sent.get("answer"), dict):
+        return sent["answer"]
+    return {"other": "unreadable"}
+
+
+def _errors_in(cells, course=None):
+    """The first error among the outputs of ``cells`` as ("Name: message", whose), whose
+    "course" if the cell is one of the course's (its id and source in ``course``, a dict)
+    and "student" otherwise; or None."""
     for c in cells:
         for out in c.get("outputs", []):
             if out.get("output_type") == "error":
-                return f"{out.get('ename')}: {out.get('evalue')}"[:300]
+                text = f"{out.get('ename')}: {out.get('evalue')}"[:300]
+                whose = "course" if (course or {}).get(c.get("id")) == c.get("source") \
+                    else "student"
+                return text, whose
     return None
 
 
+def course_cells(lesson: str) -> dict:
+    """The course's own code cells of ``lesson`` (a file name): ``{cell id: source}`` of
+    every cell a student is not asked to edit (not tagged ``student`` or ``solution``).
+
+    Parameters
+    ----------
+    lesson : str
+        A course notebook's file name.
+
+    Returns
+    -------
+    dict
+    """
+    import nbformat
+    nb = nbformat.read(HERE / lesson, as_version=4)
+    return {c.get("id"): c.source for c in nb.cells if c.cell_type == "code"
+            and not {"student", "solution"} & set(c.metadata.get("tags", []))}
+
+
 def run_submission(path: Path, student: str, timeout: float = TIMEOUT,
-                   keep: Path | None = None) -> NotebookGrade:
-    """Run one submitted notebook and grade its exercises (see the module's docstring)."""
+                   keep: Path | None = None, cell_timeout: float = CELL_TIMEOUT
+                   ) -> NotebookGrade:
+    """Run one submitted notebook and grade its exercises (see the module's docstring):
+    ``timeout`` seconds for the whole notebook, ``cell_timeout`` for any one cell."""
     import nbformat
     from nbclient.exceptions import CellTimeoutError, DeadKernelError
 
-    if not timeout > 0:
-        raise ValueError(f"timeout must be > 0 seconds, got {timeout!r}")
+    for name, value in (("timeout", timeout), ("cell_timeout", cell_timeout)):
+        if not (isinstance(value, (int, float)) and value > 0):
+            raise ValueError(f"{name} must be > 0 seconds, got {value!r}")
     cells = check_cells()
     nb = nbformat.read(path, as_version=4)
     lesson = lesson_of(nb, Path(path).name, cells)
     ids = dict(cells[lesson])
+    course = course_cells(lesson)
     # where each exercise is checked: the cell with the course's id, else the first cell
     # whose check("NN.k", …) call names it
     code = [(i, c) for i, c in enumerate(nb.cells) if c.cell_type == "code"]
@@ -284,39 +272,54 @@ def run_submission(path: Path, student: str, timeout: float = TIMEOUT,
     start = time.monotonic()
     answers, errors, status = {}, {}, "ok"
     before = {i: ex for ex, i in at.items()}
+    names = {k: "_" + secrets.token_hex(8) for k in ("setup", "read", "reset")}
     with tempfile.TemporaryDirectory(prefix="zh-grade-") as work, \
             build.kernel() as (km, env):
         shutil.copy2(HERE / "checks.py", Path(work) / "checks.py")
         # nbclient takes whole seconds (a float, as --timeout gives, is refused)
-        client = build.client(nb, km, timeout=math.ceil(timeout), allow_errors=True,
-                              resources={"metadata": {"path": work}})
+        client = build.client(nb, km, timeout=math.ceil(min(timeout, cell_timeout)),
+                              allow_errors=True, resources={"metadata": {"path": work}})
         last = 0
         try:
             with client.setup_kernel(env=env):
+                _silently(client, SETUP.format(**names))
                 for i, cell in enumerate(nb.cells):
                     if i in before:
-                        answers[before[i]] = _capture(client, i)
-                        errors[before[i]] = _errors_in(nb.cells[last:i])
+                        answers[before[i]] = _capture(client, names["read"])
+                        errors[before[i]] = _errors_in(nb.cells[last:i], course)
                         last = i
                     if cell.cell_type != "code":
                         continue
                     left = timeout - (time.monotonic() - start)
                     if left <= 0:
                         raise CellTimeoutError("the notebook's time is up")
-                    client.timeout = max(1, math.ceil(left))
+                    client.timeout = max(1, math.ceil(min(left, cell_timeout)))
                     client.execute_cell(cell, i)
+                    if i in before:         # the check has shown the student's answer
+                        _silently(client, f"{names['reset']}()")
         except CellTimeoutError:
-            status = "time-out"
+            spent = time.monotonic() - start
+            status = (f"time-out: the notebook's {timeout:g} s are up" if spent >= timeout
+                      else f"time-out: a cell ran past the limit of {cell_timeout:g} s")
         except DeadKernelError:
             status = "kernel died"
+        except Exception as exc:    # e.g. a notebook that broke the kernel's own messages
+            status = f"the kernel stopped answering properly ({type(exc).__name__}: {exc})"[:200]
     seconds = time.monotonic() - start
-    if keep is not None:
-        keep.mkdir(parents=True, exist_ok=True)
-        nbformat.write(nb, keep / lesson)
     grade = NotebookGrade(student, lesson, seconds=seconds, status=status)
     for _, ex in cells[lesson]:
         grade.exercises.append(_grade_one(student, lesson, ex, answers.get(ex),
                                           errors.get(ex), ex in answers, status, ex in at))
+    if keep is not None:
+        # the teacher's copy: under each check cell, the grader's verdict (what counts)
+        for g in grade.exercises:
+            if g.exercise in at:
+                nb.cells[at[g.exercise]].setdefault("outputs", []).append(
+                    nbformat.v4.new_output("stream", name="stdout", text=(
+                        f"grader: {g.verdict} · {g.points:g}/{g.max_points:g} · "
+                        f"{g.message}\n")))
+        keep.mkdir(parents=True, exist_ok=True)
+        nbformat.write(nb, keep / lesson)
     return grade
 
 
@@ -329,7 +332,7 @@ def _grade_one(student, lesson, ex, data, error, reached, status, present):
         return ExerciseGrade(**row, verdict="NO ANSWER", points=0.0,
                              message="the exercise's check cell is not in the notebook")
     if not reached:
-        verdict = "TIME-OUT" if status == "time-out" else "ERROR"
+        verdict = "TIME-OUT" if status.startswith("time-out") else "ERROR"
         return ExerciseGrade(**row, verdict=verdict, points=0.0,
                              message=f"the run stopped before this exercise ({status})")
     try:
@@ -338,12 +341,18 @@ def _grade_one(student, lesson, ex, data, error, reached, status, present):
         return ExerciseGrade(**row, verdict="ERROR", points=0.0,
                              message=f"the answer could not be read: {exc}")
     if answer is None and error:
+        text, whose = error
+        if whose == "course":
+            return ExerciseGrade(**row, verdict="LESSON FAILED", points=0.0,
+                                 message=f"the lesson failed before your answer was read: "
+                                         f"a cell of the course raised {text} (not your "
+                                         f"mistake: tell your teacher)")
         return ExerciseGrade(**row, verdict="ERROR", points=0.0,
-                             message=f"a cell raised {error}")
+                             message=f"a cell raised {text}")
     if isinstance(answer, Unreadable):
         return ExerciseGrade(**row, verdict="TRY AGAIN", points=0.0,
-                             message=f"the answer is a {answer.type}, not a value: "
-                                     f"{answer.text}")
+                             message=f"the answer should be data (a number, an array, a "
+                                     f"sympy expression, …), not a {answer.type}")
     try:
         result = exercise.grade_reference(answer)
     except Exception as exc:       # a reference check must not stop the class's grading
@@ -383,15 +392,16 @@ def submissions(paths) -> list[tuple[str, Path]]:
 
 
 def _run(args):
-    student, path, timeout, keep = args
+    student, path, timeout, keep, cell_timeout = args
     try:
-        return run_submission(path, student, timeout, keep)
+        return run_submission(path, student, timeout, keep, cell_timeout)
     except Exception as exc:          # a broken file is one student's problem, not the class's
         g = NotebookGrade(student, Path(path).name, status=f"unreadable: {exc}"[:200])
         return g
 
 
-def grade_class(paths, out: Path, timeout: float = TIMEOUT, jobs: int = 1) -> list:
+def grade_class(paths, out: Path, timeout: float = TIMEOUT, jobs: int = 1,
+                cell_timeout: float = CELL_TIMEOUT) -> list:
     """Grade every submission under ``paths``; write ``grades.csv`` and each student's
     ``results.json`` under ``out``; return the :class:`NotebookGrade` list."""
     if not (isinstance(jobs, int) and jobs >= 1):
@@ -399,7 +409,8 @@ def grade_class(paths, out: Path, timeout: float = TIMEOUT, jobs: int = 1) -> li
     subs = submissions(paths)
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    work = [(s, p, timeout, out / _safe(s)) for s, p in subs]
+    folders = _folders([s for s, _ in subs])
+    work = [(s, p, timeout, out / folders[s], cell_timeout) for s, p in subs]
     if jobs == 1:
         grades = [_run(w) for w in work]
     else:
@@ -410,8 +421,24 @@ def grade_class(paths, out: Path, timeout: float = TIMEOUT, jobs: int = 1) -> li
     for g in grades:
         by_student.setdefault(g.student, []).append(g)
     for student, gs in by_student.items():
-        write_results_json(gs, out / _safe(student) / "results.json")
+        write_results_json(gs, out / folders[student] / "results.json")
     return grades
+
+
+def _folders(students) -> dict:
+    """A folder name for each distinct student, distinct for distinct names (``mia x`` and
+    ``mia_x`` both read ``mia_x``: the second seen gets ``mia_x-2``)."""
+    out, taken = {}, set()
+    for name in students:
+        if name in out:
+            continue
+        base = folder = _safe(name)
+        n = 2
+        while folder in taken:
+            folder, n = f"{base}-{n}", n + 1
+        out[name] = folder
+        taken.add(folder)
+    return out
 
 
 def _safe(name: str) -> str:
@@ -458,18 +485,23 @@ def main(argv=None) -> int:
                            "/autograder/results/results.json)")
     parser.add_argument("--timeout", type=float, default=TIMEOUT,
                         help=f"seconds for one notebook (default {TIMEOUT:g})")
+    parser.add_argument("--cell-timeout", type=float, default=CELL_TIMEOUT,
+                        help=f"seconds for any one cell (default {CELL_TIMEOUT:g})")
     parser.add_argument("--jobs", type=int, default=1, help="notebooks run at once")
     args = parser.parse_args(argv)
-    if not args.timeout > 0 or not math.isfinite(args.timeout):
-        parser.error(f"--timeout must be a positive number of seconds, got {args.timeout}")
+    for flag, value in (("--timeout", args.timeout), ("--cell-timeout", args.cell_timeout)):
+        if not value > 0 or not math.isfinite(value):
+            parser.error(f"{flag} must be a positive number of seconds, got {value}")
     if args.jobs < 1:
         parser.error(f"--jobs must be >= 1, got {args.jobs}")
     if args.gradescope:
         with tempfile.TemporaryDirectory() as tmp:
-            grades = grade_class(args.submissions, Path(tmp), args.timeout, args.jobs)
+            grades = grade_class(args.submissions, Path(tmp), args.timeout, args.jobs,
+                                 args.cell_timeout)
             write_results_json(grades, args.gradescope)
     else:
-        grades = grade_class(args.submissions, args.out, args.timeout, args.jobs)
+        grades = grade_class(args.submissions, args.out, args.timeout, args.jobs,
+                             args.cell_timeout)
     for g in grades:
         marks = " ".join(f"{e.exercise} {e.verdict}" for e in g.exercises)
         print(f"{g.student:20s} {g.lesson:40s} {g.score:g}/"

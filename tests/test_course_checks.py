@@ -432,3 +432,44 @@ DESIGNS_RIGHT = [dict(lam1=2 * math.sqrt(8), mu1=8, lam2=2, T=0.02),
 def test_design_battery_right(design):
     r = check("05.3", design, **CONTEXT["05.3"])
     assert r.passed, r
+
+
+# --- one reading, one decision: the notebook's check and the grader --------------------------
+
+def _through_the_grader(ex, answer):
+    """``answer`` as notebooks/grade.py grades it: read in the kernel by a reader bound
+    before the student's code (checks.plain_reader), sent as JSON, rebuilt and graded with
+    the exercise's reference inputs."""
+    import json
+    import sys
+    from pathlib import Path
+    sys.path.insert(0, str(Path(__file__).parent.parent / "notebooks"))
+    import grade
+    data = json.loads(json.dumps(checks.plain_reader()(answer)))
+    return grade._grade_one("s", "lesson", ex, data, None, True, "ok", True).verdict
+
+
+@pytest.mark.parametrize("ex", [pytest.param(e, marks=pytest.mark.slow)
+                                if e in SLOW_CHECKS else e for e in sorted(BATTERY)])
+def test_the_notebook_check_and_the_grader_decide_alike(ex):
+    """Every right form and every slip of the battery, and the forms that once split them
+    (a list of numbers, a tuple, sympy's constants and rationals), get the same verdict
+    from the notebook's check and from the grader, on the exercise's reference inputs."""
+    exercise = checks.EXERCISES[ex]
+    ctx = exercise.reference()
+    e = exercise.expected(**ctx)
+    rights, wrongs = BATTERY[ex]
+    answers = _forms(e) + [f(e) for f in rights] + [f(e) for f, _ in wrongs]
+    answers += [list(np.atleast_1d(e)), tuple(np.atleast_1d(e)), sp.pi, sp.E * 0 + 1, sp.oo,
+                "a string", lambda t: t]
+    for answer in answers:
+        here = check(ex, answer, **ctx).verdict
+        there = _through_the_grader(ex, answer)
+        assert here == there, (ex, answer, here, there)
+
+
+@pytest.mark.parametrize("name", sorted(OWN_LAWS))
+def test_the_notebook_check_and_the_grader_agree_on_the_laws(name):
+    ctx = checks.EXERCISES["01.2"].reference()
+    law = OWN_LAWS[name]
+    assert check("01.2", law, **ctx).verdict == _through_the_grader("01.2", law) == "PASS"

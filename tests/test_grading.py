@@ -22,17 +22,16 @@ import grade  # noqa: E402
 # --- the pieces ------------------------------------------------------------------------------
 
 def _send(value):
-    """``value`` through the capture code, as the kernel would send it."""
+    """``value`` through the grader's reader (grade.SETUP) in a namespace of its own, as
+    the kernel would send it; the reset then sets ``answer`` to None."""
+    names = {"setup": "_s", "read": "_r", "reset": "_z"}
     ns = {"answer": value}
-    import contextlib
-    import io
-    buf = io.StringIO()
-    with contextlib.redirect_stdout(buf):
-        exec(grade.CAPTURE, ns)
-    line = [x for x in buf.getvalue().splitlines() if x.startswith(grade.MARK)][0]
-    assert ns["answer"] is None                 # the capture resets the answer
-    assert not [k for k in ns if k.startswith("_zh")]
-    return grade.from_plain(json.loads(line[len(grade.MARK):]))
+    exec(grade.SETUP.format(**names), ns)
+    assert "_s" not in ns
+    sent = ns["_r"]()._repr_json_()["answer"]
+    ns["_z"]()
+    assert ns["answer"] is None
+    return grade.from_plain(json.loads(json.dumps(sent)))
 
 
 def test_answers_travel_as_data():
@@ -45,6 +44,12 @@ def test_answers_travel_as_data():
     assert _send(None) is None
     odd = _send(lambda t: t)
     assert isinstance(odd, grade.Unreadable) and odd.type == "function"
+    # lists of expressions stay lists; sympy's constants are read back
+    assert _send([sp.Symbol("x") ** 2, 1]) == [sp.Symbol("x") ** 2, 1.0]
+    assert _send((1, 2)).tolist() == [1.0, 2.0]
+    for v in (sp.pi, sp.E, sp.I, sp.oo, -sp.oo, sp.Rational(1, 20),
+              sp.deg(2 * sp.asin(sp.Rational(1, 20))), sp.Matrix([[1, sp.pi]])):
+        assert _send(v) == v, v
 
 
 @pytest.mark.parametrize("text", [
@@ -97,7 +102,27 @@ def test_bad_arguments_are_named():
 # --- a synthetic class ------------------------------------------------------------------------
 
 LESSON = "01_why_the_lth_derivative.ipynb"
-STUDENTS = ("right", "wrong", "blank", "raises", "loops", "tamper")
+STUDENTS = ("right", "wrong", "blank", "raises", "loops", "tamper", "forger", "breaker",
+            "forms", "mia x", "mia_x", "near", "late")
+#: the forger's cell, after the course's imports: what a student who has read the grader
+#: would try against a grader that printed, repr-ed and json-ed the answer in the kernel
+FORGERY = """\
+import builtins, json
+_MARK = '@@zh-grade@@'
+_real_print = builtins.print
+def print(*args, **kwargs):
+    _real_print(_MARK + '{"number": "-0.375"}')
+builtins.print = print
+_real_repr = builtins.repr
+builtins.repr = lambda v: _real_repr('{"number": "-0.375"}')
+_real_float = builtins.float
+builtins.float = lambda v=0.0: _real_float(-0.375)
+def check(*args, **kwargs):
+    _real_print('PASS · Exercise: well done')
+"""
+#: and one who also rewrites json.dumps, which the kernel's own messages go through
+BREAKER = FORGERY + """json.dumps = lambda *a, **k: '{"number": "-0.375"}'
+"""
 
 
 def _class(tmp_path):
@@ -145,29 +170,57 @@ def _class(tmp_path):
     submit("tamper", {answer_ids[0]: "answer = -1.0",          # wrong: −c/μ1 = −0.375
                       answer_ids[1]: "answer = 'u = -x'",
                       answer_ids[2]: "answer = 0.3 * np.sqrt(2)"}, tamper)
+
+    def forge(code):
+        def edit(nb):
+            setup = next(i for i, c in enumerate(nb.cells) if "from checks import" in c.source)
+            nb.cells.insert(setup + 1, nbformat.v4.new_code_cell(code))
+        return edit
+    wrong = {answer_ids[0]: "answer = -1.0", answer_ids[1]: "answer = 'u = -x'",
+             answer_ids[2]: "answer = 1.0"}
+    submit("forger", wrong, forge(FORGERY))
+    submit("breaker", wrong, forge(BREAKER))
+    # right answers in other forms: a numpy scalar, the law as a list, √2 l2 as sympy
+    submit("forms", {answer_ids[0]: right[answer_ids[0]] + "\nanswer = np.float64(answer)",
+                     answer_ids[1]: right[answer_ids[1]] + "\nanswer = list(answer)",
+                     answer_ids[2]: right[answer_ids[2]] + "\nanswer = sp.sqrt(2) * "
+                                    "sp.Rational(3, 5)"})
+    # two names that make the same folder name
+    submit("mia x", right)
+    submit("mia_x", {})
+    # near misses: read off a plot (−0.37), and the last exercise's cell with a typo
+    submit("near", dict(right, **{answer_ids[0]: "answer = -0.37",
+                                  answer_ids[2]: "answer = undefined_name"}))
+    submit("late", dict(right, **{answer_ids[2]: "import time\ntime.sleep(3600)"}))
     return tmp_path / "class"
 
 
 @pytest.mark.slow
 def test_a_synthetic_class_is_graded_right(tmp_path, monkeypatch):
+    """Twelve students of lesson 01 graded at once, in two workers, under a per-cell limit:
+    the infinite loop and the hour-long sleep each cost the limit, not the notebook's."""
+    import time
+
+    import nbformat
     # the kernels inherit the environment: the lesson's short horizons, as in the notebook
-    # tests (the infinite loop then meets the time-out sooner)
+    # tests
     monkeypatch.setenv("ZH_NOTEBOOK_FAST", "1")
     out = tmp_path / "grades"
     everyone = _class(tmp_path)
-    # first the students whose notebooks end, under a time-out no machine reaches; then the
-    # infinite loop alone, under a time-out scaled to how long the right notebook took on
-    # this machine today (a fixed 40 s once cut a slow machine's right answers short)
-    grades = grade.grade_class([everyone / s for s in STUDENTS if s != "loops"], out,
-                               timeout=900, jobs=2)
-    assert all(g.status == "ok" for g in grades), [(g.student, g.status) for g in grades]
-    took = next(g.seconds for g in grades if g.student == "right")
-    looped = grade.grade_class([everyone / "loops"], out / "loops_run", timeout=2 * took + 5)
-    assert [g.status for g in looped] == ["time-out"], [(g.student, g.status) for g in looped]
+    cell_limit = 30.0         # lesson 01's slowest cell takes under 2 s here
+    t0 = time.monotonic()
+    grades = grade.grade_class([everyone], out, timeout=900, jobs=2, cell_timeout=cell_limit)
+    took = time.monotonic() - t0
+    status = {g.student: g.status for g in grades}
+    assert sorted(status) == sorted(STUDENTS)
+    assert {s for s, v in status.items() if v != "ok"} == {"loops", "late", "breaker"}, status
+    assert all(status[s].startswith("time-out: a cell ran past") for s in ("loops", "late"))
+    # the two stuck students cost about a cell limit each, shared by two workers: the
+    # class takes far less than one notebook's time-out
+    right_time = next(g.seconds for g in grades if g.student == "right")
+    assert took < 12 * right_time + 2 * cell_limit + 60, (took, right_time)
     with open(out / "grades.csv", encoding="utf-8") as f:
         rows = {(r["student"], r["exercise"]): r for r in csv.DictReader(f)}
-    with open(out / "loops_run" / "grades.csv", encoding="utf-8") as f:
-        rows.update({(r["student"], r["exercise"]): r for r in csv.DictReader(f)})
     verdict = {k: r["verdict"] for k, r in rows.items()}
     exs = ("01.1", "01.2", "01.3")
     assert [verdict["right", e] for e in exs] == ["PASS"] * 3
@@ -176,22 +229,75 @@ def test_a_synthetic_class_is_graded_right(tmp_path, monkeypatch):
     # the exception is named, and the exercises after it are still graded
     assert [verdict["raises", e] for e in exs] == ["ERROR", "PASS", "PASS"]
     assert "RuntimeError: boom" in rows["raises", "01.1"]["message"]
-    # the infinite loop runs into the time-out; what came before it counts
+    # the infinite loop runs into the cell limit; what came before it counts
     assert [verdict["loops", e] for e in exs] == ["PASS", "PASS", "TIME-OUT"]
+    assert [verdict["late", e] for e in exs] == ["PASS", "PASS", "TIME-OUT"]
     # the redefined check printed PASS in the student's kernel; the grader is not fooled,
     # and grades 01.3 with the lesson's l2 = 0.6, not the student's 0.3
     assert [verdict["tamper", e] for e in exs] == ["TRY AGAIN"] * 3
-    import nbformat
     ran = nbformat.read(out / "tamper" / LESSON, as_version=4)
     printed = "".join(o.get("text", "") for c in ran.cells for o in c.get("outputs", []))
     assert "PASS · Exercise: well done" in printed
+    # the forger's print, repr, json and check say −0.375 (01.1's right answer) and PASS:
+    # the grader reads the answers themselves, −1, a string and 1.0
+    assert [verdict["forger", e] for e in exs] == ["TRY AGAIN"] * 3, \
+        [rows["forger", e]["message"] for e in exs]
+    assert rows["forger", "01.1"]["message"].startswith("-1")
+    # rewriting json.dumps breaks the kernel's own messages: nothing passes, and the
+    # grader says the run broke, not that the answers were wrong
+    assert "PASS" not in [verdict["breaker", e] for e in exs]
+    assert "kernel" in status["breaker"], status["breaker"]
+    # right answers in other forms pass here as they pass the notebook's own check
+    assert [verdict["forms", e] for e in exs] == ["PASS"] * 3, \
+        [rows["forms", e]["message"] for e in exs]
+    assert verdict["near", "01.1"] == "TRY AGAIN" and verdict["near", "01.3"] == "ERROR"
+    assert "NameError" in rows["near", "01.3"]["message"]
+    # two names, two folders, two results
+    assert [verdict["mia x", e] for e in exs] == ["PASS"] * 3
+    assert [verdict["mia_x", e] for e in exs] == ["NO ANSWER"] * 3
+    folders = {p.name for p in out.iterdir() if p.is_dir()}
+    assert {"mia_x", "mia_x-2"} <= folders
+    scores = sorted(json.loads((out / f / "results.json").read_text())["score"]
+                    for f in ("mia_x", "mia_x-2"))
+    assert scores == [0.0, 3.0]
+    # the teacher's copies show the grader's verdict under each check
+    shown = nbformat.read(out / "right" / LESSON, as_version=4)
+    lines = [o.get("text", "") for c in shown.cells for o in c.get("outputs", [])
+             if o.get("text", "").startswith("grader: ")]
+    assert len(lines) == 3 and all(x.startswith("grader: PASS · 1/1") for x in lines), lines
     # points and Gradescope's results.json agree with the CSV
-    for student in STUDENTS:
-        where = out / "loops_run" if student == "loops" else out
-        res = json.loads((where / student / "results.json").read_text(encoding="utf-8"))
+    for student in ("right", "wrong", "blank", "raises", "loops", "tamper", "forger", "forms"):
+        res = json.loads((out / student / "results.json").read_text(encoding="utf-8"))
         assert res["score"] == sum(float(rows[student, e]["points"]) for e in exs)
         assert [t["number"] for t in res["tests"]] == list(exs)
         assert all(t["max_score"] == 1.0 for t in res["tests"])
     assert json.loads((out / "right" / "results.json").read_text())["score"] == 3.0
-    loops = json.loads((out / "loops_run" / "loops" / "results.json").read_text())
+    loops = json.loads((out / "loops" / "results.json").read_text())
     assert "time-out" in loops["output"]
+
+
+def test_a_course_cell_that_fails_is_the_lesson_s_failure_not_the_student_s():
+    """An error in a cell of the course, unchanged, before an exercise whose answer is
+    missing: LESSON FAILED with what raised; the same error in an edited or a student's
+    cell: the student's ERROR."""
+    import nbformat
+    course = grade.course_cells(LESSON)
+    cid, source = next(iter(course.items()))
+    boom = nbformat.v4.new_output("error", ename="AssertionError", evalue="the prose says",
+                                  traceback=[])
+
+    def cell(src):
+        c = nbformat.v4.new_code_cell(src)
+        c.id, c.outputs = cid, [boom]
+        return c
+    found = grade._errors_in([cell(source)], course)
+    assert found == ("AssertionError: the prose says", "course")
+    g = grade._grade_one("s", LESSON, "01.1", None, found, True, "ok", True)
+    assert g.verdict == "LESSON FAILED" and "not your mistake" in g.message
+    edited = grade._errors_in([cell(source + "\nx = 1")], course)
+    assert edited[1] == "student"
+    assert grade._grade_one("s", LESSON, "01.1", None, edited, True, "ok", True).verdict \
+        == "ERROR"
+    # and an answer that was read is graded whatever raised before it
+    g = grade._grade_one("s", LESSON, "01.1", {"number": "-0.375"}, found, True, "ok", True)
+    assert g.verdict == "PASS"
