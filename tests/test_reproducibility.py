@@ -403,3 +403,24 @@ def test_the_messages_and_the_floor_by_hand():
     assert classify(None, [None])["spread"] == 0.0
     from paper_figures.claims.reproducibility import document_digits
     assert document_digits("a 1\nb 2\n", ["a 1\nb 3\n", "a 1\n"]) == [None, None]
+
+
+def test_the_study_s_runs_write_unrounded_numbers(monkeypatch, tmp_path):
+    """A variant run rounded by the record it is to replace would show no spread where the
+    rounding hid it: the runs go with ZH_NO_RECORD=1, under which no record is read."""
+    import subprocess
+    from types import SimpleNamespace
+
+    from paper_figures.claims import reproducibility as rp
+    assert rp.load_record()                          # the committed record is there
+    monkeypatch.setenv("ZH_NO_RECORD", "1")
+    assert rp.load_record() == {} and rp.load_record(part="documents") == {}
+    monkeypatch.delenv("ZH_NO_RECORD")
+    seen = {}
+
+    def fake_run(cmd, env=None, **kw):
+        seen.update(env)
+        return SimpleNamespace(returncode=0, stderr="")
+    monkeypatch.setattr(subprocess, "run", fake_run)
+    rp._run("coretype_prescott", tmp_path, {"OPENBLAS_CORETYPE": "Prescott"}, 0.0)
+    assert seen["ZH_NO_RECORD"] == "1" and seen["OPENBLAS_CORETYPE"] == "Prescott"

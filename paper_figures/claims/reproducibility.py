@@ -568,8 +568,10 @@ def _value(v):
 
 
 def load_record(path=RECORD, part="claims") -> dict:
-    """``{claim id: record}`` from the committed study ({} if there is none); with
-    ``part="documents"``, ``{table file: digits per line}``.
+    """``{claim id: record}`` from the committed study ({} if there is none, or while the
+    study itself runs: ``ZH_NO_RECORD=1``, so that a variant's details and tables come
+    unrounded and their spread shows); with ``part="documents"``, ``{table file: digits
+    per line}``.
 
     Parameters
     ----------
@@ -583,13 +585,14 @@ def load_record(path=RECORD, part="claims") -> dict:
     dict
     """
     path = Path(path)
-    if not path.exists():
+    if not path.exists() or os.environ.get("ZH_NO_RECORD") == "1":
         return {}
     return json.loads(path.read_text(encoding="utf-8")).get(part, {})
 
 
 def _run(name: str, out: Path, env_extra: dict, shift: float) -> Path:
-    env = {**os.environ, **env_extra, "MPLBACKEND": "Agg"}
+    # the record this study replaces must not round what the variants write
+    env = {**os.environ, **env_extra, "MPLBACKEND": "Agg", "ZH_NO_RECORD": "1"}
     if shift:
         # θ0 is one array object, read wherever a run starts: moved in place before any
         # run, in one process (a pool's workers would import it afresh)
