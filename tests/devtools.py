@@ -44,9 +44,7 @@ class Browser:
     Use as a context manager."""
 
     def __init__(self, width=1000, height=700):
-        exe = chromium()
-        if exe is None:
-            raise RuntimeError("Chromium is not installed")
+        exe = require_chromium()          # skipped without one, failed with CI=true
         self._profile = tempfile.mkdtemp(prefix="zh-chromium-")
         import fcntl
 
