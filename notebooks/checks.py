@@ -269,6 +269,10 @@ def _as_array(answer, shape):
     return a, None
 
 
+#: a wrong answer within this many times the tolerance is told it is close
+NEAR = 10.0
+
+
 def compare_number(exercise, answer, expected, rtol=1e-3, atol=0.0, unit="", hints=(),
                    explain="", digits=None):
     """Grade a number (or an array) against ``expected``; returns a :class:`Result`.
@@ -307,6 +311,11 @@ def compare_number(exercise, answer, expected, rtol=1e-3, atol=0.0, unit="", hin
         words = {2: "two", 3: "three", 4: "four", 5: "five", 6: "six"}.get(digits, digits)
         return Result(exercise, "TRY AGAIN", f"{shown} is close: give {words} significant "
                       f"digits")
+    if np.allclose(a, exp, rtol=NEAR * rtol, atol=NEAR * atol):
+        room = f"{rtol:.2g} relative" if rtol else f"{atol:.2g}"
+        return Result(exercise, "TRY AGAIN", f"{shown} is close, but outside the tolerance "
+                      f"({room}): check your rounding and the digits you keep, or compute "
+                      f"the value instead of reading it off a plot")
     return Result(exercise, "TRY AGAIN", f"{shown} is not it; re-read the exercise's hint")
 
 
@@ -489,11 +498,13 @@ def _ex_01_1():
     def expected(c=0.6, mu1=2.0):
         return -c / mu1                          # ë + λ1 ė + μ1 e = −c at rest: e = −c/μ1
 
-    def grade(answer, c=0.6, mu1=2.0):
+    def grade(answer, c=0.6, mu1=2.0, lam1=5.0):
         e = expected(c, mu1)
-        return compare_number("01.1", answer, e, rtol=1e-3, unit="",
+        return compare_number("01.1", answer, e, rtol=5e-3, unit="",
                               hints=[(c, "that is c itself: divide by the stiffness μ1"),
-                                     (-c / (2 * mu1), "at rest ė = ë = 0, so μ1 e = −c")],
+                                     (-c / (2 * mu1), "at rest ė = ë = 0, so μ1 e = −c"),
+                                     (-c / lam1, "that is −c/λ1: at rest ė = 0, so λ1 "
+                                      "drops out and μ1 e = −c")],
                               explain="The PD law's acceleration error constant is μ1.")
     return expected, grade
 

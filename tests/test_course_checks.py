@@ -473,3 +473,17 @@ def test_the_notebook_check_and_the_grader_agree_on_the_laws(name):
     ctx = checks.EXERCISES["01.2"].reference()
     law = OWN_LAWS[name]
     assert check("01.2", law, **ctx).verdict == _through_the_grader("01.2", law) == "PASS"
+
+
+def test_a_near_miss_is_told_it_is_close_and_a_far_one_is_not():
+    """01.1's tolerance is 0.5 % (its prompt says so): −0.37 and −0.38, read off a plot,
+    are 1.3 % off, within ten times it: "close"; −0.5 is not; −c/λ1 is named."""
+    ctx = CONTEXT["01.1"]
+    assert check("01.1", -0.375, **ctx).passed and check("01.1", -0.3765, **ctx).passed
+    for near in (-0.37, -0.38):
+        r = check("01.1", near, **ctx)
+        assert r.verdict == "TRY AGAIN" and "close" in r.message and "0.005" in r.message, r
+    far = check("01.1", -0.5, **ctx)
+    assert "close" not in far.message and "not it" in far.message
+    r = check("01.1", -1.5 / 5.0, **ctx)
+    assert "−c/λ1" in r.message, r
