@@ -83,6 +83,11 @@ class SerialExecutor(cf.Executor):
 def _mark_worker():
     global _IN_WORKER
     _IN_WORKER = True
+    # Ctrl-C, or a Jupyter kernel's interrupt and shutdown, reach the whole process group:
+    # the parent stops the pool, and a worker that took the signal itself would only
+    # print a KeyboardInterrupt traceback ("Process ForkServerProcess-1: ...")
+    import signal
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
 #: what the pool's workers import before the first job (the forkserver loads them once)
