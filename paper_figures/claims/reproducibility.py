@@ -465,11 +465,14 @@ def environment() -> dict:
     except OSError:
         pass
     from robot.backends import default_backend
+    from robot.paper import PERIOD
+    from robot.simulate import period_settings
     return {"python": platform.python_version(),
             **{name: version(name) for name in ("numpy", "scipy", "sympy", "symengine",
                                                   "pin", "control")},
             "blas": blas, "OPENBLAS_CORETYPE": os.environ.get("OPENBLAS_CORETYPE"),
-            "backend": default_backend(), "cpu": cpu, "platform": platform.platform()}
+            "backend": default_backend(), "integrator": period_settings(PERIOD).method,
+            "cpu": cpu, "platform": platform.platform()}
 
 
 def study(reference: dict, variants: dict) -> dict:
