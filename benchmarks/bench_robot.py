@@ -2,7 +2,8 @@
 
 Run: python benchmarks/bench_robot.py [--main-command]   (prints numbers; nothing is asserted)
 ``--main-command`` also times ``python -m paper_figures`` with ``--no-cache`` (default jobs),
-with an empty cache, warm, and serial and uncached, beside the time of importing the three
+with an empty cache, warm, serial and uncached, and ``--all --no-cache``, beside the time of
+importing the three
 packages (``python -c "import theory, robot, paper_figures"``) measured in the same
 invocation (the machine's speed varies 2–2.5× between days; ratios do not). Each time is
 printed against its target, and a missed target with what dominates it.
@@ -255,6 +256,7 @@ def main_command():
         fresh = _timed(["--out", f"{tmp}/p", "--cache-dir", f"{tmp}/cache"])
         rerun = _timed(["--out", f"{tmp}/p", "--cache-dir", f"{tmp}/cache"])
         serial = _timed(["--out", f"{tmp}/s", "--jobs", "1", "--no-cache"])
+        studies = _timed(["--out", f"{tmp}/a", "--all", "--no-cache"])
 
     def verdict(t, goal):
         return "met" if t <= goal else "missed"
@@ -264,13 +266,15 @@ def main_command():
                           text=True).stdout.strip().splitlines()
     print(f"\npython -m paper_figures (wall, fresh processes):\n"
           f"  import theory, robot, paper_figures  {imports:6.2f} s  (baseline)\n"
-          f"  --no-cache, default jobs             {no_cache:6.1f} s  target ≤ 20 s: "
-          f"{verdict(no_cache, 20)}\n"
+          f"  --no-cache, default jobs             {no_cache:6.1f} s  target ≤ 12 s: "
+          f"{verdict(no_cache, 12)}\n"
           f"  empty cache, default jobs            {fresh:6.1f} s\n"
-          f"  rerun, cache warm                    {rerun:6.2f} s  target ≤ 3 s: "
-          f"{verdict(rerun, 3)} ({rerun - imports:.2f} s beyond the import)\n"
+          f"  rerun, cache warm                    {rerun:6.2f} s  target ≤ 2.5 s: "
+          f"{verdict(rerun, 2.5)} ({rerun - imports:.2f} s beyond the import)\n"
           f"  serial, no cache                     {serial:6.1f} s  (the parallel run is "
-          f"{no_cache / serial:.0%} of it)")
+          f"{no_cache / serial:.0%} of it)\n"
+          f"  --all --no-cache, default jobs       {studies:6.1f} s  target ≤ 90 s: "
+          f"{verdict(studies, 90)}")
     print("  its runs one by one, longest first (seconds, code generation included where a "
           "run is the first of its arm):")
     for line in jobs[:8] + ["…"] + jobs[-1:]:
