@@ -25,6 +25,8 @@ __all__ = ["VISER_VERSION", "available", "scene_html", "inline", "make"]
 VISER_VERSION = "1.1.1"
 #: colours (RGB 0–255): the arm as in the GIF, n blue, the target red, the paths
 ARM, JOINTS, POINTER, TARGET = (64, 64, 64), (20, 20, 20), (30, 90, 220), (220, 40, 40)
+#: the title of the replay's page and of its frame in a notebook
+TITLE = "The catch in 3-D: the reconstructed arm, Q held, T = 0.05 s"
 TARGET_PATH, GRIPPER_PATH = (235, 140, 140), (150, 150, 150)
 
 
@@ -78,13 +80,33 @@ def scene_html(frames, pointer_length=1.0) -> str:
         raise ValueError(f"pointer_length must be a positive number of metres, got "
                          f"{pointer_length!r}")
     viser = _require()
+    # a local server only to build the scene (nothing connects to it); port 0: any free
+    # one. Its banner and its "Server stopped" are not the caller's output: viser prints
+    # them with rich's global console, which in Jupyter writes through IPython's display,
+    # past any redirection of sys.stdout; so rich's console is a quiet one meanwhile
+    with _quiet():
+        return _scene_html(viser, frames, pointer_length)
+
+
+@contextlib.contextmanager
+def _quiet():
+    """sys.stdout, sys.stderr and rich's global console sent nowhere, then restored."""
+    import rich
+    from rich.console import Console
+    saved = rich.get_console()
+    rich._console = Console(file=io.StringIO(), force_jupyter=False, force_terminal=False)
+    try:
+        with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(io.StringIO()):
+            yield
+    finally:
+        rich._console = saved
+
+
+def _scene_html(viser, frames, pointer_length):
     pts = np.vstack([frames.chain.reshape(-1, 3), frames.trail])
     centre = 0.5 * (pts.min(axis=0) + pts.max(axis=0))
     size = float(np.ptp(pts, axis=0).max())
-    # a local server only to build the scene (nothing connects to it); port 0: any free
-    # one; its banner is not the caller's output
-    with contextlib.redirect_stdout(io.StringIO()):
-        server = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
+    server = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
     try:
         server.scene.set_up_direction("+z")
         server.initial_camera.look_at = tuple(map(float, centre))
@@ -104,7 +126,7 @@ def scene_html(frames, pointer_length=1.0) -> str:
                                              colors=ARM, thickness=6.0,
                                              thickness_units="screen")
         joints = server.scene.add_point_cloud("/joints", points=frames.chain[0].astype(
-            np.float32), colors=JOINTS, point_size=0.02 * size)
+            np.float32), colors=JOINTS, point_size=0.012 * size, point_shape="circle")
         target = server.scene.add_icosphere("/target", radius=0.02 * size, color=TARGET,
                                             position=tuple(map(float, frames.p_star[0])))
         pointer = server.scene.add_line_segments(
@@ -116,10 +138,11 @@ def scene_html(frames, pointer_length=1.0) -> str:
             joints.points = frames.chain[k].astype(np.float32)
             target.position = tuple(map(float, frames.p_star[k]))
             pointer.points = _pointer(frames.p[k], frames.n[k], pointer_length)
-        return serializer.as_html()
+        # the page's title: the replay's, not the library's
+        return serializer.as_html().replace("<title>Viser</title>",
+                                            f"<title>{TITLE}</title>", 1)
     finally:
-        with contextlib.redirect_stdout(io.StringIO()):
-            server.stop()
+        server.stop()
 
 
 def inline(frames, height=480, **kwargs):
@@ -129,7 +152,7 @@ def inline(frames, height=480, **kwargs):
     from IPython.display import HTML
     doc = html.escape(scene_html(frames, **kwargs), quote=True)
     # inside a div: IPython warns about an HTML output that starts with an iframe
-    return HTML(f'<div><iframe class="zh-replay3d" title="The catch in 3-D" srcdoc="{doc}" '
+    return HTML(f'<div><iframe class="zh-replay3d" title="{TITLE}" srcdoc="{doc}" '
                 f'width="100%" height="{int(height)}" style="border:1px solid #ccc">'
                 f'</iframe></div>')
 

@@ -121,3 +121,34 @@ def test_inline_is_an_iframe_that_ipython_shows_without_a_warning(frames):
         html = out._repr_html_()
     assert '<iframe class="zh-replay3d"' in html and 'height="300"' in html
     assert "__VISER_EMBED_DATA__" in html
+
+
+def test_the_replay_is_titled_and_prints_nothing_anywhere(frames, capfd):
+    """viser prints its server's banner and "Server stopped" with rich's global console,
+    which in Jupyter writes through IPython's display, past sys.stdout: with a console of
+    our own standing in for Jupyter's, nothing reaches it, nor the process's stdout or
+    stderr, and the console is restored afterwards. The page is titled for the replay."""
+    import io
+
+    import rich
+    from rich.console import Console
+    seen = io.StringIO()
+    ours = Console(file=seen, force_terminal=False)
+    saved, rich._console = rich.get_console(), ours
+    try:
+        html = replay3d.scene_html(frames)
+        assert rich.get_console() is ours
+    finally:
+        rich._console = saved
+    out, err = capfd.readouterr()
+    assert seen.getvalue() == "" and "viser" not in out + err and "Websocket" not in out + err
+    assert f"<title>{replay3d.TITLE}</title>" in html and "<title>Viser</title>" not in html
+    # and the check sees the banner when it is not silenced
+    import viser
+    server = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
+    rich._console = ours
+    try:
+        server.stop()
+    finally:
+        rich._console = saved
+    assert "Server stopped" in seen.getvalue()
