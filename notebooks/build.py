@@ -22,8 +22,9 @@ from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
 VERSIONS = ("student", "teacher")
-#: the tag each version removes
-DROP = {"student": "solution", "teacher": "student"}
+#: the tags each version removes: the student's drops the solutions and the teacher's
+#: notes (a cell that would give an exercise's answer away, such as a worked follow-up)
+DROP = {"student": ("solution", "teacher"), "teacher": ("student",)}
 
 
 def notebooks(folder: Path = HERE) -> list[Path]:
@@ -36,7 +37,8 @@ def version_of(nb, version: str):
     if version not in VERSIONS:
         raise ValueError(f"version must be one of {VERSIONS}, got {version!r}")
     out = copy.deepcopy(nb)
-    out.cells = [c for c in out.cells if DROP[version] not in c.metadata.get("tags", [])]
+    out.cells = [c for c in out.cells
+                 if not set(DROP[version]) & set(c.metadata.get("tags", []))]
     for c in out.cells:
         c.metadata.pop("jupyter", None)          # no collapsed or hidden cells
         if c.cell_type == "code":

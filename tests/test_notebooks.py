@@ -12,6 +12,7 @@ import sys
 from pathlib import Path
 
 import nbformat
+import numpy as np
 import pytest
 
 nbclient = pytest.importorskip("nbclient")
@@ -107,7 +108,7 @@ def test_no_cell_leans_on_another_exercises_solution(path):
         own = _defined(tree)
         leaning = (_used(tree) - own - common) & only_in_solutions
         assert not leaning, f"uses {sorted(leaning)} from another solution:\n{c.source}"
-        if "solution" in _tags(c):
+        if {"solution", "teacher"} & set(_tags(c)):     # not in the student's version
             only_in_solutions |= own - common
         else:
             common |= own
@@ -334,3 +335,38 @@ def test_each_notebook_starts_with_an_install_cell(path):
     for version in build.VERSIONS:
         kept = next(c for c in build.version_of(nb, version).cells if c.cell_type == "code")
         assert kept.source == first.source
+
+
+def _shown(value):
+    """How a reference value would be written in a text, to two, three and four significant
+    digits (only forms of five characters or more: "0.5" is everywhere, "0.0029" is not)."""
+    vals = np.atleast_1d(np.asarray(value, dtype=float)).ravel()
+    out = set()
+    for v in vals:
+        if not np.isfinite(v):
+            continue
+        for d in (2, 3, 4):
+            s = f"{v:.{d}g}"
+            if len(s.lstrip("-")) >= 5 and "e" not in s:
+                out.add(s.lstrip("-"))
+    return out
+
+
+@pytest.mark.slow
+def test_no_reference_value_is_in_the_student_version():
+    """Each exercise's reference value (computed by its check with the exercise's own
+    inputs), to two, three and four digits, appears nowhere in the student version of any
+    lesson, in its prose or its code."""
+    import nbformat
+    student = "\n".join(c.source for p in NOTEBOOKS for c in build.version_of(
+        nbformat.read(p, as_version=4), "student").cells)
+    found = {}
+    for ex_id, ex in checks.EXERCISES.items():
+        try:
+            value = ex.expected(**ex.reference())
+        except TypeError:
+            continue                    # a law or a design: no single value to look for
+        hits = sorted(s for s in _shown(value) if s in student)
+        if hits:
+            found[ex_id] = hits
+    assert not found, f"reference values in the student version: {found}"
