@@ -451,9 +451,13 @@ def environment() -> dict:
     blas = {}
     try:
         from threadpoolctl import threadpool_info
-        info = [i for i in threadpool_info() if i.get("user_api") == "blas"]
-        if info:
-            blas = {k: info[0].get(k) for k in ("internal_api", "version", "architecture")}
+        # numpy and scipy each load a BLAS of their own; which one threadpoolctl lists
+        # first depends on what was imported first: all of them, in a fixed order
+        keys = ("internal_api", "version", "architecture")
+        found = sorted({tuple(str(i.get(k)) for k in keys) for i in threadpool_info()
+                        if i.get("user_api") == "blas"})
+        if found:
+            blas = [dict(zip(keys, f)) for f in found]
     except ImportError:
         pass
     cpu = platform.processor() or platform.machine()
