@@ -336,11 +336,23 @@ class Exercise:
     reference: Callable[[], dict] = dict
     points: float = 1.0
 
+    def reference_inputs(self) -> dict:
+        """:attr:`reference`'s inputs, built once per process (some run a simulation; a
+        class grades the same exercise for every student). A fresh dict each call; the
+        values are shared and not to be changed."""
+        if self.id not in _REFERENCE_INPUTS:
+            _REFERENCE_INPUTS[self.id] = self.reference()
+        return dict(_REFERENCE_INPUTS[self.id])
+
     def grade_reference(self, answer) -> Result:
         """Grade ``answer`` with the exercise's own inputs (:attr:`reference`)."""
         if answer is None:
             return Result(self.id, "NO ANSWER", self.placeholder)
-        return self.grade(answer, **self.reference())
+        return self.grade(answer, **self.reference_inputs())
+
+
+#: the reference inputs built so far, by exercise (:meth:`Exercise.reference_inputs`)
+_REFERENCE_INPUTS: dict = {}
 
 
 EXERCISES: dict[str, Exercise] = {}

@@ -456,7 +456,7 @@ def test_the_notebook_check_and_the_grader_decide_alike(ex):
     (a list of numbers, a tuple, sympy's constants and rationals), get the same verdict
     from the notebook's check and from the grader, on the exercise's reference inputs."""
     exercise = checks.EXERCISES[ex]
-    ctx = exercise.reference()
+    ctx = exercise.reference_inputs()
     e = exercise.expected(**ctx)
     rights, wrongs = BATTERY[ex]
     answers = _forms(e) + [f(e) for f in rights] + [f(e) for f, _ in wrongs]
@@ -470,7 +470,7 @@ def test_the_notebook_check_and_the_grader_decide_alike(ex):
 
 @pytest.mark.parametrize("name", sorted(OWN_LAWS))
 def test_the_notebook_check_and_the_grader_agree_on_the_laws(name):
-    ctx = checks.EXERCISES["01.2"].reference()
+    ctx = checks.EXERCISES["01.2"].reference_inputs()
     law = OWN_LAWS[name]
     assert check("01.2", law, **ctx).verdict == _through_the_grader("01.2", law) == "PASS"
 

@@ -207,7 +207,7 @@ def test_a_synthetic_class_is_graded_right(tmp_path, monkeypatch):
     monkeypatch.setenv("ZH_NOTEBOOK_FAST", "1")
     out = tmp_path / "grades"
     everyone = _class(tmp_path)
-    cell_limit = 30.0         # lesson 01's slowest cell takes under 2 s here
+    cell_limit = 12.0         # lesson 01's slowest cell takes under 2 s here
     t0 = time.monotonic()
     grades = grade.grade_class([everyone], out, timeout=900, jobs=2, cell_timeout=cell_limit)
     took = time.monotonic() - t0
