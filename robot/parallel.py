@@ -162,8 +162,9 @@ def _call(blob: bytes) -> bytes:
 
 def code_fingerprint(root: Path = ROOT, packages=PACKAGES) -> str:
     """sha256 of every source file of ``packages``, the URDFs they ship, the versions
-    of Python and of :data:`DEPENDENCIES` (absent ones count as absent) and the default
-    backend (:func:`robot.backends.default_backend`).
+    of Python and of :data:`DEPENDENCIES` (absent ones count as absent), the default
+    backend (:func:`robot.backends.default_backend`) and the default integrator of a
+    held-Q period (:func:`robot.simulate.period_settings`, ``ZH_INTEGRATOR``).
 
     Parameters
     ----------
@@ -186,6 +187,9 @@ def code_fingerprint(root: Path = ROOT, packages=PACKAGES) -> str:
     h.update(f"{sys.version}|{platform.machine()}".encode())
     from .backends import default_backend     # what backend=None means on this machine
     h.update(f"default backend={default_backend()}".encode())
+    from .paper import PERIOD
+    from .simulate import period_settings       # what settings=None integrates with
+    h.update(f"default integrator={period_settings(PERIOD).method}".encode())
     for dep in DEPENDENCIES:
         try:
             version = metadata.version(dep)

@@ -28,9 +28,9 @@ and the loop calls whatever it is given once per sample.
 
 from __future__ import annotations
 
-import numpy as np
-
 import os
+
+import numpy as np
 
 from theory.integrate import SolverSettings, stepper
 

@@ -242,3 +242,13 @@ if __name__ == "__main__":
     out = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True,
                          timeout=120, cwd=tmp_path)
     assert out.returncode == 0 and out.stdout.strip() == "[0.0, 2.0, 4.0]", out.stderr
+
+
+def test_fingerprint_changes_with_the_default_integrator(monkeypatch):
+    """A run cached on one integrator is not served to a run on the other."""
+    monkeypatch.delenv("ZH_INTEGRATOR", raising=False)
+    fortran = code_fingerprint()
+    monkeypatch.setenv("ZH_INTEGRATOR", "DOP853")
+    assert code_fingerprint() != fortran
+    monkeypatch.setenv("ZH_INTEGRATOR", "DOP853-Fortran")
+    assert code_fingerprint() == fortran
