@@ -349,6 +349,9 @@ def _grade_one(student, lesson, ex, data, error, reached, status, present):
                                          f"mistake: tell your teacher)")
         return ExerciseGrade(**row, verdict="ERROR", points=0.0,
                              message=f"a cell raised {text}")
+    if isinstance(answer, Unreadable) and answer.type == "unreadable":
+        return ExerciseGrade(**row, verdict="ERROR", points=0.0,
+                             message="the grader could not read the answer from the kernel")
     if isinstance(answer, Unreadable):
         return ExerciseGrade(**row, verdict="TRY AGAIN", points=0.0,
                              message=f"the answer should be data (a number, an array, a "

@@ -301,3 +301,10 @@ def test_a_course_cell_that_fails_is_the_lesson_s_failure_not_the_student_s():
     # and an answer that was read is graded whatever raised before it
     g = grade._grade_one("s", LESSON, "01.1", {"number": "-0.375"}, found, True, "ok", True)
     assert g.verdict == "PASS"
+
+
+def test_an_answer_the_kernel_could_not_send_is_the_grader_s_error():
+    g = grade._grade_one("s", LESSON, "01.1", {"other": "unreadable"}, None, True, "ok", True)
+    assert g.verdict == "ERROR" and "could not read" in g.message
+    g = grade._grade_one("s", LESSON, "01.1", {"other": "function"}, None, True, "ok", True)
+    assert g.verdict == "TRY AGAIN" and "not a function" in g.message
