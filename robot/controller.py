@@ -24,6 +24,7 @@ import numpy as np
 from theory.hurwitz import check_hurwitz
 
 from .backends import Dynamics, make_dynamics
+from .kinematics import least_norm
 from .model import ArmModel
 from .paper import D_S, HOLDS, LAM1, LAM2, MU1
 from .sampling import ControllerWrapper, SampledLaw
@@ -226,7 +227,7 @@ class VelocityAccelerationController:
         # (4.4): θ̈ = J⁺(p̈* + λ1(ṗ* − Jθ̇) + μ1(p* − p) − h1), so that (4.5) holds,
         # (p̈* − p̈) + λ1(ṗ* − ṗ) + μ1(p* − p) = 0 (docs/errata.md, errata 3 and 4)
         r = ddps + self.lam1 * (dps - J @ dtheta) + self.mu1 * (ps - f.p) - h
-        dd = J.T @ np.linalg.solve(J @ J.T, r)
+        dd = least_norm(J, r)
         return dd, J, f, cond
 
     def torques(self, t, theta, dtheta, period=None, frames=None):

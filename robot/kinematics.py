@@ -12,7 +12,7 @@ import numpy as np
 from .model import ArmModel, rotation_rpy
 
 __all__ = ["Frames", "forward", "gripper_root", "gripper_frames", "jacobian", "h1", "pointing",
-           "check_gripper_angles",
+           "check_gripper_angles", "least_norm",
            "h1_hessian"]
 
 
@@ -127,6 +127,24 @@ def jacobian(model: ArmModel, theta, frames: Frames | None = None) -> np.ndarray
     if f.J is not None:
         return f.J
     return cross(f.z, f.p - f.o).T
+
+
+def least_norm(J, v) -> np.ndarray:
+    """J⁺v = Jᵀ(JJᵀ)⁻¹v, the least-norm x with Jx = v, for J of full row rank: (4.4)'s
+    J⁺, and the task part J⁺Jθ̇ of a joint velocity.
+
+    Parameters
+    ----------
+    J : array (m, N)
+        A Jacobian of full row rank (m ≤ N).
+    v : array (m,) or (m, k)
+        The right-hand side (column by column for a matrix).
+
+    Returns
+    -------
+    ndarray (N,) or (N, k)
+    """
+    return J.T @ np.linalg.solve(J @ J.T, v)
 
 
 def h1(model: ArmModel, theta, dtheta, frames: Frames | None = None) -> np.ndarray:

@@ -17,6 +17,8 @@ from theory.integrate import SolverSettings
 from theory.responses import time_response
 from theory.status import check_status
 
+from .kinematics import least_norm
+
 __all__ = ["SimulationResult", "Log", "CSV_COLUMNS", "csv_columns", "read_csv"]
 
 
@@ -201,7 +203,7 @@ class Log:
             The controls computed at t_k (Q, φ̇, θ̈_cmd, p, p*, D, J, …).
         """
         J = out.J
-        task = J.T @ np.linalg.solve(J @ J.T, J @ dtheta)      # J⁺Jθ̇, the part that moves p
+        task = least_norm(J, J @ dtheta)      # J⁺Jθ̇, the part that moves p
         ps = out.p_star
         e = ps - out.p
         # the state is copied (it may be a view of the integrator's arrays); the law's

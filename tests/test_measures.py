@@ -385,3 +385,20 @@ def test_the_feedforward_decay_window_starts_at_the_first_sample_past_half_the_r
     rate = -math.log(e_at(t[-1]) / e_at(t[17])) / (t[-1] - t[17])
     assert t[17] == pytest.approx(5.1)
     assert P._feedforward_decay(results)[0] == pytest.approx(rate / 2, rel=1e-12)
+
+
+def test_least_norm_is_the_pseudo_inverse_known_by_hand():
+    """J⁺v for J = [1 1]: v/2 on each joint; for a J of full row rank, J(J⁺v) = v and
+    J⁺v ⟂ the null space; a matrix right-hand side column by column."""
+    from robot.kinematics import least_norm
+    np.testing.assert_allclose(least_norm(np.array([[1.0, 1.0]]), np.array([2.0])), [1.0, 1.0])
+    J = np.array([[1.0, 0.0, 0.0], [0.0, 2.0, 0.0]])
+    np.testing.assert_allclose(least_norm(J, np.array([3.0, 4.0])), [3.0, 2.0, 0.0])
+    rng = np.random.default_rng(3)
+    J = rng.normal(size=(3, 6))
+    v = rng.normal(size=3)
+    x = least_norm(J, v)
+    np.testing.assert_allclose(J @ x, v, atol=1e-12)
+    null = np.eye(6) - least_norm(J, J)
+    np.testing.assert_allclose(null @ x, 0.0, atol=1e-12)
+    np.testing.assert_allclose(np.linalg.pinv(J) @ v, x, atol=1e-12)

@@ -106,7 +106,7 @@ class ResolvedRateController(VelocityAccelerationController):
         f, J, cond = self.task_jacobian(t, theta, dtheta, frames)
         ps, dps, _ = self.target.jet(t)
         K, Kv = self.gains
-        rate = J.T @ np.linalg.solve(J @ J.T, dps + K * (ps - f.p))
+        rate = kinematics.least_norm(J, dps + K * (ps - f.p))
         return Kv * (rate - dtheta), J, f, cond
 
 
@@ -208,7 +208,7 @@ def _ik_rates(model, theta, path_jet):
           - kinematics.jacobian(model, theta - eps * dtheta)) / (2 * eps)
     pinv_rhs = np.linalg.solve(M, ddp - dJ @ dtheta)
     null = dJ.T @ w
-    null = null - J.T @ np.linalg.solve(M, J @ null)
+    null = null - kinematics.least_norm(J, J @ null)
     return dtheta, J.T @ pinv_rhs + null
 
 
@@ -245,7 +245,7 @@ def ik_reference(model: ArmModel, target, theta0, t_final, blend_time=1.0,
         M = J @ J.T
         if not np.linalg.cond(M) < 1e10:
             raise StopIntegration("singular", f"J loses rank at t = {t:.4f} s")
-        return J.T @ np.linalg.solve(M, path.jet(t)[1])
+        return kinematics.least_norm(J, path.jet(t)[1])
 
     run = integrate(rhs, (0.0, float(t_final)), theta0,
                     settings or SolverSettings(rtol=1e-11, atol=1e-11))

@@ -90,7 +90,7 @@ def _terms_at(controller, t, theta, dtheta, phi, dphi_held):
     out = controller.orientation_terms(t, theta, dtheta, phi)
     ns, dns, n, dn_dth, dn_dphi, D = out
     J = kinematics.jacobian(controller.model, theta)
-    task = J.T @ np.linalg.solve(J @ J.T, J @ dtheta)
+    task = kinematics.least_norm(J, J @ dtheta)
     b = dn_dphi.T @ ns
     law_rate, _, _ = controller.gripper_rates(t, theta, dtheta, phi)
     return (np.array([-float(n @ dns), -float(ns @ (dn_dth @ task)),

@@ -68,7 +68,7 @@ class NullSpaceDamping(VelocityAccelerationController):
     def commanded_acceleration(self, t, theta, dtheta, frames=None, period=None):
         dd, J, f, cond = super().commanded_acceleration(t, theta, dtheta, frames, period)
         if self.null_damping:
-            N = np.eye(self.model.dof) - J.T @ np.linalg.solve(J @ J.T, J)
+            N = np.eye(self.model.dof) - kinematics.least_norm(J, J)
             dd = dd - self.null_damping * (N @ dtheta)
         return dd, J, f, cond
 
