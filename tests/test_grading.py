@@ -16,6 +16,7 @@ NOTEBOOKS = Path(__file__).parent.parent / "notebooks"
 sys.path.insert(0, str(NOTEBOOKS))
 import build  # noqa: E402
 import checks  # noqa: E402
+import gradescope_kit  # noqa: E402  (notebooks/gradescope_kit.py)
 import grade  # noqa: E402
 
 
@@ -308,3 +309,43 @@ def test_an_answer_the_kernel_could_not_send_is_the_grader_s_error():
     assert g.verdict == "ERROR" and "could not read" in g.message
     g = grade._grade_one("s", LESSON, "01.1", {"other": "function"}, None, True, "ok", True)
     assert g.verdict == "TRY AGAIN" and "not a function" in g.message
+
+
+@pytest.mark.slow
+def test_the_gradescope_kit_grades_a_submission_laid_out_as_gradescope_lays_it_out(
+        tmp_path, monkeypatch):
+    """notebooks/gradescope_kit.py writes setup.sh, run_autograder and the source; the
+    kit's run_autograder, run in a folder shaped like Gradescope's /autograder (source/,
+    submission/ with the student's notebook, results/), writes results.json with the score
+    of the notebook's right answers."""
+    import os
+    import shutil
+    import subprocess
+    import zipfile
+
+    monkeypatch.setenv("ZH_NOTEBOOK_FAST", "1")
+    archive = gradescope_kit.build(tmp_path / "kit")
+    with zipfile.ZipFile(archive) as z:
+        names = set(z.namelist())
+    assert {"setup.sh", "run_autograder", "source/pyproject.toml",
+            "source/notebooks/grade.py", "source/paper_figures/gallery/claims.json"} <= names
+    assert not [n for n in names if n.endswith((".png", ".gif"))]
+    with pytest.raises(FileExistsError):
+        gradescope_kit.build(tmp_path / "kit")
+    for script in ("setup.sh", "run_autograder"):            # both parse as bash
+        assert subprocess.run(["bash", "-n", str(tmp_path / "kit" / script)]).returncode == 0
+    root = tmp_path / "autograder"
+    shutil.copytree(tmp_path / "kit" / "source", root / "source")
+    everyone = _class(tmp_path)
+    (root / "submission").mkdir()
+    shutil.copy2(everyone / "right" / LESSON, root / "submission" / LESSON)
+    # python3 is this environment's, which has the package installed (setup.sh's job)
+    bin_dir = Path(sys.executable).parent
+    assert (bin_dir / "python3").exists()
+    env = dict(os.environ, AUTOGRADER=str(root), PATH=f"{bin_dir}{os.pathsep}{os.environ['PATH']}")
+    done = subprocess.run(["bash", str(tmp_path / "kit" / "run_autograder")], env=env,
+                          capture_output=True, text=True, timeout=600)
+    assert done.returncode == 0, done.stderr[-2000:]
+    res = json.loads((root / "results" / "results.json").read_text(encoding="utf-8"))
+    assert res["score"] == 3.0, res
+    assert [t["number"] for t in res["tests"]] == ["01.1", "01.2", "01.3"]
