@@ -370,3 +370,12 @@ def test_no_reference_value_is_in_the_student_version():
         if hits:
             found[ex_id] = hits
     assert not found, f"reference values in the student version: {found}"
+
+
+def test_lesson_01_names_the_symbols_as_they_print():
+    """The prose says how the jet symbols print; they print so."""
+    from theory.examples import pendulum
+    s = pendulum().system
+    text = "".join(c.source for c in _read(NOTEBOOKS[0]).cells if c.cell_type == "markdown")
+    for sym in (s.x[1][0], s.y_star[1][0]):
+        assert f"`{sym}`" in text, sym
