@@ -107,6 +107,7 @@ def test_progress_is_quiet_when_not_a_terminal(capsys):
     assert capsys.readouterr().err == ""
 
 
+@pytest.mark.slow
 def test_serial_and_parallel_main_give_identical_csvs(tmp_path):
     common = ["--fast", "--only", "robot", "--no-cache"]
     assert main(["--out", str(tmp_path / "s"), "--jobs", "1"] + common) == 0
@@ -192,7 +193,8 @@ def test_the_pools_workers_do_not_inherit_another_threads_lock(tmp_path, start):
     a lock that another thread of the parent holds (as Jupyter's ZMQ threads hold theirs in
     a kernel, or in a test run that started one) is free in the worker, and the job runs.
     A pool that forks the parent itself copies the lock held and never finishes the job
-    (the hang this fixes): that variant is stopped after 15 s."""
+    (the hang this fixes): that variant is stopped after 6 s (the package's pool finishes
+    the same job in about 2 s here)."""
     import subprocess
     import sys
     if start == "package":
@@ -207,7 +209,7 @@ def test_the_pools_workers_do_not_inherit_another_threads_lock(tmp_path, start):
                             cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                             text=True, start_new_session=True)
     try:
-        stdout, stderr = proc.communicate(timeout=15 if start == "fork" else 120)
+        stdout, stderr = proc.communicate(timeout=6 if start == "fork" else 120)
     except subprocess.TimeoutExpired:
         os.killpg(proc.pid, signal.SIGKILL)          # the script and its pool's workers
         proc.communicate()
