@@ -106,6 +106,7 @@ suppress_warnings = ["myst.header", "mystnb.unknown_mime_type", "misc.highlighti
 exclude_patterns = ["_build"]
 html_title = "{title}"
 html_copy_source = False
+html_context = {{"course_version": "{version}"}}
 '''
 
 LAYOUT = '''\
@@ -121,11 +122,16 @@ LAYOUT = '''\
 {%- else %}<span class="next">next →</span>{% endif -%}
 </nav>
 {%- endmacro %}
-{% block relbar1 %}{{ course_nav() }}{% endblock %}
+{% block relbar1 %}<p class="course-version course-version-{{ course_version }}">\
+{{ course_version }} version{% if course_version == "student" %}: no solutions{% else %}: \
+with the worked solutions{% endif %}</p>{{ course_nav() }}{% endblock %}
 {% block relbar2 %}{{ course_nav() }}{% endblock %}
 '''
 
 CSS = '''\
+p.course-version { margin: 0; padding: 0.3em 1em; font-weight: bold; color: #fff; }
+p.course-version-student { background: #2e7d32; }
+p.course-version-teacher { background: #b3541e; }
 nav.course-nav { padding: 0.5em 1em; background: #f3f3f3; border-bottom: 1px solid #ccc; }
 nav.course-nav a { font-weight: bold; }
 p.live-in-jupyter { background: #fff6d5; border-left: 4px solid #e0a800; padding: 0.4em; }
@@ -399,7 +405,7 @@ def write_sources(src: Path, version: str = "teacher", execute: bool = True,
     (src / "_templates").mkdir()
     (src / "_templates" / "layout.html").write_text(LAYOUT, encoding="utf-8")
     title = f"Zhang & Huang (1985), the course ({version})"
-    (src / "conf.py").write_text(CONF.format(title=title), encoding="utf-8")
+    (src / "conf.py").write_text(CONF.format(title=title, version=version), encoding="utf-8")
     (src / "index.md").write_text(_index(version, [p.stem for p in paths]), encoding="utf-8")
     _guide(src)
     for package, modules in API_MODULES.items():

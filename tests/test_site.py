@@ -148,7 +148,7 @@ def test_the_browser_check_fails_on_a_broken_formula_and_a_missing_image(sites, 
     assert "missing.png" in body["images-broken"]
 
 
-def test_every_page_has_previous_contents_next_and_every_image_alt_text(sites):
+def test_every_page_has_its_version_marker_previous_contents_next_and_alt_texts(sites):
     order = ["index"] + [f"lessons/{name}" for name in LESSONS] + [
         f"guide/{name}" for name in build_site.GUIDE] + [
         "paper_figures/gallery/report",            # lesson 04 links it
@@ -158,6 +158,11 @@ def test_every_page_has_previous_contents_next_and_every_image_alt_text(sites):
             page = _html(sites, version, doc + ".html")
             navs = re.findall(r'<nav class="course-nav".*?</nav>', page, flags=re.S)
             assert len(navs) == 2, doc                       # top and bottom
+            # every page says which version it is, in words and in colour
+            marker = re.search(r'<p class="course-version course-version-(\w+)">([^<]*)</p>',
+                               page)
+            assert marker and marker.group(1) == version, doc
+            assert marker.group(2).startswith(f"{version} version"), (doc, marker.group(2))
             nav = navs[0]
             assert ">contents</a>" in nav, doc
             if i > 0:
