@@ -4,7 +4,13 @@
 meets a singular matrix, and its default tolerances silently skip short features.
 :func:`integrate` steps a scipy ``OdeSolver`` by hand, with explicit settings that
 are recorded, checks every step (finite, bounded, step size not collapsed) and
-keeps everything computed up to a stop, with the reason and the time.
+keeps everything computed up to a stop, with the reason and the time. The method
+``"DOP853-Fortran"`` is Hairer's DOP853 as SciPy ships it (``scipy.integrate.ode``),
+stepped in compiled code, with the same checks made after each accepted step
+(:func:`stepper` keeps one solver for many short runs, such as a sampled loop's periods).
+It reads two of SciPy's private attributes of that solver (its first step, and its
+evaluation count in ``iwork``); ``tests/test_integrate.py`` fails if a SciPy release
+moves them.
 """
 
 from __future__ import annotations
