@@ -318,13 +318,15 @@ def _index(version: str, lessons: list[str]) -> str:
     guide = "\n".join([f"guide/{name}" for name in GUIDE] + ["paper_figures/gallery/report"])
     label = "teacher version, with the worked solutions" if version == "teacher" else \
         "student version: the exercises have answer cells and checks, no solutions"
+    # only the teacher's site says where the solutions live
+    teacher_note = (" The repository's `notebooks/` folder is the source of both versions, "
+                    "solutions included." if version == "teacher" else "")
     return f"""# Zhang & Huang (1985): the course
 
 The six lessons of the course on *A Feedback Tracking System for Robot* (Zhang Hongtao and
 Huang Lin, 1985), executed, in the {label}. To run them live:
 `pip install -e ".[notebooks]"`, `python notebooks/build.py --out course`, then
-`jupyter lab course/{version}/` (the repository's `notebooks/` folder is the teacher's
-source, solutions included).
+`jupyter lab course/{version}/`.{teacher_note}
 
 ```{{toctree}}
 :maxdepth: 1

@@ -379,3 +379,12 @@ def test_lesson_01_names_the_symbols_as_they_print():
     text = "".join(c.source for c in _read(NOTEBOOKS[0]).cells if c.cell_type == "markdown")
     for sym in (s.x[1][0], s.y_star[1][0]):
         assert f"`{sym}`" in text, sym
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=IDS)
+def test_the_student_version_points_to_no_teacher_file(path):
+    """Nothing in a student's notebook sends them to the solutions: not the teacher's
+    folder, nor the repository's notebooks/ as "the teacher's source"."""
+    text = "\n".join(c.source for c in build.version_of(_read(path), "student").cells)
+    for pointer in ("course/teacher", "teacher's source", "solutions included"):
+        assert pointer not in text, pointer

@@ -217,6 +217,12 @@ def test_the_student_site_shows_no_solution(sites):
     assert "Solution to exercise" not in student
     assert "PASS · Exercise" in teacher and "PASS · Exercise" not in student
     assert student.count("NO ANSWER · Exercise") >= 15
+    # and nothing on the student's pages points to where the solutions are
+    index = {v: (sites[v]["html"] / "index.html").read_text(encoding="utf-8")
+             for v in ("teacher", "student")}
+    assert "solutions included" in index["teacher"]
+    for page in (student, index["student"]):
+        assert "solutions included" not in page and "course/teacher" not in page
 
 
 def test_the_sites_build_without_a_warning(sites):
