@@ -26,6 +26,7 @@ import re
 from pathlib import Path
 from types import SimpleNamespace
 
+import numpy as np
 import pytest
 
 from paper_figures.claims import CLAIMS
@@ -101,12 +102,9 @@ def _remedy_tries(cid):
     by_key.setdefault(f"the_paper_s_law_{hold}", Remedy("the paper's law"))
     remedy = by_key[key]
 
-    def results(ctrl, period=0.05):
-        row = remedy_run(ctrl, remedy, hold, period=period)
-        return lambda: SimpleNamespace(studies={"remedies": {key: row}})
-
     def lazy(ctrl, period=0.05):
-        return lambda: results(ctrl, period)()
+        return lambda: SimpleNamespace(studies={"remedies": {
+            key: remedy_run(ctrl, remedy, hold, period=period)}})
     if RECORD[cid].verdict == "holds":
         return [("D_s = 0.01", lazy(dataclasses.replace(CTRL, **WIDE)))]
     quarter = _slower(CTRL, QUARTER)
@@ -376,8 +374,8 @@ def test_the_grasp_run_flips_with_the_remedy_pair():
 
 #: families whose readings are levels of one input (a mass factor, a noise level, a torque
 #: limit, a payload): the family's flip in tests/test_claim_flips.py removes the input
-#: (the plant equal to the model; the exact θ̇), and the levels themselves are the flip of
-#: each other where the record has both verdicts (torque limit 0.99 holds, 0.95 does not)
+#: (the plant equal to the model; the exact θ̇), and the torque limit's levels flip each
+#: other through the study (below)
 LEVELS = {"_mass", "_imperfection"}
 
 
@@ -403,8 +401,22 @@ def test_every_reading_is_flipped_somewhere():
     assert not missing, f"claims with a verdict and no flip: {sorted(missing)}"
 
 
-def test_the_levels_of_a_family_hold_both_verdicts_where_the_record_says_so():
-    """The torque limit: 0.99 of the peak keeps the claim, 0.95 and 0.9 lose it (the level
-    is the input, the study's own runs the flip)."""
-    assert RECORD["degr_torque_0_99"].verdict == "holds"
-    assert {RECORD[f"degr_torque_0_{v}"].verdict for v in ("95", "9")} == {"does not hold"}
+def test_the_torque_limit_s_levels_flip_each_other_through_the_study():
+    """The level is the input: through imperfection_run, each Q_i saturated at 0.99 of
+    its nominal peak keeps the claim, at 0.95 loses it (the runs computed here, the
+    verdicts the registry's measure gives them)."""
+    from robot.simulate import simulate
+    from robot.studies.comparison import measure
+    from robot.studies.degradation import imperfection_run
+    nominal = simulate(CTRL, 10.0)
+    peak = np.abs(nominal.Q).max(axis=0)
+
+    def scalars(r):
+        return {k: v for k, v in vars(r).items() if k not in ("t", "err", "d_a")}
+    cases = [("torque", "", level, 0) for level in (0.99, 0.95)]
+    rec = {"nominal": scalars(measure("paper", nominal)),
+           "cases": [(c, scalars(imperfection_run(c, CTRL, 10.0, peak=peak)), None)
+                     for c in cases]}
+    res = SimpleNamespace(studies={"degradation": {"imperfections": rec}})
+    assert BY_ID["degr_torque_0_99"].evaluate(res).verdict == "holds"
+    assert BY_ID["degr_torque_0_95"].evaluate(res).verdict == "does not hold"
