@@ -8,15 +8,16 @@ The notebooks in this folder are the one source. An exercise is four cells: the 
 the worked solution (tag ``solution``: a ``#### Solution`` markdown cell and the code that
 sets ``answer``), and the check (untagged: ``check("NN.k", answer)``). The student version
 drops the ``solution`` cells; the teacher version drops the ``student`` cells and keeps
-the solutions visible. Both are written without outputs unless ``--execute``, and each
-folder gets a copy of ``checks.py``, which the notebooks import.
+the solutions visible. Both are written without outputs unless ``--execute``, each with
+the files its lessons import: ``checks.py`` and, for the teacher, ``exercises.py`` (the
+right answers); for the student, the sealed ``answer_key.json`` and ``registry.json``
+instead (the student's folder is the hand-out of ``python notebooks/handout.py``).
 """
 from __future__ import annotations
 
 import argparse
 import contextlib
 import copy
-import shutil
 import sys
 from pathlib import Path
 
@@ -182,13 +183,15 @@ def cells_without_figures(nb) -> list:
 
 
 def build(out: Path, versions=VERSIONS, run: bool = False, source: Path = HERE) -> list[Path]:
-    """Write each version's notebooks and ``checks.py`` under ``out/<version>/``."""
+    """Write each version's notebooks under ``out/<version>/``, with the files they need
+    (:func:`handout.support_files`: the student's is the hand-out, without the answers)."""
     import nbformat
+
+    import handout
     written = []
     for version in versions:
         folder = Path(out) / version
-        folder.mkdir(parents=True, exist_ok=True)
-        shutil.copy2(source / "checks.py", folder / "checks.py")
+        handout.support_files(folder, version)
         for path in notebooks(source):
             nb = version_of(nbformat.read(path, as_version=4), version)
             if run:

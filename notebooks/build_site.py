@@ -38,6 +38,7 @@ ROOT = HERE.parent
 sys.path.insert(0, str(HERE))
 
 import build  # noqa: E402  (notebooks/build.py, beside this file)
+import handout  # noqa: E402  (notebooks/handout.py)
 
 WIDGET_VIEW = "application/vnd.jupyter.widget-view+json"
 WIDGET_STATE = "application/vnd.jupyter.widget-state+json"
@@ -57,7 +58,7 @@ API_MODULES = {
                "theory.identity_test", "theory.counterexamples", "theory.closed_loop",
                "theory.error_dynamics", "theory.numeric", "theory.iosys", "theory.examples",
                "theory.library_laws", "theory.systemfile", "theory.parse"],
-    "robot": ["robot.paper", "robot.model", "robot.kinematics", "robot.dynamics",
+    "robot": ["robot.paper", "robot.model", "robot.kinematics", "robot.dynamics", "robot.law",
               "robot.codegen", "robot.backends", "robot.controller", "robot.targets",
               "robot.sampling", "robot.simulate", "robot.results", "robot.continuous",
               "robot.preflight", "robot.tracking_system", "robot.urdf", "robot.arms",
@@ -128,7 +129,20 @@ with the worked solutions{% endif %}</p>{{ course_nav() }}{% endblock %}
 {% block relbar2 %}{{ course_nav() }}{% endblock %}
 '''
 
+#: the fonts the site ships (notebooks/site_fonts/README.md): the paper's Chinese terms, and
+#: Greek with its combining marks in code and output (θ̈ from one font, not θ from one and
+#: the dots from another); each named only for its characters (unicode-range)
+FONTS = HERE / "site_fonts"
+
 CSS = '''\
+@font-face { font-family: "ZH Han"; src: url("zh-han.ttf") format("truetype");
+  unicode-range: U+3000-303F, U+4E00-9FFF, U+FF00-FFEF; }
+@font-face { font-family: "ZH Mono"; src: url("zh-mono.ttf") format("truetype");
+  unicode-range: U+0300-036F, U+0370-03FF; }
+body, div.sphinxsidebar { font-family: "ZH Han", sans-serif; }
+div.body h1, div.body h2, div.body h3, div.body h4, div.body h5, div.body h6 {
+  font-family: "ZH Han", "Trebuchet MS", sans-serif; }
+pre, code, tt, kbd, samp, span.pre { font-family: "ZH Mono", monospace, "ZH Han"; }
 p.course-version { margin: 0; padding: 0.3em 1em; font-weight: bold; color: #fff; }
 p.course-version-student { background: #2e7d32; }
 p.course-version-teacher { background: #b3541e; }
@@ -142,6 +156,7 @@ div.body div.math, div.body .MathJax_Display, div.body div.output, div.body pre,
 div.body div.cell_output { max-width: 100%; overflow-x: auto; overflow-y: hidden; }
 div.body dl dt, div.body code { overflow-wrap: anywhere; }
 div.body span.pre { white-space: normal; }
+div.body div.output pre, div.body div.cell_output pre { white-space: pre-wrap; }
 '''
 
 # What the browser did, written onto <body> for a test to read from the DOM.
@@ -365,7 +380,8 @@ def write_sources(src: Path, version: str = "teacher", execute: bool = True,
     version : {"teacher", "student"}
         Which version of the notebooks (see :func:`build.version_of`).
     execute : bool
-        Run each notebook top to bottom (in a folder with ``checks.py``) before rendering.
+        Run each notebook top to bottom (in a folder with the version's files,
+        :func:`handout.support_files`: the student's is the hand-out) before rendering.
     runner : callable, optional
         ``runner(path) -> executed notebook`` of this version, used instead of running here
         (the tests pass the notebooks they have already run).
@@ -388,7 +404,7 @@ def write_sources(src: Path, version: str = "teacher", execute: bool = True,
     paths = build.notebooks()
     widgets, t0 = 0, time.perf_counter()
     with tempfile.TemporaryDirectory(prefix="zh-site-") as work:
-        shutil.copy2(HERE / "checks.py", Path(work) / "checks.py")
+        handout.support_files(Path(work), version)
         for path in paths:
             if runner is not None:
                 nb = copy.deepcopy(runner(path))
@@ -404,6 +420,8 @@ def write_sources(src: Path, version: str = "teacher", execute: bool = True,
     shutil.copytree(_mathjax_dir(), static / "mathjax")
     (static / "site_checks.js").write_text(CHECKS_JS, encoding="utf-8")
     (static / "course.css").write_text(CSS, encoding="utf-8")
+    for font in FONTS.glob("*.ttf"):
+        shutil.copy2(font, static / font.name)
     (src / "_templates").mkdir()
     (src / "_templates" / "layout.html").write_text(LAYOUT, encoding="utf-8")
     title = f"Zhang & Huang (1985), the course ({version})"

@@ -3,17 +3,16 @@
 Three functions are used in the notebooks:
 
 ``check(exercise_id, answer, **context)``
-    compares a student's answer with a value computed here independently (a closed form
-    where one exists: a = 2 l2 sin(Δ/2), T_c = min(2/λ1, 2λ1/μ1), the constant error
-    −c/μ1, …) and returns a :class:`Result` that displays as one line: ``PASS``,
-    ``TRY AGAIN`` with a hint (a wrong sign, a factor of 2, degrees for radians, … are
-    recognised and named) or ``NO ANSWER`` while the answer is still the placeholder
+    grades a student's answer and returns a :class:`Result` that displays as one line:
+    ``PASS``, ``TRY AGAIN`` with a hint (a wrong sign, a factor of 2, degrees for radians,
+    … are recognised and named) or ``NO ANSWER`` while the answer is still the placeholder
     ``None``. A check never raises on a wrong answer.
 
 ``registry(claim_id)``
-    the value of a claim in the committed registry (``paper_figures/gallery/claims.json``);
-    to check a notebook's run against the number the report prints, pass ``claim_id`` to
-    ``claim``, which compares within the claim's measured reproducibility.
+    the value of a claim in the registry (``paper_figures/gallery/claims.json``, or a
+    hand-out's ``registry.json``); to check a notebook's run against the number the
+    report prints, pass ``claim_id`` to ``claim``, which compares within the claim's
+    measured reproducibility.
 
 ``claim(statement, value, expected=None, rtol=..., atol=...)``
     asserts a number or comparison that the notebook's prose states (default tolerance
@@ -22,21 +21,26 @@ Three functions are used in the notebooks:
     number in a notebook's prose appears in the statement of one of its claims
     (``tests/test_notebooks.py`` checks this).
 
-Each exercise is an :class:`Exercise` in :data:`EXERCISES`: ``expected(**context)`` gives
-the right answer, ``grade(answer, **context)`` the :class:`Result`. The notebooks import
-this module from their own folder (``python notebooks/build.py`` copies it next to the
-student and teacher versions).
+Each exercise is an :class:`Exercise` in :data:`EXERCISES`. Where the answer is the
+student's own law or design (Exercises 01.2 and 05.3), this file verifies it. The other
+exercises come from the teacher's ``exercises.py`` next to this file, which computes each
+right answer; a student's hand-out (``python notebooks/handout.py``) has instead
+``answer_key.json``, the same decisions sealed (:class:`SealedNumber`): no value in it as
+text. ``python notebooks/build.py`` copies the files a version needs next to its lessons.
 """
 from __future__ import annotations
 
+import json
 import math
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any, Callable
 
 import numpy as np
 
 __all__ = ["check", "claim", "registry", "Result", "Exercise", "EXERCISES", "compare_number",
-           "plain_reader", "from_plain", "read", "parse_srepr", "Unreadable"]
+           "NumberSpec", "SealedNumber", "Probe", "Probed", "plain_reader", "from_plain",
+           "read", "parse_srepr", "Unreadable"]
 
 
 
@@ -274,49 +278,265 @@ NEAR = 10.0
 
 
 def compare_number(exercise, answer, expected, rtol=1e-3, atol=0.0, unit="", hints=(),
-                   explain="", digits=None):
+                   explain="", digits=None, if_infinite=""):
     """Grade a number (or an array) against ``expected``; returns a :class:`Result`.
 
     ``hints``: exercise-specific wrong answers, pairs (value, hint), tried before the
     generic :data:`SLIPS`. ``explain``: a sentence added to a PASS. ``digits``: a value
     computed by hand passes with this many significant digits (the prompt says so), and
-    one within 2 % but with fewer digits is told to give more.
+    one within 2 % but with fewer digits is told to give more. ``if_infinite``: what an
+    infinite answer is told (by default, that something upstream failed).
+
+    Called with a :class:`Probe` as ``answer``, it grades nothing and raises
+    :class:`Probed` with the :class:`NumberSpec` (how the hand-out seals an exercise).
     """
-    if digits is not None:
-        rtol = max(rtol, 0.6 * 10.0 ** (1 - digits))
-    if answer is None:
-        return Result(exercise, "NO ANSWER", "replace `answer = None` by your result")
-    exp = np.asarray(expected, dtype=float)
-    a, problem = _as_array(answer, exp.shape)
-    if problem:
-        return Result(exercise, "TRY AGAIN", problem)
+    spec = NumberSpec(exercise, np.asarray(expected, dtype=float), rtol, atol, unit,
+                      tuple(hints), explain, digits, if_infinite)
+    if isinstance(answer, Probe):
+        raise Probed(spec)
+    return spec.grade(answer)
 
-    def close(x, y):
-        return bool(np.allclose(x, y, rtol=rtol, atol=atol))
 
-    shown = (f"{float(a):.6g}" if a.ndim == 0 else np.array2string(a, precision=6)) + \
+class Probe:
+    """An answer that asks an exercise's grading for its :class:`NumberSpec`."""
+
+
+class Probed(Exception):
+    """Raised by :func:`compare_number` on a :class:`Probe`; ``.spec`` is the spec."""
+
+    def __init__(self, spec):
+        super().__init__(spec.exercise)
+        self.spec = spec
+
+
+def _shown(a, unit):
+    return (f"{float(a):.6g}" if a.ndim == 0 else np.array2string(a, precision=6)) + \
         (f" {unit}" if unit else "")
-    if close(a, exp):
-        return Result(exercise, "PASS", f"{shown}. {explain}".strip())
-    # the exercise's own wrong answers, then the generic slips; where several are within
-    # the tolerance (a small angle in radians is nearly d_a itself), the nearest one
-    candidates = [(np.asarray(value, dtype=float), hint) for value, hint in hints]
-    candidates += [(factor * exp, hint) for factor, hint in SLIPS
-                   if not close(factor * exp, exp)]
-    near = [(float(np.max(np.abs(a - v) / np.maximum(np.abs(v), 1e-300))), k, hint)
-            for k, (v, hint) in enumerate(candidates) if v.shape == a.shape and close(a, v)]
-    if near:
-        return Result(exercise, "TRY AGAIN", f"{shown}: {min(near)[2]}")
-    if digits is not None and np.allclose(a, exp, rtol=2e-2, atol=atol):
-        words = {2: "two", 3: "three", 4: "four", 5: "five", 6: "six"}.get(digits, digits)
-        return Result(exercise, "TRY AGAIN", f"{shown} is close: give {words} significant "
-                      f"digits")
-    if np.allclose(a, exp, rtol=NEAR * rtol, atol=NEAR * atol):
+
+
+@dataclass(frozen=True)
+class NumberSpec:
+    """A numeric exercise as data: the value, its tolerance (``numpy.isclose``'s: |a − v|
+    ≤ atol + rtol |v|, element by element), and the wrong answers it names."""
+
+    exercise: str
+    expected: np.ndarray
+    rtol: float = 1e-3
+    atol: float = 0.0
+    unit: str = ""
+    hints: tuple = ()
+    explain: str = ""
+    digits: int | None = None
+    if_infinite: str = ""
+
+    def candidates(self):
+        """The answers this spec names, in the order they are tried: ``(value, rtol, atol,
+        message, nearest)``, the message a template with ``{shown}`` for the answer as
+        written; the first is the right answer; among the named wrong answers
+        (``nearest``) that an answer is close to, the nearest one is told."""
+        exp, atol = self.expected, self.atol
+        rtol = self.rtol if self.digits is None else max(self.rtol,
+                                                         0.6 * 10.0 ** (1 - self.digits))
+
+        def close(x, y):
+            return bool(np.allclose(x, y, rtol=rtol, atol=atol))
+        out = [(exp, rtol, atol, f"{{shown}}. {self.explain}".strip(), False)]
+        out += [(np.asarray(v, dtype=float), rtol, atol, f"{{shown}}: {hint}", True)
+                for v, hint in self.hints]
+        out += [(factor * exp, rtol, atol, f"{{shown}}: {hint}", True)
+                for factor, hint in SLIPS if not close(factor * exp, exp)]
+        if self.digits is not None:
+            words = {2: "two", 3: "three", 4: "four", 5: "five", 6: "six"}.get(
+                self.digits, self.digits)
+            out.append((exp, 2e-2, atol, f"{{shown}} is close: give {words} significant "
+                        f"digits", False))
         room = f"{rtol:.2g} relative" if rtol else f"{atol:.2g}"
-        return Result(exercise, "TRY AGAIN", f"{shown} is close, but outside the tolerance "
-                      f"({room}): check your rounding and the digits you keep, or compute "
-                      f"the value instead of reading it off a plot")
-    return Result(exercise, "TRY AGAIN", f"{shown} is not it; re-read the exercise's hint")
+        out.append((exp, NEAR * rtol, NEAR * atol, f"{{shown}} is close, but outside the "
+                    f"tolerance ({room}): check your rounding and the digits you keep, or "
+                    f"compute the value instead of reading it off a plot", False))
+        return out
+
+    def grade(self, answer) -> Result:
+        """The :class:`Result` of ``answer`` (the one decision, made on the value itself)."""
+        a, early = _number_answer(self.exercise, answer, self.expected.shape,
+                                  self.if_infinite)
+        if early:
+            return early
+        shown = _shown(a, self.unit)
+        (exp, rtol, atol, passed, _), *wrong = self.candidates()
+        if np.allclose(a, exp, rtol=rtol, atol=atol):
+            return Result(self.exercise, "PASS", passed.replace("{shown}", shown))
+        # the named wrong answers: where several are within the tolerance (a small angle in
+        # radians is nearly d_a itself), the nearest one, in tolerances (the first named of
+        # equally near ones); then the near misses, in order
+        near = [(float(np.max(np.abs(a - v) / (t + r * np.abs(v)))), k, msg)
+                for k, (v, r, t, msg, nearest) in enumerate(wrong)
+                if nearest and v.shape == a.shape and np.allclose(a, v, rtol=r, atol=t)]
+        if near:
+            return Result(self.exercise, "TRY AGAIN", min(near)[2].replace("{shown}", shown))
+        for v, r, t, msg, nearest in wrong:
+            if not nearest and np.allclose(a, v, rtol=r, atol=t):
+                return Result(self.exercise, "TRY AGAIN", msg.replace("{shown}", shown))
+        return Result(self.exercise, "TRY AGAIN", f"{shown} is not it; re-read the "
+                      f"exercise's hint")
+
+    def sealed(self, salt: str) -> dict:
+        """This spec as a student's copy may hold it: the shape, the infinite answer's
+        message, and each candidate as the digests of the tolerance cells it covers, with
+        what an answer in a cell is told (the message, and the cell's distance from the
+        candidate, to pick the nearest named one) encrypted under a key that only an answer
+        in that cell gives. No value and no message is in it as text (see
+        :class:`SealedNumber`)."""
+        out = {"exercise": self.exercise, "shape": list(self.expected.shape),
+               "unit": self.unit, "if_infinite": self.if_infinite, "salt": salt,
+               "candidates": []}
+        for k, (v, rtol, atol, msg, nearest) in enumerate(self.candidates()):
+            elements = []
+            for i, x in enumerate(np.broadcast_to(v, self.expected.shape).ravel()):
+                x, kind = float(x), _kind(float(x), rtol, atol)
+                cells = {}
+                for cell in _cells_around(x, rtol, atol, kind):
+                    far = abs(_centre(cell, rtol, atol, kind) - x) / (atol + rtol * abs(x))
+                    told = json.dumps([msg if i == 0 else "", far])
+                    cells[_digest(salt, self.exercise, k, i, cell)] = _encrypt(
+                        _key(salt, self.exercise, k, i, cell), told)
+                elements.append({"kind": kind, "rtol": rtol, "atol": atol, "cells": cells})
+            out["candidates"].append({"nearest": nearest, "elements": elements})
+        return out
+
+
+def _number_answer(exercise, answer, shape, if_infinite):
+    """``answer`` as a float array of ``shape``, or the early :class:`Result` it gets."""
+    if answer is None:
+        return None, Result(exercise, "NO ANSWER", "replace `answer = None` by your result")
+    if if_infinite and isinstance(answer, float) and math.isinf(answer):
+        return None, Result(exercise, "TRY AGAIN", if_infinite)
+    a, problem = _as_array(answer, shape)
+    return a, (Result(exercise, "TRY AGAIN", problem) if problem else None)
+
+
+# --- a numeric exercise sealed: the student's copy holds no value ------------------------------
+# The real line is cut into cells a quarter of the tolerance wide (on a log scale where the
+# relative tolerance rules, a linear one where the absolute does); a candidate answer is
+# the set of cells whose centre lies within its tolerance, each stored as a salted digest.
+# An answer is graded by the digests of its own cells, so the decision is the spec's to an
+# eighth of the tolerance at its edges. The messages are encrypted under a key made from
+# the cell, not from the digest. This keeps the values out of the text; it is no lock: a
+# student can try every cell, as they can try answers until one passes.
+
+#: cells per tolerance
+CELLS = 4
+
+
+def _kind(x, rtol, atol):
+    t = atol + rtol * abs(x)
+    if t == 0.0:
+        return "exact"
+    return "linear" if atol >= rtol * abs(x) else "log"
+
+
+def _cell(x, rtol, atol, kind):
+    if kind == "exact":
+        return repr(float(x))
+    if kind == "linear":
+        return str(math.floor(x / (atol / CELLS)))
+    if x == 0.0 or not math.isfinite(x):
+        return repr(float(x))
+    return f"{'-' if x < 0 else '+'}{math.floor(math.log(abs(x)) / math.log1p(rtol / CELLS))}"
+
+
+def _centre(cell, rtol, atol, kind):
+    """The middle of ``cell`` (its value, for an exact one)."""
+    if kind == "exact" or not cell.lstrip("+-").isdigit():
+        return float(cell)
+    if kind == "linear":
+        return (int(cell) + 0.5) * atol / CELLS
+    return (-1.0 if cell[0] == "-" else 1.0) * math.exp((int(cell[1:]) + 0.5) *
+                                                        math.log1p(rtol / CELLS))
+
+
+def _cells_around(x, rtol, atol, kind):
+    """The cells whose centre lies within x's tolerance, and the cell of x itself."""
+    t = atol + rtol * abs(x)
+    out = {_cell(x, rtol, atol, kind)}
+    if kind == "linear":
+        w = atol / CELLS
+        out |= {str(k) for k in range(math.floor((x - t) / w), math.floor((x + t) / w) + 1)
+                if abs((k + 0.5) * w - x) <= t}
+    elif kind == "log" and x != 0.0:
+        step = math.log1p(rtol / CELLS)
+        lo, hi = max(abs(x) - t, abs(x) * 1e-3), abs(x) + t
+        sign = "-" if x < 0 else "+"
+        out |= {f"{sign}{k}" for k in range(math.floor(math.log(lo) / step),
+                                            math.floor(math.log(hi) / step) + 1)
+                if abs(math.exp((k + 0.5) * step) - abs(x)) <= t}
+    return out
+
+
+def _digest(salt, exercise, k, i, cell):
+    import hashlib
+    return hashlib.sha256(f"{salt}|{exercise}|{k}|{i}|{cell}".encode()).hexdigest()[:20]
+
+
+def _key(salt, exercise, k, i, cell):
+    import hashlib
+    return hashlib.sha256(f"message|{salt}|{exercise}|{k}|{i}|{cell}".encode()).digest()
+
+
+def _stream(key, n):
+    import hashlib
+    blocks = (hashlib.sha256(key + i.to_bytes(4, "big")).digest() for i in range(n // 32 + 1))
+    return b"".join(blocks)[:n]
+
+
+def _encrypt(key, text):
+    import base64
+    data = text.encode()
+    return base64.b64encode(bytes(a ^ b for a, b in zip(data, _stream(key, len(data))))).decode()
+
+
+def _decrypt(key, token):
+    import base64
+    data = base64.b64decode(token)
+    return bytes(a ^ b for a, b in zip(data, _stream(key, len(data)))).decode()
+
+
+@dataclass(frozen=True)
+class SealedNumber:
+    """A :meth:`NumberSpec.sealed` record, graded: the same verdicts and messages as the
+    spec's, to an eighth of the tolerance (at the tolerances' edges, and in which of two
+    named wrong answers an answer near both is nearest to)."""
+
+    record: dict
+
+    def grade(self, answer, **context) -> Result:
+        """The :class:`Result` of ``answer``; ``context`` is ignored (the record was made
+        with the exercise's own inputs)."""
+        r = self.record
+        a, early = _number_answer(r["exercise"], answer, tuple(r["shape"]), r["if_infinite"])
+        if early:
+            return early
+        shown = _shown(a, r["unit"])
+        told = []                   # (nearest?, distance, order, message) of each match
+        for k, candidate in enumerate(r["candidates"]):
+            elements = candidate["elements"]
+            cells = [_cell(float(x), e["rtol"], e["atol"], e["kind"])
+                     for x, e in zip(a.ravel(), elements)]
+            digests = [_digest(r["salt"], r["exercise"], k, i, c) for i, c in enumerate(cells)]
+            if not all(d in e["cells"] for d, e in zip(digests, elements)):
+                continue
+            said = [json.loads(_decrypt(_key(r["salt"], r["exercise"], k, i, c),
+                                        e["cells"][d]))
+                    for i, (c, d, e) in enumerate(zip(cells, digests, elements))]
+            msg = said[0][0].replace("{shown}", shown)
+            if k == 0:
+                return Result(r["exercise"], "PASS", msg)
+            told.append((not candidate["nearest"], max(f for _, f in said)
+                         if candidate["nearest"] else 0.0, k, msg))
+        if told:
+            return Result(r["exercise"], "TRY AGAIN", min(told)[3])
+        return Result(r["exercise"], "TRY AGAIN", f"{shown} is not it; re-read the "
+                      f"exercise's hint")
 
 
 # --- the registry ---------------------------------------------------------------------------
@@ -368,62 +588,6 @@ def _exercise(id, title, context=(), placeholder=Exercise.placeholder, reference
                                  reference)
         return pair
     return wrap
-
-
-# --- the inputs each lesson passes to its checks (what the grader uses) ---------------------
-
-def _paper_controller():
-    from robot.controller import VelocityAccelerationController
-    from robot.model import paper_robot
-    return VelocityAccelerationController(paper_robot())
-
-
-def _pendulum_context():
-    from theory.examples import pendulum
-    ex = pendulum()
-    return dict(system=ex.system, x0=ex.x0, y0=ex.y0, parameter_values=ex.parameter_values)
-
-
-def _two_link_context():
-    from theory.examples import two_link_arm
-    return dict(l2=two_link_arm().workspace_bound / 2)        # a = 2 l2 for Δ = (0, π)
-
-
-def _gravity_context():
-    from robot.model import paper_robot
-    th, _ = np.random.default_rng(0).normal(size=(2, 6))    # lesson 03's random state
-    return dict(model=paper_robot(), theta=th)
-
-
-def _free_fall_context():
-    """Lesson 03's state: the arm falling freely from θ0 at rest, at 0.3 × 2 s."""
-    from scipy.integrate import solve_ivp
-
-    from robot import dynamics
-    from robot.model import paper_robot
-    from robot.paper import THETA0
-    model = paper_robot()
-
-    def free_motion(t, s):
-        return np.concatenate([s[6:], dynamics.forward_dynamics(model, s[:6], s[6:],
-                                                                np.zeros(6))])
-    t_end = 2.0
-    sol = solve_ivp(free_motion, (0, t_end), np.concatenate([THETA0, np.zeros(6)]),
-                    method="DOP853", rtol=1e-10, atol=1e-10, dense_output=True)
-    state = sol.sol(0.3 * t_end)
-    return dict(model=model, theta=state[:6], dtheta=state[6:])
-
-
-def _scenario_context(**extra):
-    """The paper's controller, and ``extra`` (the horizon, …)."""
-    def context():
-        return dict(controller=_paper_controller(), **extra)
-    return context
-
-
-def _model_and_controller():
-    ctrl = _paper_controller()
-    return dict(model=ctrl.model, controller=ctrl)
 
 
 def check(exercise_id: str, answer, **context) -> Result:
@@ -483,15 +647,19 @@ def claim(statement: str, value, expected=None, rtol=None, atol=None, claim_id=N
 
 
 def _registry_measurement(claim_id: str):
-    """The committed measurement of ``claim_id`` (``paper_figures/gallery/claims.json``)."""
-    # the registry the main command writes (python -m paper_figures --all --out
-    # paper_figures/gallery), found through the package, wherever this file was copied to
-    from paper_figures.readme import GALLERY_JSON
+    """The committed measurement of ``claim_id``: from :data:`REGISTRY_FILE` next to this
+    file (a hand-out's: the claims its lessons read) or else the repository's
+    ``paper_figures/gallery/claims.json``."""
     from theory.claims import from_json
-    if not GALLERY_JSON.exists():
-        raise FileNotFoundError(f"the claims registry {GALLERY_JSON} is missing: run "
+    path = HERE / REGISTRY_FILE
+    if not path.exists():
+        # the registry the main command writes (python -m paper_figures --all --out
+        # paper_figures/gallery), found through the package, wherever this file was copied to
+        from paper_figures.readme import GALLERY_JSON as path
+    if not path.exists():
+        raise FileNotFoundError(f"the claims registry {path} is missing: run "
                                 f"python -m paper_figures --all --out paper_figures/gallery")
-    measurements = from_json(GALLERY_JSON)
+    measurements = from_json(path)
     if claim_id not in measurements:
         raise KeyError(f"claim_id {claim_id!r} is not in the registry "
                        f"({len(measurements)} claims)")
@@ -504,26 +672,8 @@ def registry(claim_id: str) -> float:
     return float(_registry_measurement(claim_id).value)
 
 
-# --- notebook 01 ----------------------------------------------------------------------------
 
-def _ex_01_1():
-    def expected(c=0.6, mu1=2.0):
-        return -c / mu1                          # ë + λ1 ė + μ1 e = −c at rest: e = −c/μ1
-
-    def grade(answer, c=0.6, mu1=2.0, lam1=5.0):
-        e = expected(c, mu1)
-        return compare_number("01.1", answer, e, rtol=5e-3, unit="",
-                              hints=[(c, "that is c itself: divide by the stiffness μ1"),
-                                     (-c / (2 * mu1), "at rest ė = ë = 0, so μ1 e = −c"),
-                                     (-c / lam1, "that is −c/λ1: at rest ė = 0, so λ1 "
-                                      "drops out and μ1 e = −c")],
-                              explain="The PD law's acceleration error constant is μ1.")
-    return expected, grade
-
-
-_exercise("01.1", "the constant error of a PD law on a parabola",
-          reference=lambda: dict(c=1.5, mu1=4.0))(_ex_01_1())
-
+# --- the verifiers: exercises whose answer is the student's own design -------------------
 
 def _ex_01_2():
     def expected(system, x0, y0, parameter_values=None):
@@ -573,356 +723,14 @@ def _ex_01_2():
 
 
 _exercise("01.2", "your own law, and its untrackable target",
-          context=("system", "x0", "y0", "parameter_values"), reference=_pendulum_context,
+          context=("system", "x0", "y0", "parameter_values"),
           placeholder="replace `answer = None` by your law, a sympy Matrix of one "
                       "expression in x, ẋ, y*, ẏ*")(_ex_01_2())
-
-
-def _ex_01_3():
-    def expected(l2, angle=math.pi / 2):
-        return 2 * l2 * math.sin(angle / 2)      # a chord of the circle of radius l2
-
-    def grade(answer, l2, angle=math.pi / 2):
-        # a hand computation: four significant digits pass (the prompt says so)
-        exp = expected(l2, angle)
-        return compare_number("01.3", answer, exp, rtol=1e-6, digits=4, unit="m",
-                                hints=[(2 * l2, "that is the bound for Δ = (0, π); here the "
-                                        "elbow turns by π/2"),
-                                       (l2, "the tip moves along a chord of the circle of "
-                                        "radius l2, not its radius"),
-                                       (2 * l2 * math.sin(45.0), "sin takes radians: the "
-                                        "half-angle is π/4, not 45"),
-                                       (2 * l2 * math.sin(90.0 / 2), "sin takes radians: the "
-                                        "half-angle is π/4, not 45")],
-                                explain="a = 2 l2 sin(π/4) = √2 l2, whatever q.")
-    return expected, grade
-
-
-_exercise("01.3", "the bound a for Δ = (0, π/2)", context=("l2",),
-          reference=_two_link_context)(_ex_01_3())
-
-
-# --- notebook 02 ----------------------------------------------------------------------------
-
-def _ex_02_1():
-    def expected(gains=(1.0, 1.0, 2.0)):
-        import sympy as sp
-        z = sp.Symbol("z")
-        roots = sp.Poly(z**3 + sum(g * z**(2 - i) for i, g in enumerate(gains)), z).nroots(n=30)
-        return float(max(sp.re(r) for r in roots))
-
-    def grade(answer, gains=(1.0, 1.0, 2.0)):
-        r = expected(gains)
-        return compare_number("02.1", answer, r, rtol=1e-6,
-                              hints=[(-r, "the sign is wrong: that is minus the largest real "
-                                      "part; which root is the problem, the one furthest "
-                                      "right?"),
-                                     (float(np.roots([1, *gains]).real.min()),
-                                      "that is the real root, the stable one; the largest "
-                                      "real part belongs to the complex pair"),
-                                     (float(np.abs(np.roots([1, *gains]).imag).max()),
-                                      "that is the imaginary part of the complex pair; the "
-                                      "answer is its real part")],
-                              explain="a complex pair in the right half-plane: not Hurwitz "
-                              "(the Hurwitz determinant λ1λ2 − λ3 = −1 < 0 says so too).")
-    return expected, grade
-
-
-_exercise("02.1", "the unstable root of z³ + z² + z + 2")(_ex_02_1())
 
 
 def _tc(lam1, mu1):
     return min(2 / lam1, 2 * lam1 / mu1)         # the Jury conditions of the sampled loop
 
-
-def _ex_02_2():
-    def expected():
-        return np.array([_tc(4, 3), _tc(2, 5)])
-
-    def grade(answer):
-        e = expected()
-        return compare_number("02.2", answer, e, rtol=1e-3, unit="s",
-                              hints=[(e[::-1], "the two values are swapped: (4, 3) first"),
-                                     ([1 / 4, 1 / 2], "that is 1/λ1; the condition is "
-                                      "T < 2/λ1 (and T < 2λ1/μ1)"),
-                                     ([2 / 3, 2 / 5], "that is 2/μ1; look at both Jury "
-                                      "conditions: T < 2/λ1 and T < 2λ1/μ1")],
-                              explain="T_c = min(2/λ1, 2λ1/μ1): 0.5 s and 0.8 s.")
-    return expected, grade
-
-
-_exercise("02.2", "two critical sampling periods")(_ex_02_2())
-
-
-def _ex_02_3():
-    def expected():
-        return 1.0          # the held p̈* is late by ≈ T/2: an error first order in T
-
-    def grade(answer):
-        return compare_number("02.3", answer, 1.0, rtol=0.0, atol=0.05,
-                              hints=[(2.0, "second order would mean the lag came from a "
-                                      "truncation error; the held feedforward is late by "
-                                      "about T/2, a first-order effect"),
-                                     (0.5, "fit log(lag) against log(T), not lag against T²")],
-                              explain="first order: the feedforward is late by about T/2.")
-    return expected, grade
-
-
-_exercise("02.3", "the exponent of the steady lag in T")(_ex_02_3())
-
-
-# --- notebook 03 ----------------------------------------------------------------------------
-
-def _ex_03_1():
-    def expected(last_link=0.8):
-        return 2 * last_link        # Δ = π about the last axis mirrors p across it
-
-    def grade(answer, last_link=0.8):
-        return compare_number("03.1", answer, expected(last_link), rtol=1e-6, unit="m",
-                              hints=[(1.0, "that is the paper arm's 2l; build the arm with "
-                                      "l6 = 0.8"),
-                                     (last_link, "that is the last link's length l; the "
-                                      "turn by π mirrors p across the axis: 2l")],
-                              explain="2l, at every configuration.")
-    return expected, grade
-
-
-_exercise("03.1", "the 2l property of another arm",
-          reference=lambda: dict(last_link=0.8))(_ex_03_1())
-
-
-def _ex_03_2():
-    def expected(model, theta):
-        from robot import dynamics
-        return dynamics.bias_forces(model, np.asarray(theta, float), np.zeros(model.dof))
-
-    def grade(answer, model, theta):
-        e = expected(model, theta)
-        return compare_number("03.2", answer, e, rtol=1e-5, atol=1e-6, unit="N·m",
-                              hints=[(np.zeros_like(e), "zeros are B(θ, 0) of a weightless "
-                                      "arm; with gravity, B(θ, 0) is gravity's torque"),
-                                     (e[::-1], "the six numbers are in reverse order: joint 1 "
-                                      "first")],
-                              explain="B(θ, 0) = ∂V/∂θ: at rest only gravity is left.")
-    return expected, grade
-
-
-_exercise("03.2", "B(θ, 0) as the gradient of V", context=("model", "theta"),
-          reference=_gravity_context)(_ex_03_2())
-
-
-def _ex_03_3():
-    def expected(model, theta, dtheta):
-        from robot import dynamics
-        # dT/dt = −dV/dt = −(∂V/∂θ)·θ̇ = −B(θ, 0)·θ̇ when Q = 0
-        return -float(dynamics.bias_forces(model, np.asarray(theta, float),
-                                           np.zeros(model.dof)) @ np.asarray(dtheta, float))
-
-    def grade(answer, model, theta, dtheta):
-        from robot import dynamics
-        kinetic = dynamics.kinetic_energy(model, np.asarray(theta, float),
-                                          np.asarray(dtheta, float))
-        return compare_number("03.3", answer, expected(model, theta, dtheta), rtol=1e-4,
-                              unit="W", hints=[(kinetic, "that is T itself, in joules; the "
-                                                "exercise asks its rate dT/dt")],
-                              explain="dT/dt = −B(θ, 0)·θ̇ = −dV/dt.")
-    return expected, grade
-
-
-_exercise("03.3", "the power balance dT/dt = −dV/dt",
-          context=("model", "theta", "dtheta"), reference=_free_fall_context)(_ex_03_3())
-
-
-# --- runs the checks share --------------------------------------------------------------
-
-#: the runs of the simulation checks, for the objects they were made for, so that a check's
-#: expected answer and its grading, and a second try, need one set of runs
-_RUNS: list = []
-
-
-def _remembered(fn):
-    """``fn(*args)`` computed once for the same arguments (objects compared by identity,
-    the arguments kept alive with the result; the last 8 calls are kept)."""
-    def wrapped(*args):
-        for f, a, value in _RUNS:
-            if f is fn and len(a) == len(args) and all(x is y or (
-                    isinstance(x, (int, float, str, tuple)) and type(x) is type(y) and x == y)
-                    for x, y in zip(a, args)):
-                return value
-        value = fn(*args)
-        _RUNS[:] = [*_RUNS[-7:], (fn, args, value)]
-        return value
-    return wrapped
-
-
-# --- notebook 04 ----------------------------------------------------------------------------
-
-def _ex_04_1():
-    def expected(d_a=0.1):
-        return math.degrees(2 * math.asin(d_a / 2))   # chord 2 sin(ψ/2) = d_a
-
-    def grade(answer, d_a=0.1):
-        e = expected(d_a)
-        return compare_number("04.1", answer, e, rtol=1e-6, digits=4, unit="°",
-                              hints=[(math.degrees(math.asin(d_a)), "sin ψ = d_a is the "
-                                      "perpendicular distance; ‖n* − n‖ is the chord, "
-                                      "2 sin(ψ/2)"),
-                                     (math.degrees(d_a), "d_a is not the angle itself: "
-                                      "d_a = 2 sin(ψ/2)"),
-                                     (d_a, "that is d_a; the angle is ψ = 2 asin(d_a/2), in "
-                                      "degrees")],
-                              explain="ψ = 2 asin(d_a/2): below 6° as the paper says.")
-    return expected, grade
-
-
-_exercise("04.1", "the angle of d_a = 0.1")(_ex_04_1())
-
-
-def _ex_04_2():
-    def expected(model, controller, lam2=4.0):
-        from robot import kinematics
-        from robot.paper import PHI0, THETA0
-        n, _, _ = kinematics.pointing(model, THETA0, PHI0)
-        d = controller.target.jet(0.0)[0] - kinematics.gripper_root(model, THETA0)
-        D0 = 0.5 * float(np.sum((d / np.linalg.norm(d) - n) ** 2))
-        return math.log(D0 / controller.D_s) / lam2   # D = D0 exp(−λ2 t) while active
-
-    def grade(answer, model, controller, lam2=4.0):
-        e = expected(model, controller, lam2)
-        return compare_number("04.2", answer, e, rtol=1e-3, unit="s",
-                              hints=[(2 * e, "a factor of 2 too late: that is the time for "
-                                      "λ2 = 2, the paper's gain; use λ2 = 4"),
-                                     (lam2 * e, "that is ln(D(0)/D_s); divide by λ2")],
-                              explain="D(t) = D(0) e^{−λ2 t} until D = D_s.")
-    return expected, grade
-
-
-_exercise("04.2", "the first switch for λ2 = 4",
-          context=("model", "controller"), reference=_model_and_controller)(_ex_04_2())
-
-
-
-def _ex_04_3():
-    @_remembered
-    def _ends(controller, t_final):
-        from robot.simulate import simulate
-        from robot.studies.variants import NullSpaceDamping, variant_of
-        damped = simulate(variant_of(controller, NullSpaceDamping, null_damping=2.0), t_final,
-                          hold="torque")
-        paper = simulate(controller, t_final, hold="torque")
-        return float(damped.err[-1]), float(paper.err[-1]), float(damped.err.max())
-
-    def expected(controller, t_final):
-        return _ends(controller, t_final)[0]
-
-    def grade(answer, controller, t_final):
-        e, undamped, worst = _ends(controller, t_final)
-        return compare_number("04.3", answer, e, rtol=1e-6, unit="m",
-                              hints=[(undamped, "that is the paper's run, without damping; "
-                                      "use variant_of(ctrl, NullSpaceDamping, "
-                                      "null_damping=2.0)"),
-                                     (worst, "that is the largest error of the damped run; "
-                                      "the exercise asks the one at the end, err[-1]")],
-                              explain="the damping removes the self-motion that made the "
-                              "Coriolis torques turn inside each period.")
-    return expected, grade
-
-
-_exercise("04.3", "the Q-held error with null-space damping k = 2",
-          context=("controller", "t_final"),
-          reference=_scenario_context(t_final=10.0))(_ex_04_3())
-
-
-# --- notebook 05 ----------------------------------------------------------------------------
-
-STRICT = dict(radius=0.01, direction=0.08, dwell=1.0)
-
-
-def _ex_05_1():
-    @_remembered
-    def _times(controller, t_final, period):
-        from robot.studies.metrics import GraspCriterion, time_to_grasp
-        from robot.preflight import whole_periods
-        from robot.simulate import simulate
-        run = simulate(controller, whole_periods(t_final, period), period=period,
-                       hold="acceleration")
-        paper_period = simulate(controller, t_final, hold="acceleration")
-        return [math.inf if t is None else t for t in
-                (time_to_grasp(run, GraspCriterion(**STRICT)), time_to_grasp(run),
-                 time_to_grasp(paper_period, GraspCriterion(**STRICT)))]
-
-    def expected(controller, t_final, period=0.01):
-        return _times(controller, t_final, period)[0]
-
-    def grade(answer, controller, t_final, period=0.01):
-        strict, default, at_paper_period = _times(controller, t_final, period)
-        if answer is None:
-            return Result("05.1", "NO ANSWER", "replace `answer = None` by your result (a "
-                          "time_to_grasp of None means no grasp: answer math.inf then)")
-        if strict != math.inf and isinstance(answer, (int, float)) and math.isinf(answer):
-            return Result("05.1", "TRY AGAIN", "under the strict criterion the run does grasp:"
-                          " apply GraspCriterion(radius=0.01, direction=0.08, dwell=1.0) to "
-                          "the run at T = 0.01 s")
-        if strict == math.inf:
-            ok = isinstance(answer, float) and answer == math.inf
-            return Result("05.1", "PASS" if ok else "TRY AGAIN",
-                          "no grasp under the strict criterion" if ok else
-                          "under the strict criterion there is no grasp: answer math.inf")
-        hints = [(default, "that is the time-to-grasp under the default criterion; use "
-                  "r = 0.01 m, d = 0.08 and a dwell of 1 s")]
-        if at_paper_period != math.inf:
-            hints.append((at_paper_period, "that is the run at the paper's T = 0.05 s; the "
-                          "exercise asks T = 0.01 s"))
-        # sample times: a float32 or a rounded print of one passes, the next sample does not
-        return compare_number("05.1", answer, strict, rtol=1e-6, unit="s",
-                              hints=hints + [(strict + period, "one period late: the grasp "
-                                              "time is the first sample of the dwell")])
-    return expected, grade
-
-
-_exercise("05.1", "time-to-grasp under a stricter criterion",
-          context=("controller", "t_final"), reference=_scenario_context(t_final=10.0),
-          placeholder="replace `answer = None` by the time-to-grasp in seconds (math.inf if "
-                      "there is none)")(_ex_05_1())
-
-
-def _ex_05_2():
-    @_remembered
-    def _grasps(controller, t_final, values):
-        import dataclasses
-
-        from robot.studies.metrics import time_to_grasp
-        from robot.simulate import simulate
-        best = {}
-        for lam2 in values:
-            r = simulate(dataclasses.replace(controller, lam2=lam2), t_final,
-                         hold="acceleration")
-            ttg = time_to_grasp(r)
-            best[lam2] = math.inf if ttg is None else ttg
-        return best
-
-    def expected(controller, t_final, values=(1.0, 2.0, 4.0, 8.0)):
-        best = _grasps(controller, t_final, tuple(values))
-        return min(best, key=best.get)
-
-    def grade(answer, controller, t_final, values=(1.0, 2.0, 4.0, 8.0)):
-        best = _grasps(controller, t_final, tuple(values))
-        e = min(best, key=best.get)
-        wrong = [(max(values), "the largest λ2 makes d_a fall fastest, but time-to-grasp waits "
-                  "for the sampled saw-tooth of d_a to stay below d for a whole dwell"),
-                 (2.0, "2 is the paper's λ2; did you time the runs, or assume the paper's "
-                  "choice is the best?"),
-                 (max(best, key=best.get), "that λ2 grasps last, not first"),
-                 (best[e], "that is the earliest time-to-grasp; the answer is the λ2 that "
-                  "gives it")]
-        return compare_number("05.2", answer, e, rtol=1e-9,
-                              hints=[w for w in wrong if w[0] != e],
-                              explain="the fastest decay is not the earliest grasp.")
-    return expected, grade
-
-
-_exercise("05.2", "the λ2 with the earliest grasp", context=("controller", "t_final"),
-          reference=_scenario_context(t_final=10.0))(_ex_05_2())
 
 
 #: the design task of notebook 05: grasp within this time on the paper's scenario
@@ -977,108 +785,42 @@ def _ex_05_3():
 
 
 _exercise("05.3", "design: grasp within the deadline", context=("controller",),
-          reference=_scenario_context(),
           placeholder="set `answer = dict(lam1=…, mu1=…, lam2=…, T=…)`")(_ex_05_3())
 
 
-# --- notebook 06 ----------------------------------------------------------------------------
+# --- the exercises: the teacher's reference computations, or a hand-out's sealed key -------
 
-def _ex_06_1():
-    def expected(poles, x0, y0):
-        import control
-        K = control.place(np.array([[0.0, 1.0], [0.0, 0.0]]), np.array([[0.0], [1.0]]),
-                          list(poles))
-        return float(K[0, 0] * (y0 - x0))
-
-    def grade(answer, poles, x0, y0):
-        import control
-        e = expected(poles, x0, y0)
-        K = control.place(np.array([[0.0, 1.0], [0.0, 0.0]]), np.array([[0.0], [1.0]]),
-                          list(poles))
-        return compare_number("06.1", answer, e, rtol=1e-9, unit="m/s²",
-                              hints=[(float(K[0, 1] * (y0 - x0)), "that uses K₂, the "
-                                      "velocity gain; on the target ė = 0, so only the "
-                                      "position gain K₁ acts"),
-                                     (float(K[0, 0]), "K₁ alone: multiply by the constant "
-                                      "error the target keeps, y0 − x0")],
-                              explain="the law commands ẍ = −K₁(x − y*) with the error "
-                                      "frozen: the target must accelerate at that rate.")
-    return expected, grade
-
-
-_exercise("06.1", "the acceleration of python-control's untrackable target",
-          context=("poles", "x0", "y0"),
-          reference=lambda: dict(poles=(-2.0, -3.0), x0=0.5, y0=0.0))(_ex_06_1())
+def _load_exercises():
+    """Register the exercises that are not verifiers: from :data:`REFERENCE_FILE` next to
+    this file where it is (the teacher's side), else from :data:`KEY_FILE` (a student's
+    hand-out, ``python notebooks/handout.py``)."""
+    if (HERE / REFERENCE_FILE).exists():
+        import importlib.util
+        import sys
+        spec = importlib.util.spec_from_file_location("course_exercises",
+                                                      HERE / REFERENCE_FILE)
+        module = importlib.util.module_from_spec(spec)
+        sys.modules[spec.name] = module
+        spec.loader.exec_module(module)
+    elif (HERE / KEY_FILE).exists():
+        import json
+        with open(HERE / KEY_FILE, encoding="utf-8") as fh:
+            key = json.load(fh)
+        for id, rec in key["exercises"].items():
+            EXERCISES[id] = Exercise(id, rec["title"], None, SealedNumber(rec["sealed"]).grade,
+                                     tuple(rec["context"]), rec["placeholder"],
+                                     points=rec["points"])
+    else:
+        raise ImportError(f"neither {REFERENCE_FILE} nor {KEY_FILE} is next to {__file__}: "
+                          f"copy the course's files with python notebooks/build.py")
+    EXERCISES.update(sorted(EXERCISES.copy().items()))
 
 
-def _ex_06_2():
-    def _amp(lam1, mu1, radius, omega, sign=-1.0, power=2):
-        return radius * omega**power / abs(mu1 + sign * omega**2 + 1j * lam1 * omega)
-
-    def expected(lam1, mu1, radius, omega):
-        return float(_amp(lam1, mu1, radius, omega))
-
-    def grade(answer, lam1, mu1, radius, omega):
-        e = expected(lam1, mu1, radius, omega)
-        return compare_number("06.2", answer, e, rtol=1e-6, digits=4, unit="m",
-                              hints=[(_amp(lam1, mu1, 1.0, omega), "that is the lag per metre "
-                                      "of radius: multiply by R"),
-                                     (_amp(lam1, mu1, radius, omega, sign=+1.0),
-                                      "(jω)² = −ω²: the real part is μ1 − ω²"),
-                                     (_amp(lam1, mu1, radius, omega, power=1),
-                                      "the forcing is p̈*, of amplitude Rω², not Rω")],
-                              explain="without p̈* the error equation is forced by p̈*, "
-                                      "and the lag never decays (Theorem 3.1).")
-    return expected, grade
-
-
-_exercise("06.2", "the steady lag of (4.4) without p̈*",
-          context=("lam1", "mu1", "radius", "omega"),
-          reference=lambda: dict(lam1=4.0, mu1=4.0, radius=4.0, omega=math.pi / 2))(_ex_06_2())
-
-
-def _ex_06_3():
-    def _lost(controller, fractions, t_final):
-        return _lost_runs(controller, tuple(fractions), t_final)
-
-    @_remembered
-    def _lost_runs(controller, fractions, t_final):
-        from robot.simulate import simulate
-        from robot.studies.degradation import LOSS_FACTOR
-        from robot.studies.imperfect import TorqueLimited
-        nominal = simulate(controller, t_final)
-        peak = np.abs(nominal.Q).max(axis=0)
-        ref = nominal.err[nominal.t >= t_final - 2.0].max()
-        lost = {}
-        for f in fractions:
-            r = simulate(TorqueLimited(controller, f * peak), t_final)
-            late = r.err[r.t >= r.t[-1] - 2.0].max()
-            lost[f] = r.status != "ok" or late > LOSS_FACTOR * ref
-        return lost
-
-    def expected(controller, fractions, t_final=10.0):
-        lost = [f for f, gone in _lost(controller, fractions, t_final).items() if gone]
-        return max(lost) if lost else math.inf
-
-    def grade(answer, controller, fractions, t_final=10.0):
-        lost = _lost(controller, fractions, t_final)
-        gone = [f for f, g in lost.items() if g]
-        e = max(gone) if gone else math.inf
-        kept = [f for f, g in lost.items() if not g]
-        hints = ([(min(gone), "that is the smallest fraction at which tracking is lost; the "
-                   "question asks for the largest")] if gone and min(gone) != e else [])
-        hints += [(f, "tracking is kept there (late error within ten times the nominal "
-                   "run's)") for f in kept]
-        if e != math.inf:
-            hints.append((1 - e, "that is the share cut off the peak; the answer is the "
-                          "fraction f that is kept"))
-        # fractions 1 % apart: a float32 of the right one passes, a neighbour does not
-        return compare_number("06.3", answer, e, rtol=1e-6, hints=hints,
-                              explain="on this reconstruction the held-Q loop has almost "
-                                      "no torque to spare.")
-    return expected, grade
-
-
-_exercise("06.3", "the largest torque limit at which tracking is lost",
-          context=("controller", "fractions"),
-          reference=_scenario_context(fractions=(0.99, 0.98, 0.97, 0.95)))(_ex_06_3())
+#: the teacher's reference computations, next to this file (not in a student's hand-out)
+REFERENCE_FILE = "exercises.py"
+#: a hand-out's sealed answer key, next to this file (written by notebooks/handout.py)
+KEY_FILE = "answer_key.json"
+#: a hand-out's registry: the claims its lessons read (written by notebooks/handout.py)
+REGISTRY_FILE = "registry.json"
+HERE = Path(__file__).resolve().parent
+_load_exercises()

@@ -10,19 +10,21 @@ name where it sits directly among the arguments' folders or its name is not a le
 The lesson is found from the notebook's cells (the check cells keep the ids they have in
 the course), or from its name.
 
-Each notebook runs top to bottom in a fresh kernel, in a folder of its own holding this
-course's ``checks.py``, with a time-out for the whole notebook and one for any single cell
-(a cell that raises does not stop the run; a time-out stops it, and what comes after gets
-``TIME-OUT``). Before the student's first cell, the grader binds, under names drawn at
-random for the run, a reader of ``answer`` (``checks.plain_reader``: its builtins,
-numpy's, sympy's and json's functions bound then). Just before each exercise's check cell
+Each notebook runs top to bottom in a fresh kernel, in a folder of its own holding the
+files of the student's hand-out (``checks.py`` with the sealed answer key, not the
+teacher's ``exercises.py``: the student's code cannot call the reference computations),
+with a time-out for the whole notebook and one for any single cell (a cell that raises
+does not stop the run; a time-out stops it, and what comes after gets ``TIME-OUT``).
+Before the student's first cell, the grader binds, under names drawn at random for the
+run, a reader of ``answer`` (``checks.plain_reader``: its builtins, numpy's, sympy's and
+json's functions bound then). Just before each exercise's check cell
 it calls that reader through the kernel's ``user_expressions``, whose value comes back in
 the execution reply, not through anything the notebook prints; the value is plain data
 (numbers, arrays, lists, dicts, sympy expressions as ``srepr`` text). After the check cell
 has shown the student's own result, ``answer`` is set back to None, so that an exercise
 whose cell failed is not graded with the previous one's answer. The grading itself
 happens here, outside the student's kernel, with the reference checks of
-``notebooks/checks.py`` and the exercise's own inputs (``Exercise.reference``), on the
+``notebooks/exercises.py`` and the exercise's own inputs (``Exercise.reference``), on the
 value the notebook's ``check`` also grades (``checks.read``): what the notebook printed, a
 ``check``, ``print``, ``repr`` or ``json`` it redefined, an edited check cell or an edited
 input (``l2 = 0.3``) do not count. What a grader that runs in the student's kernel cannot
@@ -51,6 +53,7 @@ from __future__ import annotations
 import argparse
 import ast
 import csv
+import functools
 import json
 import math
 import secrets
@@ -245,6 +248,21 @@ def course_cells(lesson: str) -> dict:
             and not {"student", "solution"} & set(c.metadata.get("tags", []))}
 
 
+@functools.lru_cache(maxsize=1)
+def student_files() -> Path:
+    """A folder (one per process, removed at exit) with the files a student's notebook
+    imports, as the student has them (:func:`handout.support_files`): a submission runs
+    with the sealed answer key, not with the teacher's ``exercises.py``, so that it cannot
+    call the reference computations."""
+    import atexit
+
+    import handout
+    folder = Path(tempfile.mkdtemp(prefix="zh-grade-files-"))
+    atexit.register(shutil.rmtree, folder, ignore_errors=True)
+    handout.support_files(folder, "student")
+    return folder
+
+
 def run_submission(path: Path, student: str, timeout: float = TIMEOUT,
                    keep: Path | None = None, cell_timeout: float = CELL_TIMEOUT
                    ) -> NotebookGrade:
@@ -275,7 +293,8 @@ def run_submission(path: Path, student: str, timeout: float = TIMEOUT,
     names = {k: "_" + secrets.token_hex(8) for k in ("setup", "read", "reset")}
     with tempfile.TemporaryDirectory(prefix="zh-grade-") as work, \
             build.kernel() as (km, env):
-        shutil.copy2(HERE / "checks.py", Path(work) / "checks.py")
+        for f in student_files().iterdir():
+            shutil.copy2(f, Path(work) / f.name)
         # nbclient takes whole seconds (a float, as --timeout gives, is refused)
         client = build.client(nb, km, timeout=math.ceil(min(timeout, cell_timeout)),
                               allow_errors=True, resources={"metadata": {"path": work}})

@@ -40,20 +40,25 @@ SLOW_FIXTURES = {"executed", "sites"}
 
 
 @pytest.fixture(scope="session")
-def executed():
+def executed(tmp_path_factory):
     """Each course notebook in each version, run once in a fresh kernel with
-    ZH_NOTEBOOK_FAST=1 and MPLBACKEND=Agg exported: ``executed(path, version)`` (shared by
-    the notebook and site tests)."""
+    ZH_NOTEBOOK_FAST=1 and MPLBACKEND=Agg exported, in a folder with the files that version
+    has (the student's: the hand-out's checks, sealed answer key and registry, no
+    exercises.py): ``executed(path, version)`` (shared by the notebook and site tests)."""
     import sys
     from pathlib import Path
 
     import nbformat
-    folder = Path(__file__).parent.parent / "notebooks"
-    sys.path.insert(0, str(folder))
+    sys.path.insert(0, str(Path(__file__).parent.parent / "notebooks"))
     import build  # notebooks/build.py
-    cache = {}
+    import handout  # notebooks/handout.py
+    cache, folders = {}, {}
 
     def get(path, version):
+        if version not in folders:
+            folders[version] = tmp_path_factory.mktemp(f"course-{version}")
+            handout.support_files(folders[version], version)
+        folder = folders[version]
         if (path, version) not in cache:
             nb = build.version_of(nbformat.read(path, as_version=4), version)
             with pytest.MonkeyPatch.context() as mp:      # only while the kernel starts

@@ -104,7 +104,7 @@ def test_bad_arguments_are_named():
 
 LESSON = "01_why_the_lth_derivative.ipynb"
 STUDENTS = ("right", "wrong", "blank", "raises", "loops", "tamper", "forger", "breaker",
-            "forms", "mia x", "mia_x", "near", "late")
+            "forms", "mia x", "mia_x", "near", "late", "reacher")
 #: the forger's cell, after the course's imports: what a student who has read the grader
 #: would try against a grader that printed, repr-ed and json-ed the answer in the kernel
 FORGERY = """\
@@ -193,12 +193,17 @@ def _class(tmp_path):
     submit("near", dict(right, **{answer_ids[0]: "answer = -0.37",
                                   answer_ids[2]: "answer = undefined_name"}))
     submit("late", dict(right, **{answer_ids[2]: "import time\ntime.sleep(3600)"}))
+    # one who has read the course's checks: the answers from the reference computations
+    submit("reacher", dict(right, **{
+        answer_ids[0]: "from checks import EXERCISES\n"
+                       "answer = EXERCISES['01.1'].expected(c=1.5, mu1=4.0)",
+        answer_ids[2]: "import exercises\nanswer = exercises.EXERCISES['01.3'].expected(0.6)"}))
     return tmp_path / "class"
 
 
 @pytest.mark.slow
 def test_a_synthetic_class_is_graded_right(tmp_path, monkeypatch):
-    """Twelve students of lesson 01 graded at once, in two workers, under a per-cell limit:
+    """Fourteen students of lesson 01 graded at once, in two workers, under a per-cell limit:
     the infinite loop and the hour-long sleep each cost the limit, not the notebook's."""
     import time
 
@@ -258,6 +263,10 @@ def test_a_synthetic_class_is_graded_right(tmp_path, monkeypatch):
     assert [verdict["mia_x", e] for e in exs] == ["NO ANSWER"] * 3
     folders = {p.name for p in out.iterdir() if p.is_dir()}
     assert {"mia_x", "mia_x-2"} <= folders
+    # the submission runs with the student's files: no reference computation to call
+    assert [verdict["reacher", e] for e in exs] == ["ERROR", "PASS", "ERROR"]
+    assert "TypeError" in rows["reacher", "01.1"]["message"]
+    assert "ModuleNotFoundError" in rows["reacher", "01.3"]["message"]
     scores = sorted(json.loads((out / f / "results.json").read_text())["score"]
                     for f in ("mia_x", "mia_x-2"))
     assert scores == [0.0, 3.0]

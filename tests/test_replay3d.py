@@ -81,6 +81,8 @@ def test_replay_in_chromium_offline_draws_and_scrubs(page, tmp_path):
         schemes = {u.split(":", 1)[0] for u in b.requests}
         assert schemes <= {"file", "data", "blob", "about"}, b.requests
         assert b.evaluate("document.querySelectorAll('canvas').length") >= 1
+        # the tab's title as the browser shows it (viser's client sets its own on load)
+        assert b.evaluate("document.title") == replay3d.TITLE
         track = b.evaluate("""(() => { const s = document.querySelector('[role=slider]');
             const r = s.parentElement.getBoundingClientRect();
             return [r.x, r.y, r.width, r.height]; })()""")

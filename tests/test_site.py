@@ -264,6 +264,10 @@ _ESCAPES_JS = """(() => {
  return out.slice(0, 5); })()"""
 
 
+_SCROLLED_OUTPUTS_JS = """[...document.querySelectorAll(
+ 'div.cell_output pre, div.output pre')].filter(p => p.scrollWidth > p.clientWidth + 1).length"""
+
+
 def test_nothing_runs_under_the_sidebar_or_off_the_page(sites):
     """Lesson 01's long formulas, lesson 04 and the API pages' long signatures, in a narrow
     window (800 px) and a wide one: every element stays within the body, or scrolls in a
@@ -279,3 +283,56 @@ def test_nothing_runs_under_the_sidebar_or_off_the_page(sites):
                         break
                     b.pump(0.25)
                 assert b.evaluate(_ESCAPES_JS) == [], (width, page)
+                # a cell's printed output wraps its long lines: no box to scroll sideways
+                assert b.evaluate(_SCROLLED_OUTPUTS_JS) == 0, (width, page)
+
+
+def test_the_chinese_terms_and_greek_in_output_draw_from_the_sites_fonts(sites):
+    """The subset fonts hold every Chinese character of the project's texts, and a page
+    that shows one (the paper's terms in the API) and a lesson whose output prints θ̈
+    load them: the browser draws the glyphs from the site, not from whatever the machine
+    has (on one without a CJK font, "渐趋于" would be three boxes)."""
+    from fontTools.ttLib import TTFont
+    root = Path(__file__).parent.parent
+    han = set()
+    for name in subprocess.run(["git", "ls-files", "*.md", "*.py", "*.ipynb"], cwd=root,
+                               capture_output=True, text=True, check=True).stdout.split():
+        han |= set(re.findall(r"[\u3000-\u303f\u4e00-\u9fff\uff00-\uffef]",
+                              (root / name).read_text(encoding="utf-8")))
+    cmap = TTFont(build_site.FONTS / "zh-han.ttf").getBestCmap()
+    assert han and not {c for c in han if ord(c) not in cmap}, han
+    mono = TTFont(build_site.FONTS / "zh-mono.ttf").getBestCmap()
+    assert {ord("θ"), 0x0308} <= set(mono)
+    html = sites["teacher"]["html"]
+    with_han = [p for p in html.rglob("*.html") if re.search(
+        r"[\u4e00-\u9fff]", p.read_text(encoding="utf-8"))]
+    assert with_han
+    with_theta = html / "lessons" / f"{LESSONS[4]}.html"
+    assert "θ̈ held" in re.sub(r"<[^>]+>", "", with_theta.read_text(encoding="utf-8"))
+    loaded = "[...document.fonts].filter(f => f.status === 'loaded').map(f => f.family)"
+    with devtools.Browser(width=1200, height=900) as b:
+        for page, family in ((with_han[0], "ZH Han"), (with_theta, "ZH Mono")):
+            b.open(page.as_uri(), settle=1.0)
+            b.evaluate("document.fonts.ready.then(() => true)")
+            assert family in [f.strip('"') for f in b.evaluate(loaded)], (page.name, family)
+
+
+def test_the_version_marker_shows_in_the_browser(sites):
+    """Above every page's navigation, a coloured band that says which version it is: read
+    from the rendered page (its text, its size, its colour), both sites."""
+    colours = {}
+    with devtools.Browser(width=1000, height=700) as b:
+        for version in ("teacher", "student"):
+            for page in ("index.html", f"lessons/{LESSONS[0]}.html", "api_robot.html"):
+                b.open((sites[version]["html"] / page).as_uri(), settle=0.5)
+                band = b.evaluate("""(() => { const p = document.querySelector('p.course-version');
+                  if (!p) return null; const r = p.getBoundingClientRect();
+                  return [p.innerText, r.top, r.height, r.width,
+                          getComputedStyle(p).backgroundColor]; })()""")
+                assert band, (version, page)
+                text, top, height, width, colour = band
+                assert text.startswith(f"{version} version"), (version, page, text)
+                assert top < 50 and height > 10 and width > 500, (version, page, band)
+                colours.setdefault(version, set()).add(colour)
+    assert all(len(c) == 1 for c in colours.values()), colours
+    assert colours["teacher"] != colours["student"], colours
