@@ -2,12 +2,13 @@
 
 Sign convention as in (4.5): e = p* − p.
 
-The class here is the paper's law and nothing else. A change of the law (the remedies and
+The class here is the paper's law and nothing else: it computes, at a state, the arrays
+the two laws of :mod:`robot.law` take, and calls them. A change of the law (the remedies and
 alternatives of :mod:`robot.studies`) is a subclass that replaces one of the hooks
 :meth:`~VelocityAccelerationController.reference`,
 :meth:`~VelocityAccelerationController.commanded_acceleration`,
-:meth:`~VelocityAccelerationController.in_dead_zone`,
-:meth:`~VelocityAccelerationController.dead_zone_rates` or
+:meth:`~VelocityAccelerationController.dead_zone_level`,
+:attr:`~VelocityAccelerationController.dead_zone_rate` or
 :meth:`~VelocityAccelerationController.sampled`; a change of what the law sees or what
 its output does (a sensor, a delay, a saturation) is a
 :class:`~robot.sampling.ControllerWrapper`.
@@ -24,7 +25,7 @@ import numpy as np
 from theory.hurwitz import check_hurwitz
 
 from .backends import Dynamics, make_dynamics
-from .kinematics import least_norm
+from .law import MIN_GAIN, GripperSingularity, direction_drift, gripper_law, position_law
 from .model import ArmModel
 from .paper import D_S, HOLDS, LAM1, LAM2, MU1
 from .sampling import ControllerWrapper, SampledLaw
@@ -36,9 +37,6 @@ __all__ = ["ControllerSingularity", "VelocityAccelerationController", "ControlOu
 #: the modes of the dead-zone rule in continuous time (:meth:`VelocityAccelerationController.
 #: continuous_gripper_rates`)
 CONTINUOUS_MODES = ("active", "sliding", "dead")
-#: ‖(∂n/∂φ)ᵀ n*‖ below which (4.9) is declared singular (n* = ±n with the law active, or a
-#: gimbal configuration of the gripper)
-MIN_GAIN = 1e-9
 #: cond J is read from the eigenvalues of JJᵀ up to this value, the SVD of J above it: the
 #: eigenvalue route costs half the SVD, and its relative error, about ε·cond², stays below
 #: 1e-12 there (measured on random 3×6 Jacobians, tests/test_robot_controller.py)
@@ -222,12 +220,8 @@ class VelocityAccelerationController:
             and θ.
         """
         f, J, cond = self.task_jacobian(t, theta, dtheta, frames)
-        ps, dps, ddps = self.reference(t, period)
-        h = self._dynamics.h1(theta, dtheta, f)
-        # (4.4): θ̈ = J⁺(p̈* + λ1(ṗ* − Jθ̇) + μ1(p* − p) − h1), so that (4.5) holds,
-        # (p̈* − p̈) + λ1(ṗ* − ṗ) + μ1(p* − p) = 0 (docs/errata.md, errata 3 and 4)
-        r = ddps + self.lam1 * (dps - J @ dtheta) + self.mu1 * (ps - f.p) - h
-        dd = least_norm(J, r)
+        h1 = self._dynamics.h1(theta, dtheta, f)
+        dd = position_law(J, h1, f.p, dtheta, *self.reference(t, period), self.lam1, self.mu1)
         return dd, J, f, cond
 
     def torques(self, t, theta, dtheta, period=None, frames=None):
@@ -328,47 +322,39 @@ class VelocityAccelerationController:
         """
         ns, dns, n, dn_dth, dn_dphi, D = self.orientation_terms(t, theta, dtheta, phi, J, frames,
                                                                 n_star)
-        drift = -float(n @ dns) - float(ns @ (dn_dth @ dtheta))
-        return D, drift, dn_dphi.T @ ns
+        return D, direction_drift(n, ns, dns, dn_dth, dtheta), dn_dphi.T @ ns
 
-    def in_dead_zone(self, D, was_active):
-        """The dead zone of (4.9): D < D_s (a hook: the hysteresis of the studies uses the
-        previous sample's mode ``was_active``).
+    def dead_zone_level(self, was_active):
+        """The D below which (4.9) keeps φ̇ in its dead zone: D_s (a hook: the hysteresis of
+        the studies raises it while the previous sample, ``was_active``, was in the zone).
 
         Parameters
         ----------
-        D : float
-            ½‖n* − n‖² now.
         was_active : bool
             Whether the orientation law set φ̇ at the previous sample.
 
         Returns
         -------
-        bool
+        float
         """
-        return D < self.D_s
+        return self.D_s
 
-    def dead_zone_rates(self, t, b, drift, D, phi):
-        """φ̇ inside the dead zone: 0, the paper's (a hook of the studies).
+    @property
+    def dead_zone_rate(self):
+        """The Ḋ that φ̇ asks for inside the dead zone: None, the paper's φ̇ = 0 (a remedy of
+        the studies asks Ḋ = 0)."""
+        return None
 
-        Parameters
-        ----------
-        t : float
-            The time (s).
-        b : array (3,)
-            (∂n/∂φ)ᵀ n*.
-        drift : float
-            Ḋ₀, the rate of D with φ̇ = 0.
-        D : float
-            D now.
-        phi : array (3,)
-            Gripper angles φ.
-
-        Returns
-        -------
-        ndarray (3,)
-        """
-        return np.zeros(self.model.gripper_dof)
+    def _gripper_law(self, t, phi, terms, D_s, **rule):
+        """:func:`robot.law.gripper_law` on ``terms`` = (n, n*, ṅ*, ∂n/∂θ, ∂n/∂φ, θ̇, D), its
+        singularity told with the time and φ."""
+        try:
+            return gripper_law(*terms, self.lam2, D_s, **rule)
+        except GripperSingularity as exc:
+            what = "n* = −n" if exc.D > 1.9 else "a gimbal configuration of the gripper"
+            raise ControllerSingularity(
+                f"(4.9) is singular at t = {t:.4f} s: ‖(∂n/∂φ)ᵀ n*‖ = {exc.gain:.3g} "
+                f"({what}), D = {exc.D:.4g}, φ = {np.round(phi, 4).tolist()}") from None
 
     def gripper_rates(self, t, theta, dtheta, phi, J=None, frames=None, n_star=None,
                       was_active=True):
@@ -396,11 +382,12 @@ class VelocityAccelerationController:
             \\Big(\\lambda_2 D - n^{*T}\\frac{\\partial n}{\\partial\\theta}\\dot\\theta
             - n^T \\dot n^*\\Big), \\quad D \\ge D_s; \\qquad \\dot\\varphi = 0, \\quad D < D_s.
         """
-        D, drift, b = self.drift_and_gain(t, theta, dtheta, phi, J, frames, n_star)
-        if self.in_dead_zone(D, was_active):
-            return self.dead_zone_rates(t, b, drift, D, phi), D, False
-        # (4.9): φ̇ = b (λ2 D − n*ᵀ(∂n/∂θ)θ̇ − nᵀṅ*) / ‖b‖², b = (∂n/∂φ)ᵀ n*, so Ḋ = −λ2 D
-        return self.least_norm_rate(t, b, self.lam2 * D + drift, D, phi), D, True
+        ns, dns, n, dn_dth, dn_dphi, D = self.orientation_terms(t, theta, dtheta, phi, J, frames,
+                                                                n_star)
+        dphi, active = self._gripper_law(t, phi, (n, ns, dns, dn_dth, dn_dphi, dtheta, D),
+                                         self.dead_zone_level(was_active),
+                                         inside=self.dead_zone_rate)
+        return dphi, D, active
 
     def continuous_gripper_rates(self, t, theta, dtheta, phi, mode, J=None, frames=None):
         """φ̇ of (4.9) and its dead zone read in continuous time, where the rule slides on
@@ -424,42 +411,15 @@ class VelocityAccelerationController:
         """
         if mode not in CONTINUOUS_MODES:
             raise ValueError(f"mode must be one of {CONTINUOUS_MODES}, got {mode!r}")
-        D, drift, b = self.drift_and_gain(t, theta, dtheta, phi, J, frames)
+        ns, dns, n, dn_dth, dn_dphi, D = self.orientation_terms(t, theta, dtheta, phi, J, frames)
+        drift = direction_drift(n, ns, dns, dn_dth, dtheta)
         if mode == "dead":
             return np.zeros(self.model.gripper_dof), D, drift
-        wanted = -self.lam2 * (D if mode == "active" else D - self.D_s)
-        return self.least_norm_rate(t, b, drift - wanted, D, phi), D, drift
-
-    def least_norm_rate(self, t, b, rate, D, phi):
-        """The least-norm φ̇ with bᵀφ̇ = ``rate``; stops where b vanishes (n* = −n, or a
-        gimbal configuration of the gripper) instead of dividing by zero.
-
-        Parameters
-        ----------
-        t : float
-            The time (s).
-        b : array (3,)
-            (∂n/∂φ)ᵀ n*.
-        rate : float
-            The wanted bᵀφ̇.
-        D : float
-            D at t (in the message).
-        phi : array (3,)
-            Gripper angles φ.
-
-        Returns
-        -------
-        ndarray (3,)
-            φ̇ = b · rate / ‖b‖²; :class:`ControllerSingularity` where ‖b‖ falls
-            below :data:`MIN_GAIN`.
-        """
-        nb = float(b @ b)
-        if not nb > MIN_GAIN**2:
-            what = "n* = −n" if D > 1.9 else "a gimbal configuration of the gripper"
-            raise ControllerSingularity(
-                f"(4.9) is singular at t = {t:.4f} s: ‖(∂n/∂φ)ᵀ n*‖ = {np.sqrt(nb):.3g} "
-                f"({what}), D = {D:.4g}, φ = {np.round(phi, 4).tolist()}")
-        return b * (rate / nb)
+        # (4.9) with no dead zone of its own: the mode decides; sliding holds D at D_s
+        wanted = None if mode == "active" else -self.lam2 * (D - self.D_s)
+        dphi, _ = self._gripper_law(t, phi, (n, ns, dns, dn_dth, dn_dphi, dtheta, D), 0.0,
+                                    wanted=wanted)
+        return dphi, D, drift
 
     # --- one sample ----------------------------------------------------------------------
 
@@ -509,7 +469,7 @@ class VelocityAccelerationController:
 
 
 #: the methods of the paper's own rule that a run in continuous time relies on
-_PAPERS_RULES = ("reference", "commanded_acceleration", "in_dead_zone", "dead_zone_rates",
+_PAPERS_RULES = ("reference", "commanded_acceleration", "dead_zone_level", "dead_zone_rate",
                  "gripper_rates", "sampled", "__call__")
 
 

@@ -59,7 +59,7 @@ def _outputs(controller, t, x):
 
 
 def _refuse_memory(controller, what):
-    replaced = [m for m in papers_rules(controller) if m in ("in_dead_zone", "sampled")]
+    replaced = [m for m in papers_rules(controller) if m in ("dead_zone_level", "sampled")]
     if replaced:
         raise ValueError(f"{what}: the controller's class replaces {replaced}, a rule that "
                          f"carries the law's state from one sample to the next (hysteresis, "

@@ -238,8 +238,8 @@ def printed_alpha(D_s):
 
 def dead_zone_angle(controller, tol=1e-12):
     """The largest angle between n and n* that the controller's dead zone leaves alone,
-    found by bisection on the law itself (its ``in_dead_zone`` at D = ½‖n* − n‖² of unit
-    vectors at that angle): what the bound should be.
+    found by bisection on the law itself (whether its (4.9) sets φ̇ at D = ½‖n* − n‖² of
+    unit vectors at that angle, with its ``dead_zone_level``): what the bound should be.
 
     Parameters
     ----------
@@ -253,7 +253,7 @@ def dead_zone_angle(controller, tol=1e-12):
     """
     def inside(psi):
         n_star, n = np.array([1.0, 0.0, 0.0]), np.array([np.cos(psi), np.sin(psi), 0.0])
-        return controller.in_dead_zone(0.5 * float((n_star - n) @ (n_star - n)), True)
+        return 0.5 * float((n_star - n) @ (n_star - n)) < controller.dead_zone_level(True)
     lo, hi = 0.0, np.pi
     while hi - lo > tol:
         mid = 0.5 * (lo + hi)

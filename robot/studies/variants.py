@@ -10,9 +10,9 @@ VelocityAccelerationController` with its defaults. Each variant replaces one hoo
 :class:`MidFeedforward`    p̈* of (4.4) taken at t_k + T/2 (``reference``)
 :class:`MidGripper`        (4.9) from the state the law's model predicts at t_k + T/2
                            (``__call__``)
-:class:`Hysteresis`        the dead zone left only when D ≥ D_on > D_s (``in_dead_zone``)
+:class:`Hysteresis`        the dead zone left only when D ≥ D_on > D_s (``dead_zone_level``)
 :class:`DriftDeadZone`     inside the dead zone φ̇ cancels the drift, Ḋ = 0
-                           (``dead_zone_rates``)
+                           (``dead_zone_rate``)
 :class:`PrintedStart`      φ̇(0) = 0, as Section 5 prints the initial state (``sampled``)
 :class:`GraspRadius`       n* frozen once p is within r of p* (``sampled``)
 =========================  ============================================================
@@ -128,8 +128,8 @@ class Hysteresis(VelocityAccelerationController):
         if not self.D_on > self.D_s:
             raise ValueError(f"D_on must be None or > D_s = {self.D_s}, got {self.D_on!r}")
 
-    def in_dead_zone(self, D, was_active):
-        return super().in_dead_zone(D, was_active) or (not was_active and D < self.D_on)
+    def dead_zone_level(self, was_active):
+        return self.D_s if was_active else self.D_on
 
 
 @dataclass(frozen=True)
@@ -137,8 +137,9 @@ class DriftDeadZone(VelocityAccelerationController):
     """Inside the dead zone, the least-norm φ̇ that cancels the drift, bᵀφ̇ = Ḋ₀ (so Ḋ = 0
     there; λ2 D is dropped, which is what the dead zone is for)."""
 
-    def dead_zone_rates(self, t, b, drift, D, phi):
-        return self.least_norm_rate(t, b, drift, D, phi)
+    @property
+    def dead_zone_rate(self):
+        return 0.0
 
 
 @dataclass(frozen=True)
