@@ -138,6 +138,8 @@ def loop_table(m, with_pinocchio, repeats=7):
         runs[name] = (lambda c=c: simulate(c, 10.0))
         if name == "llvm":
             runs["llvm_python"] = (lambda c=c: simulate(c, 10.0, settings=python_stepped))
+            runs["llvm_reference_law"] = (lambda c=c: _with_env(
+                lambda: simulate(c, 10.0), ZH_LAW="reference"))
     if with_pinocchio:
         sys.path.insert(0, str(Path(__file__).parent))
         from plain_pinocchio import plain_loop
@@ -157,6 +159,7 @@ def loop_table(m, with_pinocchio, repeats=7):
               "generated": "the package, generated pure-Python code",
               "llvm": "the package, LLVM (the default backend)",
               "llvm_python": "the package, LLVM, SciPy's DOP853",
+              "llvm_reference_law": "the package, LLVM, the law through numpy",
               "pinocchio": "the package's loop on its Pinocchio backend"}
     print(f"\npaper scenario, 10 s, Q held, T = 0.05 s ({repeats} interleaved rounds):\n"
           f"  {'implementation':46s} {'median [s]':>10s} {'spread [s]':>15s} "
@@ -183,6 +186,21 @@ def loop_table(m, with_pinocchio, repeats=7):
             total = parts.pop("total")
             print(f"  where the {name} run's {total:.3f} s go: " + ", ".join(
                 f"{what} {sec:.3f} s ({sec / total:.0%})" for what, sec in parts.items()))
+
+
+def _with_env(fn, **env):
+    """``fn()`` with the environment's ``env`` set, then restored."""
+    import os
+    saved = {k: os.environ.get(k) for k in env}
+    os.environ.update(env)
+    try:
+        return fn()
+    finally:
+        for name, value in saved.items():
+            if value is None:
+                os.environ.pop(name, None)
+            else:
+                os.environ[name] = value
 
 
 def split_run(controller, t_final=10.0):

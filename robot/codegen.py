@@ -534,10 +534,27 @@ def _exec_source(source, label, name):
     return namespace[name]
 
 
-def _symengine_outputs(N, prog, outs, angles=None):
-    """(symengine, q, dq, outputs): the program's outputs as symengine expressions of the
-    ``angles`` q (default N: θ; more for the gripper's φ after θ) and dq, shared
-    subexpressions kept shared."""
+def symengine_outputs(N, prog, outs, angles=None):
+    """The outputs of a program of :func:`derive_kinematics` or :func:`derive_dynamics` as
+    symengine expressions, shared subexpressions kept shared.
+
+    Parameters
+    ----------
+    N : int
+        The arm's joints.
+    prog : _Program
+        The straight-line program.
+    outs : list
+        Its outputs (sympy expressions of the program's names).
+    angles : int, optional
+        How many angles q the sines and cosines are of (default N: θ; N + m with the
+        gripper's φ after θ).
+
+    Returns
+    -------
+    tuple
+        ``(symengine, q, dq, outputs)``.
+    """
     try:
         import symengine as se
     except ImportError as exc:
@@ -644,7 +661,7 @@ def _cached(cache, model, backend, build):
     first use; the compiler checked against :data:`COMPILERS`."""
     if backend not in COMPILERS:
         raise ValueError(f"compiler must be one of {COMPILERS}, got {backend!r}")
-    key = (_fingerprint(model), backend)
+    key = (model_fingerprint(model), backend)
     if key not in cache:
         cache[key] = build(time.perf_counter())
     return cache[key]
@@ -654,7 +671,7 @@ def _llvm_outputs(N, prog, outs, phi=0, inputs=None):
     """``f(theta, dtheta) -> outputs`` of a program compiled by symengine's LLVM backend;
     ``f(theta, dtheta, phi)`` with ``phi`` gripper angles after θ (angles N … N + phi − 1),
     or ``f(theta, dtheta, Q)`` with ``inputs`` naming plain inputs (``"Q0:6"``)."""
-    se, q, dq, exprs = _symengine_outputs(N, prog, outs, N + phi)
+    se, q, dq, exprs = symengine_outputs(N, prog, outs, N + phi)
     x = list(q[N:]) if inputs is None else list(se.symbols(inputs))
     f = se.Lambdify(list(q[:N]) + list(dq) + x, exprs, backend="llvm", cse=True,
                     opt_level=2)
@@ -773,7 +790,7 @@ class CompiledDynamics:
         return np.linalg.solve(np.asarray(A), Q - np.asarray(B))
 
 
-def _fingerprint(model: ArmModel):
+def model_fingerprint(model: ArmModel):
     """The numbers the generated code folds in (the gripper's too: the kinematics hold n)."""
     parts = [model.tool_xyz, model.gravity, model.pointing_axis]
     for jt, link in zip(model.joints, model.links):
@@ -791,7 +808,7 @@ def _llvm_function(model: ArmModel, derived):
     """The program of :func:`derive_dynamics` compiled by symengine's LLVM backend."""
     prog, _, _, _, A, B = derived
     N = model.dof
-    se, q, dq, outs = _symengine_outputs(
+    se, q, dq, outs = symengine_outputs(
         N, prog, [A[i][j] for i in range(N) for j in range(N)] + list(B))
     f = se.Lambdify(list(q) + list(dq), outs, backend="llvm", cse=True, opt_level=2)
     # θ̈ = A⁻¹(Q − B) by an unrolled LDLᵀ solve (A is symmetric positive definite), so a

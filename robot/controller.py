@@ -17,6 +17,7 @@ its output does (a sensor, a delay, a saturation) is a
 from __future__ import annotations
 
 import math
+import os
 from dataclasses import dataclass
 from typing import ClassVar
 
@@ -32,7 +33,8 @@ from .sampling import ControllerWrapper, SampledLaw
 from .targets import PAPER_CIRCLE
 
 __all__ = ["ControllerSingularity", "VelocityAccelerationController", "ControlOutput",
-           "MIN_GAIN", "CONTINUOUS_MODES", "papers_rules", "conditioning", "COND_BY_EIGENVALUES"]
+           "MIN_GAIN", "CONTINUOUS_MODES", "papers_rules", "conditioning", "COND_BY_EIGENVALUES",
+           "CompiledSampledLaw", "compiles_its_law", "law_choice", "LAWS"]
 
 #: the modes of the dead-zone rule in continuous time (:meth:`VelocityAccelerationController.
 #: continuous_gripper_rates`)
@@ -43,19 +45,21 @@ CONTINUOUS_MODES = ("active", "sliding", "dead")
 COND_BY_EIGENVALUES = 20.0
 
 
-def conditioning(J) -> float:
+def conditioning(J, JJt=None) -> float:
     """cond J = σ_max/σ_min, from the eigenvalues λ of JJᵀ (cond J = √(λ_max/λ_min)) while
     that is below :data:`COND_BY_EIGENVALUES`, else from the SVD (as ``np.linalg.cond``).
 
     Parameters
     ----------
     J : array (3, N)
+    JJt : array (3, 3), optional
+        JJᵀ, if already at hand.
 
     Returns
     -------
     float
     """
-    lam = np.linalg.eigvalsh(J @ J.T)
+    lam = np.linalg.eigvalsh(J @ J.T if JJt is None else JJt)
     if lam[0] > 0 and lam[-1] < COND_BY_EIGENVALUES**2 * lam[0]:
         return math.sqrt(lam[-1] / lam[0])
     return float(np.linalg.cond(J))
@@ -171,12 +175,14 @@ class VelocityAccelerationController:
         """
         f = frames or self._dynamics.frames(theta, dtheta)
         J = self._dynamics.jacobian(theta, f)
-        cond = conditioning(J)
+        return f, J, self._checked_cond(t, theta, conditioning(J))
+
+    def _checked_cond(self, t, theta, cond):
         if not cond < self.max_cond:
             raise ControllerSingularity(
                 f"J is singular at t = {t:.4f} s (cond J = {cond:.3g} > {self.max_cond:.3g}), "
                 f"θ = {np.round(theta, 4).tolist()}")
-        return f, J, cond
+        return cond
 
     def reference(self, t, period=None):
         """What (4.4) tracks at ``t``: p*, ṗ*, p̈* of the target (a hook: the remedies of
@@ -291,9 +297,7 @@ class VelocityAccelerationController:
             ps, dps, _ = self.target.jet(t)
             d = ps - f.p
             dist = np.linalg.norm(d)
-            if not dist > 1e-12:
-                raise ControllerSingularity(
-                    f"p = p* at t = {t:.4f} s: the direction n* is undefined")
+            self._check_distance(t, dist)
             ns = d / dist
             dd = dps - J @ dtheta
             dns = dd / dist - (d @ dd) / dist**3 * d
@@ -305,6 +309,11 @@ class VelocityAccelerationController:
         n, dn_dth, dn_dphi = self._dynamics.pointing(theta, phi, f)
         D = 0.5 * float((ns - n) @ (ns - n))
         return ns, dns, n, dn_dth, dn_dphi, D
+
+    @staticmethod
+    def _check_distance(t, dist):
+        if not dist > 1e-12:
+            raise ControllerSingularity(f"p = p* at t = {t:.4f} s: the direction n* is undefined")
 
     def drift_and_gain(self, t, theta, dtheta, phi, J=None, frames=None, n_star=None):
         """D, its rate with φ̇ = 0, Ḋ₀ = −nᵀṅ* − n*ᵀ(∂n/∂θ)θ̇, and b = (∂n/∂φ)ᵀ n*, so that
@@ -351,10 +360,14 @@ class VelocityAccelerationController:
         try:
             return gripper_law(*terms, self.lam2, D_s, **rule)
         except GripperSingularity as exc:
-            what = "n* = −n" if exc.D > 1.9 else "a gimbal configuration of the gripper"
-            raise ControllerSingularity(
-                f"(4.9) is singular at t = {t:.4f} s: ‖(∂n/∂φ)ᵀ n*‖ = {exc.gain:.3g} "
-                f"({what}), D = {exc.D:.4g}, φ = {np.round(phi, 4).tolist()}") from None
+            raise self._gripper_singularity(t, phi, exc.gain, exc.D) from None
+
+    @staticmethod
+    def _gripper_singularity(t, phi, gain, D):
+        what = "n* = −n" if D > 1.9 else "a gimbal configuration of the gripper"
+        return ControllerSingularity(
+            f"(4.9) is singular at t = {t:.4f} s: ‖(∂n/∂φ)ᵀ n*‖ = {gain:.3g} ({what}), "
+            f"D = {D:.4g}, φ = {np.round(phi, 4).tolist()}")
 
     def gripper_rates(self, t, theta, dtheta, phi, J=None, frames=None, n_star=None,
                       was_active=True):
@@ -454,7 +467,9 @@ class VelocityAccelerationController:
 
     def sampled(self, period) -> "SampledLaw":
         """The law as the sampled loop of :func:`robot.simulate.simulate` calls it, once per
-        sample, for one run of sampling period ``period``.
+        sample, for one run of sampling period ``period``: the paper's law on the LLVM
+        backend as one compiled call per sample (:mod:`robot.compiled_law`, unless
+        ``ZH_LAW=reference``), else through :meth:`__call__`.
 
         Parameters
         ----------
@@ -465,7 +480,74 @@ class VelocityAccelerationController:
         -------
         SampledLaw
         """
+        if compiles_its_law(self):
+            return CompiledSampledLaw(self, period)
         return SampledLaw(self, period)
+
+
+#: the law's implementations in a sampled run: "compiled" (:mod:`robot.compiled_law`, where
+#: the controller is the paper's on the LLVM backend) or "reference" (numpy, robot.law);
+#: ``ZH_LAW`` chooses, "compiled" by default
+LAWS = ("compiled", "reference")
+
+
+def law_choice() -> str:
+    """The environment's ``ZH_LAW``, else "compiled"; checked against :data:`LAWS`.
+
+    Returns
+    -------
+    str
+    """
+    law = os.environ.get("ZH_LAW") or LAWS[0]
+    if law not in LAWS:
+        raise ValueError(f"ZH_LAW must be one of {LAWS}, got {law!r}")
+    return law
+
+
+def compiles_its_law(controller) -> bool:
+    """Whether a sampled run of ``controller`` computes the law by one compiled call: the
+    paper's rule (no hook replaced, :func:`papers_rules`) on the LLVM backend, and
+    ``ZH_LAW`` not "reference".
+
+    Parameters
+    ----------
+    controller : VelocityAccelerationController
+
+    Returns
+    -------
+    bool
+    """
+    from .backends import GeneratedDynamics
+    dyn = controller.dynamics
+    return (law_choice() == "compiled" and isinstance(dyn, GeneratedDynamics)
+            and dyn.name == "llvm" and papers_rules(controller) == ())
+
+
+class CompiledSampledLaw(SampledLaw):
+    """:class:`SampledLaw` of the paper's controller with (4.4) and (4.9) computed by one
+    compiled call (:func:`robot.compiled_law.compiled_law`); the singularity tests, cond J
+    and the dead zone's test stay here, in the order and with the messages of the
+    reference."""
+
+    def __init__(self, controller, period):
+        from .compiled_law import compiled_law
+        super().__init__(controller, period)
+        self.code = compiled_law(controller.dynamics.model)
+        self.gains = np.array([controller.lam1, controller.mu1, controller.lam2])
+
+    def __call__(self, k, t, theta, dtheta, phi):
+        c = self.controller
+        jet = c.target.jet(t)
+        Q, dd, J, p, JJt, dphi, D, gain2, dist2 = self.code(theta, phi, dtheta, jet, self.gains)
+        cond = c._checked_cond(t, theta, conditioning(J, JJt))
+        c._check_distance(t, math.sqrt(dist2))
+        active = not D < c.dead_zone_level(self.was_active)
+        if not active:
+            dphi = np.zeros(c.model.gripper_dof)
+        elif not gain2 > MIN_GAIN**2:
+            raise c._gripper_singularity(t, phi, math.sqrt(max(gain2, 0.0)), D)
+        self.was_active = active
+        return ControlOutput(Q, dd, dphi, float(D), active, cond, J, p, jet[0])
 
 
 #: the methods of the paper's own rule that a run in continuous time relies on

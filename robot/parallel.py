@@ -163,8 +163,9 @@ def _call(blob: bytes) -> bytes:
 def code_fingerprint(root: Path = ROOT, packages=PACKAGES) -> str:
     """sha256 of every source file of ``packages``, the URDFs they ship, the versions
     of Python and of :data:`DEPENDENCIES` (absent ones count as absent), the default
-    backend (:func:`robot.backends.default_backend`) and the default integrator of a
-    held-Q period (:func:`robot.simulate.period_settings`, ``ZH_INTEGRATOR``).
+    backend (:func:`robot.backends.default_backend`), the default integrator of a
+    held-Q period (:func:`robot.simulate.period_settings`, ``ZH_INTEGRATOR``) and the law's
+    implementation (:func:`robot.controller.law_choice`, ``ZH_LAW``).
 
     Parameters
     ----------
@@ -190,6 +191,8 @@ def code_fingerprint(root: Path = ROOT, packages=PACKAGES) -> str:
     from .paper import PERIOD
     from .simulate import period_settings       # what settings=None integrates with
     h.update(f"default integrator={period_settings(PERIOD).method}".encode())
+    from .controller import law_choice           # the law's implementation (ZH_LAW)
+    h.update(f"law={law_choice()}".encode())
     for dep in DEPENDENCIES:
         try:
             version = metadata.version(dep)

@@ -158,7 +158,8 @@ def whole_periods(t_final, period) -> float:
 
 
 def target_distance(model: ArmModel, target, times) -> np.ndarray:
-    """‖p*(t) − o₁‖ at ``times`` (o₁ the first joint's origin).
+    """‖p*(t) − o₁‖ at ``times`` (o₁ the first joint's origin; a target with a
+    ``positions(times)`` method gives them at once).
 
     Parameters
     ----------
@@ -175,7 +176,10 @@ def target_distance(model: ArmModel, target, times) -> np.ndarray:
         One distance per time.
     """
     centre, _ = reach_ball(model)
-    d = np.array([np.linalg.norm(np.asarray(target.jet(t)[0]) - centre) for t in times])
+    if hasattr(target, "positions"):            # all times at once (robot.targets)
+        d = np.linalg.norm(target.positions(times) - centre, axis=1)
+    else:
+        d = np.array([np.linalg.norm(np.asarray(target.jet(t)[0]) - centre) for t in times])
     if not np.all(np.isfinite(d)):
         i = int(np.argmax(~np.isfinite(d)))
         raise ValueError(f"target: p*(t) is non-finite at t = {times[i]:.6g} s")

@@ -17,7 +17,6 @@ from theory.integrate import SolverSettings
 from theory.responses import time_response
 from theory.status import check_status
 
-from .kinematics import least_norm
 
 __all__ = ["SimulationResult", "Log", "CSV_COLUMNS", "csv_columns", "read_csv"]
 
@@ -183,10 +182,11 @@ class Log:
     measures against)."""
 
     KEYS = ("t", "theta", "dtheta", "phi", "Q", "dphi", "ddtheta", "p", "p_star", "err", "d_a",
-            "active", "cond_J", "null_speed")
+            "active", "cond_J")
 
     def __init__(self):
         self.rows = {k: [] for k in self.KEYS}
+        self.jacobians = []
 
     def append(self, t, theta, dtheta, phi, out) -> None:
         """Append one row.
@@ -202,8 +202,6 @@ class Log:
         out : ControlOutput
             The controls computed at t_k (Q, φ̇, θ̈_cmd, p, p*, D, J, …).
         """
-        J = out.J
-        task = least_norm(J, J @ dtheta)      # J⁺Jθ̇, the part that moves p
         ps = out.p_star
         e = ps - out.p
         # the state is copied (it may be a view of the integrator's arrays); the law's
@@ -213,9 +211,24 @@ class Log:
                          ("phi", np.array(phi, dtype=float)), ("Q", out.Q), ("dphi", out.dphi),
                          ("ddtheta", out.ddtheta), ("p", out.p), ("p_star", ps),
                          ("err", math.sqrt(e @ e)), ("d_a", math.sqrt(2 * out.D)),
-                         ("active", out.active), ("cond_J", float(out.cond_J)),
-                         ("null_speed", float(np.linalg.norm(dtheta - task)))):
+                         ("active", out.active), ("cond_J", float(out.cond_J))):
             self.rows[key].append(val)
+        self.jacobians.append(out.J)
+
+    def null_speeds(self) -> np.ndarray:
+        """‖(I − J⁺J) θ̇‖ of every row, all rows at once: θ̇ less J⁺Jθ̇, the part that
+        moves p.
+
+        Returns
+        -------
+        ndarray (rows,)
+        """
+        if not self.jacobians:
+            return np.zeros(0)
+        J = np.array(self.jacobians)
+        dth = np.array(self.rows["dtheta"])
+        y = np.linalg.solve(J @ J.transpose(0, 2, 1), (J @ dth[:, :, None]))
+        return np.linalg.norm(dth - (J.transpose(0, 2, 1) @ y)[:, :, 0], axis=1)
 
     def result(self, **kw) -> "SimulationResult":
         """The log as a :class:`SimulationResult`.
@@ -230,4 +243,5 @@ class Log:
         SimulationResult
         """
         return SimulationResult(**{k: np.array(v, dtype=bool if k == "active" else float)
-                                   for k, v in self.rows.items()}, **kw)
+                                   for k, v in self.rows.items()},
+                                null_speed=self.null_speeds(), **kw)

@@ -54,6 +54,23 @@ class CircleTarget:
                          [R * w * c, -R * w * s, 0.0],
                          [-R * w * w * s, -R * w * w * c, 0.0]])
 
+    def positions(self, times) -> np.ndarray:
+        """p* at each of ``times`` at once (what a reach check over a run reads).
+
+        Parameters
+        ----------
+        times : array (K,)
+            Times (s).
+
+        Returns
+        -------
+        ndarray (K, 3)
+        """
+        a = self.omega * np.asarray(times, dtype=float) - self.phase
+        cx, cy = self.centre
+        return np.stack([cx + self.radius * np.sin(a), cy + self.radius * np.cos(a),
+                         np.full_like(a, self.height)], axis=1)
+
     def __call__(self, t):
         return self.jet(t)
 

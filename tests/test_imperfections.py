@@ -33,10 +33,15 @@ class Parabola:
 
 
 def test_an_exact_noise_free_sensor_changes_nothing():
+    """The law sees the true state: the same run, bit for bit; the log's p and D, which
+    the wrapper recomputes from the true state with the backend's kinematics (not the
+    compiled law's own), the same to rounding."""
     a = simulate(CTRL, 1.0)
     b = simulate(Measured(CTRL, JointSensor(rate="exact")), 1.0)
-    for key in ("theta", "dtheta", "Q", "err", "d_a"):
+    for key in ("theta", "dtheta", "Q"):
         assert np.array_equal(getattr(a, key), getattr(b, key)), key
+    for key in ("err", "d_a"):
+        assert np.allclose(getattr(a, key), getattr(b, key), rtol=1e-12, atol=0), key
 
 
 def test_the_joint_sensor_differences_filters_and_draws_reproducible_noise():

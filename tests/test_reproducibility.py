@@ -215,7 +215,7 @@ def test_the_recorded_kinds_follow_from_the_recorded_values():
 def test_the_environment_that_made_the_gallery_is_on_record():
     env = environment_of(GALLERY_JSON)
     for key in ("python", "numpy", "scipy", "sympy", "symengine", "blas", "cpu", "backend",
-                "integrator"):
+                "integrator", "law"):
         assert env.get(key), key
 
 

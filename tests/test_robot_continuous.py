@@ -80,7 +80,10 @@ def test_mode_rates_reproduce_4_9_when_active():
         CTRL.continuous_gripper_rates(0.3, th, dth, phi, "asleep")
 
 
-def test_grasp_radius_freezes_the_orientation_target():
+def test_grasp_radius_freezes_the_orientation_target(monkeypatch):
+    # both runs through the same implementation of the law (a variant runs the reference
+    # one; the paper's law would run compiled), so that "the same" can mean bit for bit
+    monkeypatch.setenv("ZH_LAW", "reference")
     free = simulate(CTRL, 4.0, hold="acceleration")
     grasp = simulate(variant_of(CTRL, GraspRadius, grasp_radius=0.5), 4.0, hold="acceleration")
     # the gripper is massless: the arm's motion is the same

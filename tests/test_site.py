@@ -15,6 +15,7 @@ import sys
 import threading
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 pytest.importorskip("nbclient")
@@ -223,6 +224,41 @@ def test_the_student_site_shows_no_solution(sites):
     assert "solutions included" in index["teacher"]
     for page in (student, index["student"]):
         assert "solutions included" not in page and "course/teacher" not in page
+
+
+def test_no_page_of_the_student_site_gives_an_exercises_answer(sites):
+    """Each exercise's reference value, to three and four significant digits, is on no page
+    of the student site (lessons, guide, report, API), its text read without the markup.
+    Two digits are allowed: the guide and the report state the project's results to two
+    digits (the damped Q-held run ends 0.0029 m from the target), and no check takes an
+    answer that coarse (the loosest numeric tolerance is 0.5 % relative). The same search
+    finds a value planted on a page."""
+    import html as html_lib
+    import checks
+    import handout
+
+    def shown(value):
+        out = set()
+        for v in np.atleast_1d(np.asarray(value, dtype=float)).ravel():
+            if np.isfinite(v):
+                for d in (3, 4):
+                    s = f"{v:.{d}g}".lstrip("-")
+                    if len(s) >= 5 and "e" not in s:
+                        out.add(s)
+        return out
+    values = {id: ex.expected(**ex.reference_inputs()) for id, ex in checks.EXERCISES.items()
+              if id not in handout.VERIFIERS}
+    pages = {p.relative_to(sites["student"]["html"]).as_posix():
+             html_lib.unescape(re.sub(r"<[^>]+>", " ", p.read_text(encoding="utf-8")))
+             for p in sites["student"]["html"].rglob("*.html")}
+    assert len(pages) > 10
+
+    def leaks(texts):
+        return {(id, page, s) for id, v in values.items() for s in shown(v)
+                for page, text in texts.items() if s in text}
+    assert not leaks(pages)
+    planted = {"x.html": f"ψ = {values['04.1']:.4g}°"}
+    assert leaks(planted) == {("04.1", "x.html", f"{values['04.1']:.4g}")}
 
 
 def test_the_sites_build_without_a_warning(sites):

@@ -21,6 +21,10 @@ The changes (:data:`VARIANTS`), each a full ``python -m paper_figures --all --no
     the held-Q periods integrated by SciPy's DOP853 stepped from Python
     (``ZH_INTEGRATOR=DOP853``) instead of Hairer's DOP853 in Fortran: the same method and
     tolerances, another implementation of its step control.
+``reference_law``
+    the paper's law computed through numpy (:mod:`robot.law`, ``ZH_LAW=reference``)
+    instead of the one compiled call per sample of :mod:`robot.compiled_law`: the same
+    equations, another order of operations and another solve of J⁺.
 ``theta0_shift``
     θ0 moved by 1e-12 rad in every joint (a change below any physical meaning).
 
@@ -99,6 +103,7 @@ VARIANTS = {
     "coretype_sandybridge": ({"OPENBLAS_CORETYPE": "Sandybridge"}, 0.0),
     "generated": ({"ZH_BACKEND": "generated"}, 0.0),
     "python_stepped": ({"ZH_INTEGRATOR": "DOP853"}, 0.0),
+    "reference_law": ({"ZH_LAW": "reference"}, 0.0),
     "theta0_shift": ({}, 1e-12),
 }
 
@@ -469,6 +474,7 @@ def environment() -> dict:
     except OSError:
         pass
     from robot.backends import default_backend
+    from robot.controller import law_choice
     from robot.paper import PERIOD
     from robot.simulate import period_settings
     return {"python": platform.python_version(),
@@ -476,7 +482,7 @@ def environment() -> dict:
                                                   "pin", "control")},
             "blas": blas, "OPENBLAS_CORETYPE": os.environ.get("OPENBLAS_CORETYPE"),
             "backend": default_backend(), "integrator": period_settings(PERIOD).method,
-            "cpu": cpu, "platform": platform.platform()}
+            "law": law_choice(), "cpu": cpu, "platform": platform.platform()}
 
 
 def study(reference: dict, variants: dict) -> dict:

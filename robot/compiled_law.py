@@ -1,0 +1,174 @@
+"""One sample of the paper's law as one compiled call: (4.4) and (4.9) generated with the
+kinematics and the dynamics they read, and compiled by symengine's LLVM backend.
+
+The reference is :class:`robot.controller.VelocityAccelerationController`, which computes
+the arrays of :mod:`robot.law` with the backend's kinematics and dynamics and solves with
+numpy; here the same equations are written out on symbols, after the generated kinematics
+(p, J, h1, n, ∂n/∂θ, ∂n/∂φ: :func:`robot.codegen.derive_kinematics`) and the generated
+dynamics (A, B: :func:`robot.codegen.derive_dynamics`), the 3 × 3 system of J⁺ solved by an
+unrolled LDLᵀ (JJᵀ is symmetric positive definite where J has full rank), and compiled as
+one function of (θ, φ, θ̇, p*, ṗ*, p̈*, λ1, μ1, λ2). What stays in Python is what decides:
+the singularity tests, cond J (from JJᵀ's eigenvalues, as
+:func:`robot.controller.conditioning`) and the dead zone's test D < D_s.
+``tests/test_compiled_law.py`` holds it to the reference to 1e-12 on the paper's arm, UR5
+and Panda, in and out of the dead zone.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from .codegen import derive_dynamics, derive_kinematics, symengine_outputs
+from .model import ArmModel
+
+__all__ = ["CompiledLaw", "compiled_law", "LAW_OUTPUTS"]
+
+#: what one call returns, in order, with the sizes for N joints and m gripper angles
+LAW_OUTPUTS = ("Q: N", "ddtheta: N", "J: 3N (row-major)", "p: 3", "JJt: 9", "dphi: m",
+               "D", "gain2: ‖(∂n/∂φ)ᵀ n*‖²", "dist2: ‖p* − p‖²")
+
+
+def derive_law(model: ArmModel):
+    """The law's sample on symengine symbols.
+
+    Parameters
+    ----------
+    model : ArmModel
+        The arm.
+
+    Returns
+    -------
+    (inputs, outputs)
+        The symbols, in the order the compiled function takes them (θ, φ, θ̇, p*, ṗ*, p̈*,
+        λ1, μ1, λ2), and the expressions of :data:`LAW_OUTPUTS`.
+    """
+    N, m = model.dof, model.gripper_dof
+    kprog, _, _, _, kouts = derive_kinematics(model)
+    se, q, dq, kin = symengine_outputs(N, kprog, kouts, N + m)
+    dprog, *_, A, B = derive_dynamics(model)
+    _, _, _, dyn = symengine_outputs(N, dprog, [A[i][j] for i in range(N) for j in range(N)]
+                                     + list(B))
+    ps, dps, ddps = (list(se.symbols(f"{x}0:3")) for x in ("ps", "dps", "ddps"))
+    lam1, mu1, lam2 = se.symbols("lam1 mu1 lam2")
+    k = 15 * N                               # past R (9N), o (3N), z (3N)
+    p = kin[k:k + 3]
+    J = [kin[k + 3 + r * N:k + 3 + (r + 1) * N] for r in range(3)]
+    k += 3 + 3 * N
+    h1, n = kin[k:k + 3], kin[k + 3:k + 6]
+    dn_dth = [kin[k + 6 + r * N:k + 6 + (r + 1) * N] for r in range(3)]
+    k += 6 + 3 * N
+    dn_dphi = [kin[k + r * m:k + (r + 1) * m] for r in range(3)]
+    Am = [[dyn[i * N + j] for j in range(N)] for i in range(N)]
+    Bv = dyn[N * N:]
+
+    def dot(a, b):
+        return sum((x * y for x, y in zip(a, b)), se.Integer(0))
+    Jdq = [dot(row, dq) for row in J]
+    # (4.4): θ̈ = Jᵀ y with (JJᵀ) y = p̈* + λ1(ṗ* − Jθ̇) + μ1(p* − p) − h1
+    r = [ddps[i] + lam1 * (dps[i] - Jdq[i]) + mu1 * (ps[i] - p[i]) - h1[i] for i in range(3)]
+    M = [[dot(J[a], J[b]) for b in range(3)] for a in range(3)]
+    y = _ldlt_solve(se, M, r)
+    dd = [sum((J[a][i] * y[a] for a in range(3)), se.Integer(0)) for i in range(N)]
+    Q = [dot(Am[i], dd) + Bv[i] for i in range(N)]
+    # (4.6)–(4.9): n* = (p* − p)/‖p* − p‖ and its rate, D, the drift, b and φ̇
+    d = [ps[i] - p[i] for i in range(3)]
+    dist2 = dot(d, d)
+    dist = se.sqrt(dist2)
+    dpd = [dps[i] - Jdq[i] for i in range(3)]
+    ns = [x / dist for x in d]
+    dns = [dpd[i] / dist - dot(d, dpd) / dist**3 * d[i] for i in range(3)]
+    D = dot([ns[i] - n[i] for i in range(3)], [ns[i] - n[i] for i in range(3)]) / 2
+    drift = -dot(n, dns) - dot(ns, [dot(row, dq) for row in dn_dth])
+    b = [sum((dn_dphi[r][j] * ns[r] for r in range(3)), se.Integer(0)) for j in range(m)]
+    gain2 = dot(b, b)
+    dphi = [bj * ((lam2 * D + drift) / gain2) for bj in b]
+    inputs = list(q) + list(dq) + ps + dps + ddps + [lam1, mu1, lam2]
+    outputs = (Q + dd + [x for row in J for x in row] + list(p)
+               + [x for row in M for x in row] + dphi + [D, gain2, dist2])
+    return inputs, outputs
+
+
+def _ldlt_solve(se, M, r):
+    """y with M y = r, M symmetric 3 × 3, by LDLᵀ unrolled on symbols."""
+    n = len(r)
+    L = [[se.Integer(0)] * n for _ in range(n)]
+    Dg = [se.Integer(0)] * n
+    for j in range(n):
+        Dg[j] = M[j][j] - sum((L[j][k] ** 2 * Dg[k] for k in range(j)), se.Integer(0))
+        for i in range(j + 1, n):
+            L[i][j] = (M[i][j] - sum((L[i][k] * L[j][k] * Dg[k] for k in range(j)),
+                                     se.Integer(0))) / Dg[j]
+    z = [se.Integer(0)] * n
+    for i in range(n):
+        z[i] = r[i] - sum((L[i][k] * z[k] for k in range(i)), se.Integer(0))
+    y = [se.Integer(0)] * n
+    for i in range(n - 1, -1, -1):
+        y[i] = z[i] / Dg[i] - sum((L[k][i] * y[k] for k in range(i + 1, n)), se.Integer(0))
+    return y
+
+
+@dataclass(frozen=True)
+class CompiledLaw:
+    """The compiled sample of the law for one arm: :meth:`__call__` gives the arrays of
+    :data:`LAW_OUTPUTS`."""
+
+    dof: int
+    gripper_dof: int
+    generation_seconds: float
+    _func: object
+
+    def __call__(self, theta, phi, dtheta, jet, gains):
+        """One sample.
+
+        Parameters
+        ----------
+        theta, phi, dtheta : arrays (N,), (m,), (N,)
+            The state.
+        jet : (p*, ṗ*, p̈*)
+            The target's position, velocity and acceleration at the sample.
+        gains : (λ1, μ1, λ2)
+            The law's gains.
+
+        Returns
+        -------
+        tuple
+            Q, θ̈_cmd, J (3, N), p, JJᵀ (3, 3), φ̇ (the law's, as if active), D,
+            ‖(∂n/∂φ)ᵀ n*‖² and ‖p* − p‖².
+        """
+        N, m = self.dof, self.gripper_dof
+        a = self._func(np.concatenate([theta, phi, dtheta, *jet, gains]))
+        k = 2 * N
+        return (a[:N], a[N:k], a[k:k + 3 * N].reshape(3, N), a[k + 3 * N:k + 3 * N + 3],
+                a[k + 3 * N + 3:k + 3 * N + 12].reshape(3, 3),
+                a[k + 3 * N + 12:k + 3 * N + 12 + m], *a[k + 3 * N + 12 + m:])
+
+
+_CACHE: dict = {}
+
+
+def compiled_law(model: ArmModel) -> CompiledLaw:
+    """The compiled law of ``model`` (generated and compiled on first use, then cached per
+    process by the numbers the code folds in).
+
+    Parameters
+    ----------
+    model : ArmModel
+        The arm.
+
+    Returns
+    -------
+    CompiledLaw
+    """
+    from .codegen import model_fingerprint
+    key = model_fingerprint(model)
+    if key not in _CACHE:
+        import symengine as se
+        t0 = time.perf_counter()
+        inputs, outputs = derive_law(model)
+        func = se.Lambdify(inputs, outputs, backend="llvm", cse=True, opt_level=2)
+        _CACHE[key] = CompiledLaw(model.dof, model.gripper_dof, time.perf_counter() - t0,
+                                  func)
+    return _CACHE[key]
