@@ -263,18 +263,23 @@ def _timed(args, env=None):
 
 def main_command():
     """python -m paper_figures, in fresh processes of one invocation: the packages' import
-    (the baseline every run pays), --no-cache with the default jobs, an empty cache, the
+    (the baseline every run pays), --no-cache with the default jobs (first with no
+    compiled code on disk, then with the code the first run kept), an empty run cache, the
     rerun with the cache warm, and serial uncached; each against its target."""
     import tempfile
     t0 = time.perf_counter()
     subprocess.run([sys.executable, "-c", "import theory, robot, paper_figures"], check=True)
     imports = time.perf_counter() - t0
     with tempfile.TemporaryDirectory() as tmp:
-        no_cache = _timed(["--out", f"{tmp}/n", "--no-cache"])
-        fresh = _timed(["--out", f"{tmp}/p", "--cache-dir", f"{tmp}/cache"])
-        rerun = _timed(["--out", f"{tmp}/p", "--cache-dir", f"{tmp}/cache"])
-        serial = _timed(["--out", f"{tmp}/s", "--jobs", "1", "--no-cache"])
-        studies = _timed(["--out", f"{tmp}/a", "--all", "--no-cache"])
+        # a home of its own for the compiled code (robot.codegen.disk_cached): the first
+        # run finds none and compiles in every process; the others load it
+        env = {"ZH_CACHE_DIR": f"{tmp}/home"}
+        first = _timed(["--out", f"{tmp}/f", "--no-cache"], env)
+        no_cache = _timed(["--out", f"{tmp}/n", "--no-cache"], env)
+        fresh = _timed(["--out", f"{tmp}/p", "--cache-dir", f"{tmp}/cache"], env)
+        rerun = _timed(["--out", f"{tmp}/p", "--cache-dir", f"{tmp}/cache"], env)
+        serial = _timed(["--out", f"{tmp}/s", "--jobs", "1", "--no-cache"], env)
+        studies = _timed(["--out", f"{tmp}/a", "--all", "--no-cache"], env)
 
     def verdict(t, goal):
         return "met" if t <= goal else "missed"
@@ -284,7 +289,9 @@ def main_command():
                           text=True).stdout.strip().splitlines()
     print(f"\npython -m paper_figures (wall, fresh processes):\n"
           f"  import theory, robot, paper_figures  {imports:6.2f} s  (baseline)\n"
-          f"  --no-cache, default jobs             {no_cache:6.1f} s  target ≤ 12 s: "
+          f"  --no-cache, nothing compiled yet     {first:6.1f} s  target ≤ 12 s: "
+          f"{verdict(first, 12)}\n"
+          f"  --no-cache, the compiled code kept   {no_cache:6.1f} s  target ≤ 12 s: "
           f"{verdict(no_cache, 12)}\n"
           f"  empty cache, default jobs            {fresh:6.1f} s\n"
           f"  rerun, cache warm                    {rerun:6.2f} s  target ≤ 2.5 s: "

@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
-import os
 import sys
 import time
 from pathlib import Path
@@ -120,9 +119,8 @@ def main(argv=None):
     if args.jobs is not None and args.jobs < 1:
         parser.error(f"--jobs must be a positive number of processes, got {args.jobs}")
     executor = SerialExecutor() if args.jobs == 1 else default_executor(args.jobs)
-    cache = None if args.no_cache else RunCache(
-        args.cache_dir or os.environ.get("ZH_CACHE_DIR")
-        or Path.home() / ".cache" / "zhanghuang-tracking")
+    from robot.codegen import cache_root
+    cache = None if args.no_cache else RunCache(args.cache_dir or cache_root())
     t0 = time.perf_counter()
     theory_data = robot_data = studies = None
     t_final = 2.0 if args.fast else 10.0

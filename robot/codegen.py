@@ -37,9 +37,14 @@ loads): a few µs a call instead of tens.
 
 from __future__ import annotations
 
+import hashlib
 import math
+import os
+import pickle
+import platform
 import time
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 import sympy as sp
@@ -50,7 +55,8 @@ from .model import ArmModel, rotation_rpy
 __all__ = ["CompiledDynamics", "compiled_dynamics", "generate_source", "CompiledForward",
            "compiled_forward", "derive_forward_dynamics", "generate_forward_source",
            "CompiledKinematics", "compiled_kinematics", "generate_kinematics_source", "COMPILERS",
-           "derive_dynamics", "derive_kinematics"]
+           "derive_dynamics", "derive_kinematics", "symengine_outputs", "model_fingerprint",
+           "disk_cached", "cache_root"]
 
 #: what the generated code is compiled to: Python source, or machine code by symengine's LLVM
 COMPILERS = ("python", "llvm")
@@ -644,13 +650,20 @@ def compiled_kinematics(model: ArmModel, backend: str = "python") -> CompiledKin
     CompiledKinematics
         Frames, p, J and h1 = J̇θ̇ from one generated call.
     """
-    def build(t0):
+    def make():
         derived = derive_kinematics(model)
         source = generate_kinematics_source(model, derived=derived, cse=backend == "python")
         if backend == "python":
+            return source, None
+        return source, _llvm_lambdify(model.dof, derived[0], derived[4], phi=model.gripper_dof)
+
+    def build(t0):
+        if backend == "python":
+            source, _ = make()
             func = _exec_source(source, f" kinematics: {model.name}", "arm_kinematics")
         else:
-            func = _llvm_outputs(model.dof, derived[0], derived[4], phi=model.gripper_dof)
+            source, f = disk_cached("kinematics", model, make)
+            func = _with_angles(f, model.gripper_dof)
         return CompiledKinematics(source, source.count("\n"), time.perf_counter() - t0, func,
                                   model.dof, model.gripper_dof)
     return _cached(_KIN_CACHE, model, backend, build)
@@ -667,17 +680,103 @@ def _cached(cache, model, backend, build):
     return cache[key]
 
 
-def _llvm_outputs(N, prog, outs, phi=0, inputs=None):
-    """``f(theta, dtheta) -> outputs`` of a program compiled by symengine's LLVM backend;
-    ``f(theta, dtheta, phi)`` with ``phi`` gripper angles after θ (angles N … N + phi − 1),
-    or ``f(theta, dtheta, Q)`` with ``inputs`` naming plain inputs (``"Q0:6"``)."""
+def _llvm_lambdify(N, prog, outs, phi=0, inputs=None):
+    """A program compiled by symengine's LLVM backend, a function of the concatenation of
+    θ, θ̇ and either ``phi`` gripper angles (angles N … N + phi − 1) or the plain inputs
+    ``inputs`` names (``"Q0:6"``)."""
     se, q, dq, exprs = symengine_outputs(N, prog, outs, N + phi)
     x = list(q[N:]) if inputs is None else list(se.symbols(inputs))
-    f = se.Lambdify(list(q[:N]) + list(dq) + x, exprs, backend="llvm", cse=True,
-                    opt_level=2)
-    if not x:
+    return se.Lambdify(list(q[:N]) + list(dq) + x, exprs, backend="llvm", cse=True,
+                       opt_level=2)
+
+
+def _with_angles(f, extra):
+    """``f(theta, dtheta)``, or ``f(theta, dtheta, z)`` with ``extra`` more inputs."""
+    if not extra:
         return lambda theta, dtheta: f(np.concatenate([theta, dtheta]))
     return lambda theta, dtheta, z: f(np.concatenate([theta, dtheta, z]))
+
+
+# --- compiled code kept between processes -------------------------------------------------
+
+#: the modules whose code decides what the compiled programs compute: their text keys the
+#: disk cache, with the arm's numbers, symengine's version and the CPU
+_CODE_FILES = ("codegen.py", "compiled_law.py", "model.py")
+
+
+def cache_root() -> Path:
+    """Where the package keeps what it computed for the next process: ``$ZH_CACHE_DIR``,
+    else ``~/.cache/zhanghuang-tracking`` (the main command's run cache lives there too).
+
+    Returns
+    -------
+    pathlib.Path
+    """
+    return Path(os.environ.get("ZH_CACHE_DIR") or Path.home() / ".cache" / "zhanghuang-tracking")
+
+
+def _cpu() -> str:
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor()
+
+
+def disk_cached(kind: str, model: ArmModel, make):
+    """``make()`` (a picklable tuple holding symengine's LLVM-compiled functions), kept in
+    ``cache_root()/llvm`` so that another process on this machine loads it in milliseconds
+    instead of deriving and compiling it again (about 0.3 to 1 s a program and arm).
+
+    The key is ``kind``, the numbers the code folds in (:func:`model_fingerprint`), the
+    text of the modules that generate it, symengine's version, Python's, and the CPU (the
+    code is machine code for this one). A file that does not load is made again.
+    ``ZH_CODE_CACHE=0`` turns the cache off.
+
+    Parameters
+    ----------
+    kind : str
+        Which program ("dynamics", "kinematics", "forward", "law").
+    model : ArmModel
+        The arm.
+    make : callable
+        Builds the tuple.
+
+    Returns
+    -------
+    tuple
+    """
+    try:
+        import symengine
+    except ImportError:
+        return make()               # which says what is missing
+    if os.environ.get("ZH_CODE_CACHE", "1") == "0":
+        return make()
+    here = Path(__file__).resolve().parent
+    h = hashlib.sha256()
+    for part in (kind, model_fingerprint(model), symengine.__version__, platform.machine(),
+                 _cpu(), platform.python_version()):
+        h.update(str(part).encode() + b"\0")
+    for name in _CODE_FILES:
+        h.update((here / name).read_bytes())
+    path = cache_root() / "llvm" / f"{kind}-{h.hexdigest()[:32]}.pkl"
+    try:
+        with open(path, "rb") as fh:
+            return pickle.load(fh)
+    except Exception:                 # absent, or unreadable: made again
+        pass
+    value = make()
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        tmp = path.with_suffix(f".{os.getpid()}.tmp")
+        with open(tmp, "wb") as fh:
+            pickle.dump(value, fh)
+        os.replace(tmp, path)           # whole, or not at all, for a process reading it
+    except OSError:
+        pass                            # a read-only home: compiled again next time
+    return value
 
 
 @dataclass(frozen=True)
@@ -791,7 +890,18 @@ class CompiledDynamics:
 
 
 def model_fingerprint(model: ArmModel):
-    """The numbers the generated code folds in (the gripper's too: the kinematics hold n)."""
+    """The numbers the generated code folds in (the gripper's too: the kinematics hold n).
+
+    Parameters
+    ----------
+    model : ArmModel
+        The arm.
+
+    Returns
+    -------
+    str
+        Their text: two arms with the same text get the same code.
+    """
     parts = [model.tool_xyz, model.gravity, model.pointing_axis]
     for jt, link in zip(model.joints, model.links):
         parts += [jt.xyz, jt.rpy, jt.axis, link.mass, link.com,
@@ -805,7 +915,9 @@ _CACHE: dict[tuple, CompiledDynamics] = {}
 
 
 def _llvm_function(model: ArmModel, derived):
-    """The program of :func:`derive_dynamics` compiled by symengine's LLVM backend."""
+    """The program of :func:`derive_dynamics` compiled by symengine's LLVM backend: the
+    compiled (A, B) and θ̈ = A⁻¹(Q − B) (as symengine functions of the concatenated
+    inputs)."""
     prog, _, _, _, A, B = derived
     N = model.dof
     se, q, dq, outs = symengine_outputs(
@@ -829,7 +941,11 @@ def _llvm_function(model: ArmModel, derived):
     for i in range(N - 1, -1, -1):
         x[i] = y[i] / D[i] - sum((L[k][i] * x[k] for k in range(i + 1, N)), se.Integer(0))
     g = se.Lambdify(list(q) + list(dq) + list(Qs), x, backend="llvm", cse=True, opt_level=2)
+    return f, g
 
+
+def _dynamics_calls(f, g, N):
+    """The compiled (A, B) and forward dynamics as functions of θ, θ̇ (and Q)."""
     def arm_dynamics(theta, dtheta):
         out = f(np.concatenate([theta, dtheta]))
         return out[:N * N].reshape(N, N), out[N * N:]
@@ -888,13 +1004,21 @@ def compiled_forward(model: ArmModel, backend: str = "python") -> CompiledForwar
     -------
     CompiledForward
     """
-    def build(t0):
+    def make():
         derived = derive_forward_dynamics(model)
         source = generate_forward_source(model, derived=derived, cse=backend == "python")
         if backend == "python":
+            return source, None
+        return source, _llvm_lambdify(model.dof, derived[0], derived[5],
+                                      inputs=f"Q0:{model.dof}")
+
+    def build(t0):
+        if backend == "python":
+            source, _ = make()
             func = _exec_source(source, f": {model.name} (ABA)", "arm_forward")
         else:
-            func = _llvm_outputs(model.dof, derived[0], derived[5], inputs=f"Q0:{model.dof}")
+            source, f = disk_cached("forward", model, make)
+            func = _with_angles(f, model.dof)
         return CompiledForward(source, source.count("\n"), time.perf_counter() - t0, func,
                                model.dof)
     return _cached(_ABA_CACHE, model, backend, build)
@@ -916,13 +1040,20 @@ def compiled_dynamics(model: ArmModel, backend: str = "python") -> CompiledDynam
     CompiledDynamics
         A(θ), B(θ, θ̇) and forward dynamics as generated code.
     """
-    def build(t0):
+    def make():
         derived = derive_dynamics(model)
         source = generate_source(model, derived=derived, cse=backend == "python")
         if backend == "python":
+            return source, None, None
+        return (source, *_llvm_function(model, derived))
+
+    def build(t0):
+        if backend == "python":
+            source, _, _ = make()
             func, forward = _exec_source(source, f": {model.name}", "arm_dynamics"), None
         else:
-            func, forward = _llvm_function(model, derived)
+            source, f, g = disk_cached("dynamics", model, make)
+            func, forward = _dynamics_calls(f, g, model.dof)
         return CompiledDynamics(source, source.count("\n"), time.perf_counter() - t0, func,
                                 model.dof, forward)
     return _cached(_CACHE, model, backend, build)

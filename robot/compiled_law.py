@@ -21,7 +21,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .codegen import derive_dynamics, derive_kinematics, symengine_outputs
+from .codegen import (derive_dynamics, derive_kinematics, disk_cached, model_fingerprint,
+                      symengine_outputs)
 from .model import ArmModel
 
 __all__ = ["CompiledLaw", "compiled_law", "LAW_OUTPUTS"]
@@ -151,7 +152,8 @@ _CACHE: dict = {}
 
 def compiled_law(model: ArmModel) -> CompiledLaw:
     """The compiled law of ``model`` (generated and compiled on first use, then cached per
-    process by the numbers the code folds in).
+    process by the numbers the code folds in, and on disk for the next process:
+    :func:`robot.codegen.disk_cached`).
 
     Parameters
     ----------
@@ -162,13 +164,15 @@ def compiled_law(model: ArmModel) -> CompiledLaw:
     -------
     CompiledLaw
     """
-    from .codegen import model_fingerprint
     key = model_fingerprint(model)
     if key not in _CACHE:
-        import symengine as se
         t0 = time.perf_counter()
-        inputs, outputs = derive_law(model)
-        func = se.Lambdify(inputs, outputs, backend="llvm", cse=True, opt_level=2)
+
+        def make():
+            import symengine as se
+            inputs, outputs = derive_law(model)
+            return (se.Lambdify(inputs, outputs, backend="llvm", cse=True, opt_level=2),)
+        func, = disk_cached("law", model, make)
         _CACHE[key] = CompiledLaw(model.dof, model.gripper_dof, time.perf_counter() - t0,
                                   func)
     return _CACHE[key]

@@ -27,12 +27,25 @@ def pytest_collection_modifyitems(config, items):
     kernel runs at a time (with one kernel per worker, notebook 05 once took ten minutes
     instead of twenty seconds in the full suite)."""
     import pytest
+    group = {}
     for item in items:
         name = item.module.__name__.rsplit(".", 1)[-1]
-        item.add_marker(pytest.mark.xdist_group("course" if name in COURSE_FILES else name))
+        group[item] = "course" if name in COURSE_FILES else name
+        item.add_marker(pytest.mark.xdist_group(group[item]))
         # the course's notebook runs and site builds take minutes: not in the quick set
         if SLOW_FIXTURES & set(getattr(item, "fixturenames", ())):
             item.add_marker(pytest.mark.slow)
+    # the longest groups first (pyproject.toml keeps this order: --no-loadscope-reorder),
+    # so that the last group a worker starts is a short one
+    rank = {g: i for i, g in enumerate(LONGEST_FIRST)}
+    items.sort(key=lambda item: rank.get(group[item], len(rank)))
+
+
+#: the groups that take longest (measured: the course's notebooks and sites about 200 s,
+#: the registry recomputed 80 s, the synthetic class and the Gradescope kit 75 s), in order
+LONGEST_FIRST = ("course", "test_claims", "test_grading", "test_claim_readings",
+                 "test_reproducibility", "test_parallel", "test_claim_flips",
+                 "test_course_checks", "test_symbolic_arms", "test_proofs")
 
 
 #: fixtures that run every course notebook (``executed``) or build the sites on them
