@@ -26,6 +26,7 @@ import numpy as np
 from theory.hurwitz import check_hurwitz
 
 from .backends import Dynamics, make_dynamics
+from .kinematics import least_norm
 from .law import MIN_GAIN, GripperSingularity, direction_drift, gripper_law, position_law
 from .model import ArmModel
 from .paper import D_S, HOLDS, LAM1, LAM2, MU1
@@ -122,6 +123,10 @@ class VelocityAccelerationController:
     backend: object = None
     max_cond: float = 1e6
     max_speed: float = 1e3
+
+    #: k of the null-space damping θ̈ −= k (I − J⁺J)θ̇ (0: the paper's law; the remedy
+    #: :class:`robot.studies.variants.NullSpaceDamping` makes it a field)
+    null_damping = 0.0
 
     #: what the run does when the target leaves the reach: "refuse" it before the run
     #: (:func:`robot.preflight.check_run`); :class:`robot.preflight.StopOutOfReach` says "stop"
@@ -228,6 +233,8 @@ class VelocityAccelerationController:
         f, J, cond = self.task_jacobian(t, theta, dtheta, frames)
         h1 = self._dynamics.h1(theta, dtheta, f)
         dd = position_law(J, h1, f.p, dtheta, *self.reference(t, period), self.lam1, self.mu1)
+        if self.null_damping:
+            dd = dd - self.null_damping * ((np.eye(self.model.dof) - least_norm(J, J)) @ dtheta)
         return dd, J, f, cond
 
     def torques(self, t, theta, dtheta, period=None, frames=None):
@@ -506,8 +513,13 @@ def law_choice() -> str:
 
 def compiles_its_law(controller) -> bool:
     """Whether a sampled run of ``controller`` computes the law by one compiled call: the
-    paper's rule (no hook replaced, :func:`papers_rules`) on the LLVM backend, and
-    ``ZH_LAW`` not "reference".
+    controller on the LLVM backend, ``ZH_LAW`` not "reference", and no hook replaced that
+    the compiled call cannot honour (:data:`_COMPILED_RULES`). It honours
+    :meth:`~VelocityAccelerationController.reference` (what (4.4) tracks), the dead zone's
+    :meth:`~VelocityAccelerationController.dead_zone_level` and
+    :attr:`~VelocityAccelerationController.dead_zone_rate`, and ``null_damping``: the
+    remedies NoFeedforward, MidFeedforward, Hysteresis, DriftDeadZone and NullSpaceDamping
+    of :mod:`robot.studies.variants` compile too.
 
     Parameters
     ----------
@@ -519,8 +531,18 @@ def compiles_its_law(controller) -> bool:
     """
     from .backends import GeneratedDynamics
     dyn = controller.dynamics
-    return (law_choice() == "compiled" and isinstance(dyn, GeneratedDynamics)
-            and dyn.name == "llvm" and papers_rules(controller) == ())
+    if isinstance(controller, ControllerWrapper) or not (
+            law_choice() == "compiled" and isinstance(dyn, GeneratedDynamics)
+            and dyn.name == "llvm"):
+        return False
+    cls = type(controller)
+    return not any(getattr(cls, name) is not getattr(VelocityAccelerationController, name)
+                   for name in _COMPILED_RULES)
+
+
+#: the hooks a compiled sample cannot honour: a class that replaces one runs the reference
+_COMPILED_RULES = ("task_jacobian", "commanded_acceleration", "torques", "orientation_terms",
+                   "drift_and_gain", "gripper_rates", "__call__", "sampled")
 
 
 class CompiledSampledLaw(SampledLaw):
@@ -533,21 +555,27 @@ class CompiledSampledLaw(SampledLaw):
         from .compiled_law import compiled_law
         super().__init__(controller, period)
         self.code = compiled_law(controller.dynamics.model)
-        self.gains = np.array([controller.lam1, controller.mu1, controller.lam2])
+        self.gains = np.array([controller.lam1, controller.mu1, controller.lam2,
+                               controller.null_damping])
 
     def __call__(self, k, t, theta, dtheta, phi):
         c = self.controller
-        jet = c.target.jet(t)
-        Q, dd, J, p, JJt, dphi, D, gain2, dist2 = self.code(theta, phi, dtheta, jet, self.gains)
+        ps, dps, _ = c.target.jet(t)
+        Q, dd, J, p, JJt, b, drift, D, gain2, dist2 = self.code(
+            theta, phi, dtheta, c.reference(t, self.period), (ps, dps), self.gains)
         cond = c._checked_cond(t, theta, conditioning(J, JJt))
         c._check_distance(t, math.sqrt(dist2))
+        # (4.9) as robot.law.gripper_law writes it, on the compiled b, Ḋ₀ and ‖b‖²
         active = not D < c.dead_zone_level(self.was_active)
-        if not active:
+        rate = -c.lam2 * D if active else c.dead_zone_rate
+        if rate is None:
             dphi = np.zeros(c.model.gripper_dof)
         elif not gain2 > MIN_GAIN**2:
             raise c._gripper_singularity(t, phi, math.sqrt(max(gain2, 0.0)), D)
+        else:
+            dphi = b * ((drift - rate) / gain2)
         self.was_active = active
-        return ControlOutput(Q, dd, dphi, float(D), active, cond, J, p, jet[0])
+        return ControlOutput(Q, dd, dphi, float(D), active, cond, J, p, ps)
 
 
 #: the methods of the paper's own rule that a run in continuous time relies on

@@ -69,7 +69,7 @@ import sys, numpy as np
 from robot.compiled_law import compiled_law
 from robot.model import paper_robot
 law = compiled_law(paper_robot())
-x = np.random.default_rng(0).normal(size=27)
+x = np.random.default_rng(0).normal(size=6 + 3 + 6 + 15 + 4)   # θ, φ, θ̇, the jets, gains
 print(law.generation_seconds, *law._func(x).tolist())
 """
     env = {"ZH_CACHE_DIR": str(tmp_path), "PATH": "/usr/bin:/bin"}

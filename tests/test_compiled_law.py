@@ -13,7 +13,10 @@ from robot.controller import (CompiledSampledLaw, ControllerSingularity,
 from robot.model import paper_robot
 from robot.sampling import SampledLaw
 from robot.simulate import simulate
-from robot.studies.variants import Hysteresis, variant_of
+from robot.studies.alternatives import ResolvedRateController
+from robot.studies.variants import (DriftDeadZone, GraspRadius, Hysteresis, MidFeedforward,
+                                    MidGripper, NoFeedforward, NullSpaceDamping, PrintedStart,
+                                    variant_of)
 
 pytestmark = pytest.mark.skipif(
     not __import__("robot.backends", fromlist=["x"]).llvm_available(),
@@ -103,12 +106,49 @@ def test_the_same_singularities_with_the_same_messages():
     assert str(got.value) == str(ref.value) and "p = p*" in str(got.value)
 
 
-def test_only_the_papers_law_on_llvm_compiles():
+#: the remedies whose changes the compiled sample honours (the reference hook, the dead
+#: zone's rules, the null-space damping), alone and in pairs
+COMPILED_VARIANTS = {
+    "null-space damping": ((NullSpaceDamping,), dict(null_damping=2.0)),
+    "no p̈*": ((NoFeedforward,), {}),
+    "p̈* at t + T/2": ((MidFeedforward,), {}),
+    "hysteresis": ((Hysteresis,), dict(D_on=4 * 0.0018)),
+    "drift dead zone": ((DriftDeadZone,), {}),
+    "damping + drift dead zone": ((NullSpaceDamping, DriftDeadZone), dict(null_damping=2.0)),
+    "damping + hysteresis": ((NullSpaceDamping, Hysteresis), dict(null_damping=5.0)),
+}
+
+
+def test_only_what_the_compiled_sample_honours_compiles():
     ctrl = _controller("paper")
     assert compiles_its_law(ctrl)
-    assert not compiles_its_law(variant_of(ctrl, Hysteresis))
+    for parts, fields in COMPILED_VARIANTS.values():
+        assert compiles_its_law(variant_of(ctrl, *parts, **fields)), parts
+    for parts in ((MidGripper,), (PrintedStart,), (GraspRadius,), (NullSpaceDamping, MidGripper)):
+        c = variant_of(ctrl, *parts)
+        assert not compiles_its_law(c) and type(c.sampled(0.05)) is not CompiledSampledLaw
+    assert not compiles_its_law(ResolvedRateController(ctrl.model, backend="llvm"))
     assert not compiles_its_law(dataclasses.replace(ctrl, backend="numpy"))
-    assert type(variant_of(ctrl, Hysteresis).sampled(0.05)) is SampledLaw
+    assert not compiles_its_law(dataclasses.replace(ctrl, backend="generated"))
+
+
+@pytest.mark.parametrize("name", sorted(COMPILED_VARIANTS))
+def test_a_compiled_remedy_is_its_reference_to_1e_12(name):
+    parts, fields = COMPILED_VARIANTS[name]
+    ctrl = variant_of(_controller("paper"), *parts, **fields)
+    rng = np.random.default_rng(11)
+    for t, th, dth, ph in _states(ctrl, rng, 4):
+        for D_s, was_active in ((1e-9, True), (1e-9, False), (10.0, True), (10.0, False)):
+            c = dataclasses.replace(ctrl, D_s=D_s, **({"D_on": 20.0} if hasattr(ctrl, "D_on")
+                                                     else {}))
+            law = c.sampled(0.05)
+            assert isinstance(law, CompiledSampledLaw)
+            law.was_active = was_active
+            got = law(0, t, th, dth, ph)
+            ref = c(t, th, dth, ph, period=0.05, was_active=was_active)
+            assert got.active == ref.active
+            for field in ("Q", "ddtheta", "dphi", "J", "p", "p_star"):
+                assert _close(getattr(got, field), getattr(ref, field)), (name, field)
 
 
 def test_the_environment_chooses_the_reference(monkeypatch):

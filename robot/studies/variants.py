@@ -5,7 +5,7 @@ VelocityAccelerationController` with its defaults. Each variant replaces one hoo
 
 =========================  ============================================================
 :class:`NullSpaceDamping`  θ̈ of (4.4) − k (I − J⁺J) θ̇: damps the self-motion J does not
-                           see (``commanded_acceleration``)
+                           see (the ``null_damping`` field)
 :class:`NoFeedforward`     (4.4) without p̈*: a law of the form (3.2) (``reference``)
 :class:`MidFeedforward`    p̈* of (4.4) taken at t_k + T/2 (``reference``)
 :class:`MidGripper`        (4.9) from the state the law's model predicts at t_k + T/2
@@ -46,7 +46,8 @@ def _need_period(period, who):
 
 @dataclass(frozen=True)
 class NullSpaceDamping(VelocityAccelerationController):
-    """(4.4) with null-space damping: θ̈ = θ̈_(4.4) − k (I − J⁺J) θ̇.
+    """(4.4) with null-space damping: θ̈ = θ̈_(4.4) − k (I − J⁺J) θ̇ (the controller's
+    ``null_damping``, made a field).
 
     The added term lies in the null space of J, so p̈ and the error equation (4.5) do not
     change; it damps the joint motion that (4.4) leaves free (the self-motion of a
@@ -65,12 +66,8 @@ class NullSpaceDamping(VelocityAccelerationController):
         if not self.null_damping >= 0:
             raise ValueError(f"null_damping must be >= 0, got {self.null_damping}")
 
-    def commanded_acceleration(self, t, theta, dtheta, frames=None, period=None):
-        dd, J, f, cond = super().commanded_acceleration(t, theta, dtheta, frames, period)
-        if self.null_damping:
-            N = np.eye(self.model.dof) - kinematics.least_norm(J, J)
-            dd = dd - self.null_damping * (N @ dtheta)
-        return dd, J, f, cond
+    # the term itself is the controller's (its commanded_acceleration and the compiled
+    # sample apply it where null_damping > 0): this class makes k a field
 
 
 @dataclass(frozen=True)
