@@ -43,7 +43,10 @@ Written to DIR:
 ``<student>/<lesson>.ipynb``
     the executed notebook, for the teacher to read, with the grader's verdict under each
     check cell. Two students whose names make the same folder name get distinct folders
-    (``mia_x``, ``mia_x-2``).
+    (``mia_x``, ``mia_x-2``);
+``<student>/<lesson>.kernel-log.txt``
+    what the kernel itself printed, where it printed anything (a notebook that breaks the
+    kernel's messages makes it log errors): kept here, not shown on the terminal.
 
 Inside Gradescope's autograder, ``--gradescope`` writes the one student's
 ``results.json`` to the path Gradescope reads.
@@ -299,8 +302,11 @@ def run_submission(path: Path, student: str, timeout: float = TIMEOUT,
         client = build.client(nb, km, timeout=math.ceil(min(timeout, cell_timeout)),
                               allow_errors=True, resources={"metadata": {"path": work}})
         last = 0
+        # the kernel's own log (what a notebook that breaks the kernel makes it print) goes
+        # beside the teacher's copy, not to the teacher's terminal
+        kernel_log = open(Path(work) / "kernel-stderr.txt", "w+", encoding="utf-8")
         try:
-            with client.setup_kernel(env=env):
+            with client.setup_kernel(env=env, stderr=kernel_log):
                 _silently(client, SETUP.format(**names))
                 for i, cell in enumerate(nb.cells):
                     if i in before:
@@ -324,6 +330,10 @@ def run_submission(path: Path, student: str, timeout: float = TIMEOUT,
             status = "kernel died"
         except Exception as exc:    # e.g. a notebook that broke the kernel's own messages
             status = f"the kernel stopped answering properly ({type(exc).__name__}: {exc})"[:200]
+        finally:
+            kernel_log.seek(0)
+            logged = kernel_log.read()
+            kernel_log.close()
     seconds = time.monotonic() - start
     grade = NotebookGrade(student, lesson, seconds=seconds, status=status)
     for _, ex in cells[lesson]:
@@ -339,6 +349,9 @@ def run_submission(path: Path, student: str, timeout: float = TIMEOUT,
                         f"{g.message}\n")))
         keep.mkdir(parents=True, exist_ok=True)
         nbformat.write(nb, keep / lesson)
+        if logged.strip():
+            (keep / (Path(lesson).stem + ".kernel-log.txt")).write_text(logged,
+                                                                       encoding="utf-8")
     return grade
 
 

@@ -253,6 +253,10 @@ def test_a_synthetic_class_is_graded_right(tmp_path, monkeypatch):
     # grader says the run broke, not that the answers were wrong
     assert "PASS" not in [verdict["breaker", e] for e in exs]
     assert "kernel" in status["breaker"], status["breaker"]
+    # what the broken kernel printed is in the teacher's folder, not on the terminal
+    log = out / "breaker" / (Path(LESSON).stem + ".kernel-log.txt")
+    assert log.exists() and "Error in message handler" in log.read_text(encoding="utf-8")
+    assert not (out / "right" / (Path(LESSON).stem + ".kernel-log.txt")).exists()
     # right answers in other forms pass here as they pass the notebook's own check
     assert [verdict["forms", e] for e in exs] == ["PASS"] * 3, \
         [rows["forms", e]["message"] for e in exs]
