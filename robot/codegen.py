@@ -56,7 +56,7 @@ __all__ = ["CompiledDynamics", "compiled_dynamics", "generate_source", "Compiled
            "compiled_forward", "derive_forward_dynamics", "generate_forward_source",
            "CompiledKinematics", "compiled_kinematics", "generate_kinematics_source", "COMPILERS",
            "derive_dynamics", "derive_kinematics", "symengine_outputs", "model_fingerprint",
-           "disk_cached", "cache_root"]
+           "disk_cached", "cache_root", "ldlt_solve"]
 
 #: what the generated code is compiled to: Python source, or machine code by symengine's LLVM
 COMPILERS = ("python", "llvm")
@@ -927,21 +927,43 @@ def _llvm_function(model: ArmModel, derived):
     # forward-dynamics call needs no numpy at all
     Qs = se.symbols(f"Q0:{N}")
     Am = [[outs[i * N + j] for j in range(N)] for i in range(N)]
-    L = [[se.Integer(0)] * N for _ in range(N)]
-    D = [se.Integer(0)] * N
-    for j in range(N):
-        D[j] = Am[j][j] - sum((L[j][k] ** 2 * D[k] for k in range(j)), se.Integer(0))
-        for i in range(j + 1, N):
-            L[i][j] = (Am[i][j] - sum((L[i][k] * L[j][k] * D[k] for k in range(j)),
-                                      se.Integer(0))) / D[j]
-    y = [se.Integer(0)] * N
-    for i in range(N):
-        y[i] = Qs[i] - outs[N * N + i] - sum((L[i][k] * y[k] for k in range(i)), se.Integer(0))
-    x = [se.Integer(0)] * N
-    for i in range(N - 1, -1, -1):
-        x[i] = y[i] / D[i] - sum((L[k][i] * x[k] for k in range(i + 1, N)), se.Integer(0))
+    x = ldlt_solve(se, Am, [Qs[i] - outs[N * N + i] for i in range(N)])
     g = se.Lambdify(list(q) + list(dq) + list(Qs), x, backend="llvm", cse=True, opt_level=2)
     return f, g
+
+
+def ldlt_solve(se, M, r):
+    """y with M y = r, M symmetric positive definite, by LDLᵀ unrolled on symbols.
+
+    Parameters
+    ----------
+    se : module
+        symengine.
+    M : list of lists
+        The n × n matrix, as expressions.
+    r : list
+        The right-hand side, n expressions.
+
+    Returns
+    -------
+    list
+        y, n expressions.
+    """
+    n = len(r)
+    L = [[se.Integer(0)] * n for _ in range(n)]
+    D = [se.Integer(0)] * n
+    for j in range(n):
+        D[j] = M[j][j] - sum((L[j][k] ** 2 * D[k] for k in range(j)), se.Integer(0))
+        for i in range(j + 1, n):
+            L[i][j] = (M[i][j] - sum((L[i][k] * L[j][k] * D[k] for k in range(j)),
+                                     se.Integer(0))) / D[j]
+    z = [se.Integer(0)] * n
+    for i in range(n):
+        z[i] = r[i] - sum((L[i][k] * z[k] for k in range(i)), se.Integer(0))
+    y = [se.Integer(0)] * n
+    for i in range(n - 1, -1, -1):
+        y[i] = z[i] / D[i] - sum((L[k][i] * y[k] for k in range(i + 1, n)), se.Integer(0))
+    return y
 
 
 def _dynamics_calls(f, g, N):

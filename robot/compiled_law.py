@@ -24,8 +24,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .codegen import (derive_dynamics, derive_kinematics, disk_cached, model_fingerprint,
-                      symengine_outputs)
+from .codegen import (derive_dynamics, derive_kinematics, disk_cached, ldlt_solve,
+                      model_fingerprint, symengine_outputs)
 from .model import ArmModel
 
 __all__ = ["CompiledLaw", "compiled_law", "LAW_OUTPUTS"]
@@ -77,9 +77,9 @@ def derive_law(model: ArmModel):
     # (4.4): θ̈ = Jᵀ y with (JJᵀ) y = p̈* + λ1(ṗ* − Jθ̇) + μ1(p* − p) − h1
     r = [ddps[i] + lam1 * (dps[i] - Jdq[i]) + mu1 * (ps[i] - p[i]) - h1[i] for i in range(3)]
     M = [[dot(J[a], J[b]) for b in range(3)] for a in range(3)]
-    y = _ldlt_solve(se, M, r)
+    y = ldlt_solve(se, M, r)
     # and θ̈ −= k (θ̇ − J⁺Jθ̇), the null-space damping (k = 0: the paper's law)
-    y_null = _ldlt_solve(se, M, Jdq)
+    y_null = ldlt_solve(se, M, Jdq)
     dd = [sum((J[a][i] * y[a] for a in range(3)), se.Integer(0))
           - k_null * (dq[i] - sum((J[a][i] * y_null[a] for a in range(3)), se.Integer(0)))
           for i in range(N)]
@@ -99,25 +99,6 @@ def derive_law(model: ArmModel):
     outputs = (Q + dd + [x for row in J for x in row] + list(p)
                + [x for row in M for x in row] + b + [drift, D, gain2, dist2])
     return inputs, outputs
-
-
-def _ldlt_solve(se, M, r):
-    """y with M y = r, M symmetric 3 × 3, by LDLᵀ unrolled on symbols."""
-    n = len(r)
-    L = [[se.Integer(0)] * n for _ in range(n)]
-    Dg = [se.Integer(0)] * n
-    for j in range(n):
-        Dg[j] = M[j][j] - sum((L[j][k] ** 2 * Dg[k] for k in range(j)), se.Integer(0))
-        for i in range(j + 1, n):
-            L[i][j] = (M[i][j] - sum((L[i][k] * L[j][k] * Dg[k] for k in range(j)),
-                                     se.Integer(0))) / Dg[j]
-    z = [se.Integer(0)] * n
-    for i in range(n):
-        z[i] = r[i] - sum((L[i][k] * z[k] for k in range(i)), se.Integer(0))
-    y = [se.Integer(0)] * n
-    for i in range(n - 1, -1, -1):
-        y[i] = z[i] / Dg[i] - sum((L[k][i] * y[k] for k in range(i + 1, n)), se.Integer(0))
-    return y
 
 
 @dataclass(frozen=True)
