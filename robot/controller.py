@@ -557,12 +557,17 @@ class CompiledSampledLaw(SampledLaw):
         self.code = compiled_law(controller.dynamics.model)
         self.gains = np.array([controller.lam1, controller.mu1, controller.lam2,
                                controller.null_damping])
+        # the paper's reference is the target's jet itself: one call of it a sample
+        self.own_reference = (type(controller).reference
+                              is not VelocityAccelerationController.reference)
 
     def __call__(self, k, t, theta, dtheta, phi):
         c = self.controller
-        ps, dps, _ = c.target.jet(t)
+        jet = c.target.jet(t)
+        ps, dps = jet[0], jet[1]
         Q, dd, J, p, JJt, b, drift, D, gain2, dist2 = self.code(
-            theta, phi, dtheta, c.reference(t, self.period), (ps, dps), self.gains)
+            theta, phi, dtheta, c.reference(t, self.period) if self.own_reference else jet,
+            (ps, dps), self.gains)
         cond = c._checked_cond(t, theta, conditioning(J, JJt))
         c._check_distance(t, math.sqrt(dist2))
         # (4.9) as robot.law.gripper_law writes it, on the compiled b, Ḋ₀ and ‖b‖²
