@@ -58,8 +58,8 @@ def test_its_checks_are_the_sealed_ones(sealed):
             assert ex.grade.__qualname__ == checks.EXERCISES[id].grade.__qualname__
         else:
             assert ex.expected is None and isinstance(ex.grade.__self__, sealed.SealedNumber)
-    assert "course_exercises" not in sys.modules or \
-        sys.modules["course_exercises"].__file__ != str(Path(sealed.__file__).parent)
+    # and nothing of the teacher's was loaded to make them
+    assert not (Path(sealed.__file__).parent / sealed.REFERENCE_FILE).exists()
 
 
 def _shown(value):
