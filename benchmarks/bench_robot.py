@@ -16,13 +16,14 @@ a fresh process's first run, including the one-off generation of robot.codegen's
 import subprocess
 import sys
 import time
-from pathlib import Path
 
 import numpy as np
 
 from robot import dynamics as d
 from robot import kinematics as k
-from robot.codegen import compiled_dynamics, compiled_forward, compiled_kinematics
+from generated_aba import compiled_forward
+from robot.backends import GeneratedDynamics
+from robot.codegen import compiled_dynamics, compiled_kinematics
 from robot.controller import VelocityAccelerationController
 from robot.model import paper_robot
 from robot.simulate import simulate
@@ -45,6 +46,7 @@ def main():
     r = simulate(ctrl, 10.0, hold="torque")
     cold = time.perf_counter() - t0
     gen = compiled_dynamics(m)
+    checked = GeneratedDynamics(m)
     kin = compiled_kinematics(m)
     aba = compiled_forward(m)
     warm = np.inf
@@ -61,7 +63,7 @@ def main():
              + k.jacobian(m, th, f)[:, 0]),
             ("frames, J, h1, generated", lambda: kin.frames(th, dth)),
             ("A and B, generated code", lambda: gen.mass_and_bias(th, dth)),
-            ("forward dynamics, generated", lambda: gen.forward_dynamics(th, dth, Q)),
+            ("forward dynamics, generated", lambda: checked.forward_dynamics(th, dth, Q)),
             ("forward dynamics, generated ABA", lambda: aba.forward_dynamics_unchecked(th, dth, Q))]
     pin_times = {}
     try:
@@ -141,7 +143,6 @@ def loop_table(m, with_pinocchio, repeats=7):
             runs["llvm_reference_law"] = (lambda c=c: _with_env(
                 lambda: simulate(c, 10.0), ZH_LAW="reference"))
     if with_pinocchio:
-        sys.path.insert(0, str(Path(__file__).parent))
         from plain_pinocchio import plain_loop
         runs = {"plain": lambda: plain_loop(m),
                 "plain_fortran": lambda: plain_loop(m, method="DOP853-Fortran"), **runs}

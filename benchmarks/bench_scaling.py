@@ -5,7 +5,7 @@ Run: python benchmarks/bench_scaling.py [--out DIR] [--sizes 6 12 24 32]
 For random chains (robot.model.random_arm, the same code path as the paper's arm) of N
 joints: code-generation time, program size, and per-call times of the generated mass
 matrix + bias (one call gives both), the plant's forward dynamics (A, B and a solve) and
-the generated articulated-body algorithm (robot.codegen.compiled_forward), pure Python and
+the generated articulated-body algorithm (benchmarks/generated_aba.py), pure Python and
 LLVM (the plant's two candidates as medians of interleaved rounds), beside Pinocchio's
 CRBA, RNEA and ABA on the same arm's URDF. The fitted slopes of log time against log N are
 printed. Nothing is asserted.
@@ -37,6 +37,7 @@ def interleaved(fns, rounds=7, budget=0.05):
 
 
 def measure(N):
+    import generated_aba
     from robot import codegen
     from robot.model import random_arm
     from robot.urdf import to_urdf
@@ -44,13 +45,13 @@ def measure(N):
     rng = np.random.default_rng(N)
     th, dth, Q = rng.normal(size=(3, N))
     codegen._CACHE.clear()
-    codegen._ABA_CACHE.clear()
+    generated_aba.CACHE.clear()
     t0 = time.perf_counter()
     gen = codegen.compiled_dynamics(m, "python")
     row = {"N": N, "generation [s]": time.perf_counter() - t0, "lines": gen.n_lines,
            "A, B python [µs]": per_call(lambda: gen.mass_and_bias(th, dth))}
     t0 = time.perf_counter()
-    aba = codegen.compiled_forward(m, "python")
+    aba = generated_aba.compiled_forward(m, "python")
     row["ABA generation [s]"] = time.perf_counter() - t0
     row["ABA lines"] = aba.n_lines
     row["FD python [µs]"], row["ABA python [µs]"] = interleaved(
@@ -61,7 +62,7 @@ def measure(N):
         fast = codegen.compiled_dynamics(m, "llvm")
         row["LLVM compile [s]"] = time.perf_counter() - t0
         row["A, B llvm [µs]"] = per_call(lambda: fast.mass_and_bias(th, dth))
-        aba_fast = codegen.compiled_forward(m, "llvm")
+        aba_fast = generated_aba.compiled_forward(m, "llvm")
         row["FD llvm [µs]"], row["ABA llvm [µs]"] = interleaved(
             [lambda: fast.forward_dynamics_unchecked(th, dth, Q),
              lambda: aba_fast.forward_dynamics_unchecked(th, dth, Q)])

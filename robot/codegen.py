@@ -17,11 +17,9 @@ independent check in the tests:
 * B(θ, θ̇) by the recursive Newton–Euler algorithm with θ̈ = 0 (gravity folded into
   the base acceleration).
 
-A third program gives θ̈ without A: the articulated-body algorithm in world coordinates
-(:func:`derive_forward_dynamics`, :func:`compiled_forward`). It is tested against the
-same oracles and printed beside the plant's path by ``benchmarks/bench_scaling.py``; on
-this package's arms (6 and 7 joints) it is not the faster one, so the plant keeps
-A, B and a solve.
+The articulated-body algorithm, θ̈ without A, is generated from the same building blocks
+in ``benchmarks/generated_aba.py``: on the package's arms (6 and 7 joints) it is not the
+faster program (``benchmarks/bench_scaling.py``), so the plant keeps A, B and a solve.
 
 :func:`compiled_dynamics` caches the generated function per arm (by the arm's
 numbers), so the code is generated once per process (about 0.3 s for the paper's
@@ -52,8 +50,7 @@ from sympy.printing.pycode import PythonCodePrinter
 
 from .model import ArmModel, rotation_rpy
 
-__all__ = ["CompiledDynamics", "compiled_dynamics", "generate_source", "CompiledForward",
-           "compiled_forward", "derive_forward_dynamics", "generate_forward_source",
+__all__ = ["CompiledDynamics", "compiled_dynamics", "generate_source",
            "CompiledKinematics", "compiled_kinematics", "generate_kinematics_source", "COMPILERS",
            "derive_dynamics", "derive_kinematics", "symengine_outputs", "model_fingerprint",
            "disk_cached", "cache_root", "ldlt_solve"]
@@ -216,121 +213,6 @@ def _links_in_world(prog, model, origins, rots):
     return masses, coms, inertias
 
 
-def _spatial_inertia(m, cc, Ic):
-    """The 6×6 spatial inertia of a body about the world origin, (angular; linear) order:
-    [[I_O, [h]×], [[h]×ᵀ, m 1]] with h = m c and I_O = I_c + m (c·c 1 − c cᵀ)."""
-    cc2 = _dot(cc, cc)
-    h = [m * x for x in cc]
-    hx = [[0, -h[2], h[1]], [h[2], 0, -h[0]], [-h[1], h[0], 0]]
-    M = [[sp.Integer(0)] * 6 for _ in range(6)]
-    for r in range(3):
-        for k in range(3):
-            M[r][k] = Ic[r][k] + m * ((cc2 if r == k else 0) - cc[r] * cc[k])
-            M[r][k + 3] = hx[r][k]
-            M[r + 3][k] = hx[k][r]
-            M[r + 3][k + 3] = m if r == k else sp.Integer(0)
-    return M
-
-
-def _motion_cross(v, m):
-    """v ×m: the spatial cross product of two motion vectors (ω, v) × (m_ω, m_v)."""
-    w, vl = v[:3], v[3:]
-    return _cross(w, m[:3]) + _add(_cross(w, m[3:]), _cross(vl, m[:3]))
-
-
-def _force_cross(v, f):
-    """v ×* f: a motion vector (ω, v) acting on a force vector (n, f)."""
-    w, vl = v[:3], v[3:]
-    return _add(_cross(w, f[:3]), _cross(vl, f[3:])) + _cross(w, f[3:])
-
-
-def _mat6vec(M, v):
-    return [sum((M[r][k] * v[k] for k in range(6)), sp.Integer(0)) for r in range(6)]
-
-
-def _symmetric(prog, M):
-    """A symmetric 6×6 matrix as 21 names: the upper triangle, mirrored."""
-    out = [[None] * 6 for _ in range(6)]
-    for r in range(6):
-        for k in range(r, 6):
-            out[r][k] = out[k][r] = prog.let(M[r][k])
-    return out
-
-
-def derive_forward_dynamics(model: ArmModel):
-    """θ̈ of (4.1) by the articulated-body algorithm, on symbols, without forming A.
-
-    Every spatial quantity is in world coordinates, about the world origin (Plücker
-    (angular; linear) order): joint twists S_i = (z_i, o_i × z_i), link inertias as in
-    the composite-rigid-body pass of :func:`derive_dynamics`, gravity as the base
-    acceleration (0, −g). Three passes over the chain:
-
-    1. velocities v_i = v_{i−1} + S_i θ̇_i, velocity-product accelerations
-       c_i = v_{i−1} ×m S_i θ̇_i and bias forces p_i = v_i ×* 𝕀_i v_i;
-    2. from the tip down, the articulated inertias: U_i = 𝕀ᴬ_i S_i, D_i = S_iᵀ U_i,
-       u_i = Q_i − S_iᵀ pᴬ_i, and the parent gets 𝕀ᴬ_i − U_i U_iᵀ / D_i and
-       pᴬ_i + (𝕀ᴬ_i − U_i U_iᵀ / D_i) c_i + U_i u_i / D_i;
-    3. from the base up, θ̈_i = (u_i − U_iᵀ (a_{i−1} + c_i)) / D_i and
-       a_i = a_{i−1} + c_i + S_i θ̈_i.
-
-    Parameters
-    ----------
-    model : ArmModel
-        The arm.
-
-    Returns
-    -------
-    tuple
-        ``(program, s, c, dq, Q, ddq)``: the straight-line program, the symbols of sin θ,
-        cos θ, θ̇ and Q, and the N expressions of θ̈.
-    """
-    N = model.dof
-    prog = _Program()
-    s, c = sp.symbols(f"s0:{N}"), sp.symbols(f"c0:{N}")
-    dq, Q = sp.symbols(f"dq0:{N}"), sp.symbols(f"Q0:{N}")
-    origins, axes, rots = _forward(prog, model, c, s)
-    masses, coms, inertias = _links_in_world(prog, model, origins, rots)
-    S = [z + prog.vec(_cross(o, z)) for z, o in zip(axes, origins)]
-    # pass 1: velocities, velocity products, bias forces
-    v = [sp.Integer(0)] * 6
-    cs, IA, pA = [], [], []
-    for i in range(N):
-        Sq = [dq[i] * x for x in S[i]]
-        cs.append(prog.vec(_motion_cross(v, Sq)))
-        v = prog.vec(_add(v, Sq))
-        Ii = _spatial_inertia(masses[i], coms[i], inertias[i])
-        IA.append(_symmetric(prog, Ii))
-        pA.append(prog.vec(_force_cross(v, _mat6vec(IA[i], v))))
-    # pass 2: articulated inertias from the tip down
-    U, invD, u = [None] * N, [None] * N, [None] * N
-    for i in range(N - 1, -1, -1):
-        U[i] = prog.vec(_mat6vec(IA[i], S[i]))
-        invD[i] = prog.let(1 / _dot(S[i], U[i]))
-        u[i] = prog.let(Q[i] - _dot(S[i], pA[i]))
-        if i == 0:
-            break
-        Ui = [x * invD[i] for x in U[i]]
-        Ia = [[None] * 6 for _ in range(6)]
-        for r in range(6):
-            for k in range(r, 6):
-                Ia[r][k] = Ia[k][r] = prog.let(IA[i][r][k] - U[i][r] * Ui[k])
-        pa = _add(_add(pA[i], _mat6vec(Ia, cs[i])), [x * u[i] for x in Ui])
-        IA[i - 1] = [[prog.let(IA[i - 1][r][k] + Ia[r][k]) if k >= r else None
-                      for k in range(6)] for r in range(6)]
-        for r in range(6):
-            for k in range(r):
-                IA[i - 1][r][k] = IA[i - 1][k][r]
-        pA[i - 1] = prog.vec(_add(pA[i - 1], pa))
-    # pass 3: accelerations from the base up
-    a = [sp.Integer(0)] * 3 + [-_num(x) for x in model.gravity]
-    ddq = []
-    for i in range(N):
-        a = prog.vec(_add(a, cs[i]))
-        ddq.append(prog.let((u[i] - _dot(U[i], a)) * invD[i]))
-        a = prog.vec(_add(a, [ddq[i] * x for x in S[i]]))
-    return prog, s, c, dq, Q, ddq
-
-
 def derive_dynamics(model: ArmModel):
     """Run kinematics, CRBA and RNEA on symbols.
 
@@ -475,34 +357,6 @@ def generate_source(model: ArmModel, name="arm_dynamics", derived=None, cse=Fals
     rows = ", ".join("(" + ", ".join(map(str, row)) + ",)" for row in A)
     return _program_source(name, f"A(θ) and B(θ, θ̇) of {model.name!r}", model.dof, prog, dq,
                            lambda pr: f"({rows},), ({', '.join(map(str, B))},)", cse=cse)
-
-
-def generate_forward_source(model: ArmModel, name="arm_forward", derived=None, cse=False) -> str:
-    """Python source of ``name(theta, dtheta, Q) -> θ̈`` for this arm, by the
-    articulated-body algorithm (``derived``: the output of :func:`derive_forward_dynamics`,
-    if already at hand).
-
-    Parameters
-    ----------
-    model : ArmModel
-        The arm.
-    name : str
-        The generated function's name.
-    derived : optional
-        The output of :func:`derive_forward_dynamics`, if already at hand.
-    cse : bool
-        Compute the shared subexpressions once (the pure-Python backend's code; about a
-        fifth fewer operations, the same values to rounding).
-
-    Returns
-    -------
-    str
-        Python source of one straight-line function of floats.
-    """
-    prog, s, c, dq, Q, ddq = derived or derive_forward_dynamics(model)
-    return _program_source(name, f"θ̈ of {model.name!r} by the articulated-body algorithm",
-                           model.dof, prog, dq, lambda pr: f"({', '.join(map(str, ddq))},)",
-                           Q=Q, cse=cse)
 
 
 def generate_kinematics_source(model: ArmModel, name="arm_kinematics", derived=None,
@@ -781,7 +635,8 @@ def disk_cached(kind: str, model: ArmModel, make):
 
 @dataclass(frozen=True)
 class CompiledDynamics:
-    """A(θ), B(θ, θ̇) and θ̈ = A⁻¹(Q − B) from generated code; ``source`` is the code."""
+    """A(θ), B(θ, θ̇) and θ̈ = A⁻¹(Q − B) from generated code; ``source`` is the code.
+    :class:`robot.backends.GeneratedDynamics` wraps it as a backend."""
 
     source: str
     n_lines: int
@@ -815,59 +670,9 @@ class CompiledDynamics:
         A, B = self._func(self._check("theta", theta), self._check("dtheta", dtheta))
         return np.asarray(A), np.asarray(B)
 
-    def mass_matrix(self, theta):
-        """A(θ) of (4.1).
-
-        Parameters
-        ----------
-        theta : array (N,)
-            Joint angles θ (rad).
-
-        Returns
-        -------
-        ndarray (N, N)
-        """
-        return self.mass_and_bias(theta, np.zeros(len(theta)))[0]
-
-    def bias_forces(self, theta, dtheta):
-        """B(θ, θ̇) of (4.1): Coriolis, centrifugal and gravity torques.
-
-        Parameters
-        ----------
-        theta : array (N,)
-            Joint angles θ (rad).
-        dtheta : array (N,)
-            Joint speeds θ̇ (rad/s).
-
-        Returns
-        -------
-        ndarray (N,)
-        """
-        return self.mass_and_bias(theta, dtheta)[1]
-
-    def forward_dynamics(self, theta, dtheta, Q):
-        """θ̈ = A⁻¹(θ)(Q − B(θ, θ̇)), (4.1), with the inputs checked.
-
-        Parameters
-        ----------
-        theta : array (N,)
-            Joint angles θ (rad).
-        dtheta : array (N,)
-            Joint speeds θ̇ (rad/s).
-        Q : array (N,)
-            Joint torques.
-
-        Returns
-        -------
-        ndarray (N,)
-            θ̈.
-        """
-        A, B = self.mass_and_bias(theta, dtheta)
-        return np.linalg.solve(A, self._check("Q", Q) - B)
-
     def forward_dynamics_unchecked(self, theta, dtheta, Q):
-        """:meth:`forward_dynamics` without the input checks, for integrator right-hand
-        sides whose states the integrator already checks (saves ~10 µs a call).
+        """θ̈ = A⁻¹(θ)(Q − B(θ, θ̇)) of (4.1), inputs unchecked: the integrator's right-hand
+        side (:class:`robot.backends.GeneratedDynamics` gives the checked entry points).
 
         Parameters
         ----------
@@ -975,75 +780,6 @@ def _dynamics_calls(f, g, N):
     def forward(theta, dtheta, Q):
         return g(np.concatenate([theta, dtheta, Q]))
     return arm_dynamics, forward
-
-
-@dataclass(frozen=True)
-class CompiledForward:
-    """θ̈ = A⁻¹(Q − B) by the generated articulated-body algorithm
-    (:func:`derive_forward_dynamics`): no A, no solve. ``source`` is the Python code."""
-
-    source: str
-    n_lines: int
-    generation_seconds: float
-    _func: object
-    dof: int
-
-    def forward_dynamics_unchecked(self, theta, dtheta, Q):
-        """θ̈ of (4.1), inputs unchecked (as :class:`CompiledDynamics`'s).
-
-        Parameters
-        ----------
-        theta, dtheta, Q : array (N,)
-            Joint angles (rad), speeds (rad/s) and torques.
-
-        Returns
-        -------
-        ndarray (N,)
-        """
-        return np.asarray(self._func(theta, dtheta, Q), dtype=float)
-
-
-_ABA_CACHE: dict[tuple, CompiledForward] = {}
-
-
-def compiled_forward(model: ArmModel, backend: str = "python") -> CompiledForward:
-    """The generated articulated-body algorithm of ``model`` (cached per arm).
-
-    On this package's arms it is not faster than :func:`compiled_dynamics`'s A, B and a
-    dense solve (``benchmarks/bench_scaling.py`` prints both per call): in pure Python
-    the world-frame recursion has more lines than CRBA + RNEA, and the 6×6 solve it
-    saves runs in LAPACK. So the plant keeps :func:`compiled_dynamics`; this is the
-    O(N) alternative, tested against the same oracles.
-
-    Parameters
-    ----------
-    model : ArmModel
-        The arm.
-    backend : {"python", "llvm"}
-        Pure Python or symengine's LLVM.
-
-    Returns
-    -------
-    CompiledForward
-    """
-    def make():
-        derived = derive_forward_dynamics(model)
-        source = generate_forward_source(model, derived=derived, cse=backend == "python")
-        if backend == "python":
-            return source, None
-        return source, _llvm_lambdify(model.dof, derived[0], derived[5],
-                                      inputs=f"Q0:{model.dof}")
-
-    def build(t0):
-        if backend == "python":
-            source, _ = make()
-            func = _exec_source(source, f": {model.name} (ABA)", "arm_forward")
-        else:
-            source, f = disk_cached("forward", model, make)
-            func = _with_angles(f, model.dof)
-        return CompiledForward(source, source.count("\n"), time.perf_counter() - t0, func,
-                               model.dof)
-    return _cached(_ABA_CACHE, model, backend, build)
 
 
 def compiled_dynamics(model: ArmModel, backend: str = "python") -> CompiledDynamics:

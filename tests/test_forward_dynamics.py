@@ -1,4 +1,5 @@
-"""robot.codegen's generated articulated-body algorithm (θ̈ without forming A) against two
+"""The generated articulated-body algorithm (benchmarks/generated_aba.py, built from
+robot.codegen's blocks; (θ̈ without forming A) against two
 oracles: the package's numpy reference (energy form of A, Newton–Euler for B, a dense
 solve) and Pinocchio's ABA on the URDF the package exports; on the paper's arm, UR5,
 Panda and random chains of 1 to 12 joints."""
@@ -8,9 +9,10 @@ import sympy as sp
 
 from robot.arms import panda, ur5
 from robot.backends import NumpyDynamics
-from robot.codegen import compiled_forward, derive_forward_dynamics, generate_forward_source
 from robot.model import paper_robot, random_arm
 from robot.urdf import to_urdf
+
+from generated_aba import compiled_forward, derive_forward_dynamics, generate_forward_source
 
 pin = pytest.importorskip("pinocchio")
 

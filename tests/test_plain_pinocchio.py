@@ -1,14 +1,10 @@
 """The benchmark's reference (benchmarks/plain_pinocchio.py), the loop a Pinocchio user
 would write, runs the same scenario as the package: the same errors at every sample and
 the same number of plant evaluations, so a speed ratio compares like with like."""
-import sys
-from pathlib import Path
-
 import numpy as np
 import pytest
 
 pytest.importorskip("pinocchio")
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benchmarks"))
 from plain_pinocchio import plain_loop  # noqa: E402
 
 from robot.controller import VelocityAccelerationController  # noqa: E402

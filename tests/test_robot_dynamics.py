@@ -9,6 +9,7 @@ from scipy.integrate import solve_ivp
 
 from robot import dynamics as d
 from robot import kinematics as k
+from robot.backends import GeneratedDynamics
 from robot.codegen import compiled_dynamics
 from robot.model import paper_robot
 from robot.paper import THETA0
@@ -59,7 +60,8 @@ def test_against_pinocchio(pin_arm, i):
     A_gen, B_gen = gen.mass_and_bias(th, dth)
     assert _rel(A_gen, A) < 1e-9
     assert _rel(B_gen, pin.rnea(red, data, th, dth, np.zeros(6))) < 1e-9
-    assert _rel(gen.forward_dynamics(th, dth, ddth), pin.aba(red, data, th, dth, ddth)) < 1e-8
+    assert _rel(GeneratedDynamics(MODEL).forward_dynamics(th, dth, ddth),
+                pin.aba(red, data, th, dth, ddth)) < 1e-8
 
 
 def test_gripper_pointing_against_pinocchio(pin_arm):
@@ -150,10 +152,10 @@ def test_generated_code_is_per_arm():
         MODEL.links[-1], inertia=2.0 * np.asarray(MODEL.links[-1].inertia)),))
     th = STATES[0][0]
     assert compiled_dynamics(heavier) is not compiled_dynamics(MODEL)
-    np.testing.assert_allclose(compiled_dynamics(heavier).mass_matrix(th),
+    np.testing.assert_allclose(compiled_dynamics(heavier).mass_and_bias(th, 0 * th)[0],
                                d.mass_matrix(heavier, th), rtol=1e-12, atol=1e-12)
-    assert not np.allclose(compiled_dynamics(heavier).mass_matrix(th),
-                           compiled_dynamics(MODEL).mass_matrix(th))
+    assert not np.allclose(compiled_dynamics(heavier).mass_and_bias(th, 0 * th)[0],
+                           compiled_dynamics(MODEL).mass_and_bias(th, 0 * th)[0])
     assert "def arm_dynamics(theta, dtheta):" in compiled_dynamics(MODEL).source
 
 
@@ -163,8 +165,8 @@ def test_generated_code_rejects_bad_input():
         gen.mass_and_bias(np.zeros(5), np.zeros(6))
     with pytest.raises(ValueError, match="dtheta must be 6 finite numbers.*non-finite"):
         gen.mass_and_bias(np.zeros(6), np.r_[np.nan, np.zeros(5)])
-    with pytest.raises(ValueError, match="Q must be"):
-        gen.forward_dynamics(np.zeros(6), np.zeros(6), np.zeros(3))
+    with pytest.raises(ValueError, match="Q must be 6 numbers"):
+        GeneratedDynamics(MODEL).forward_dynamics(np.zeros(6), np.zeros(6), np.zeros(3))
 
 
 def test_llvm_backend_against_pinocchio(pin_arm):
@@ -181,7 +183,7 @@ def test_llvm_backend_against_pinocchio(pin_arm):
         Q = pin.rnea(red, data, th, dth, ddth)
         # the unrolled LDLᵀ solve gives back the acceleration
         assert _rel(fast.forward_dynamics_unchecked(th, dth, Q), ddth) < 1e-8
-        assert _rel(fast.forward_dynamics(th, dth, Q), ddth) < 1e-8
+        assert _rel(GeneratedDynamics(MODEL, "llvm").forward_dynamics(th, dth, Q), ddth) < 1e-8
 
 
 def test_llvm_backend_names_the_missing_extra(monkeypatch):
