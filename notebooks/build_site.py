@@ -62,7 +62,7 @@ API_MODULES = {
               "robot.codegen", "robot.backends", "robot.controller", "robot.targets",
               "robot.sampling", "robot.simulate", "robot.results", "robot.continuous",
               "robot.preflight", "robot.tracking_system", "robot.urdf", "robot.arms",
-              "robot.iosys", "robot.parallel"],
+              "robot.iosys"],
     "robot.studies": ["robot.studies.variants", "robot.studies.imperfect",
                       "robot.studies.sensing", "robot.studies.alternatives",
                       "robot.studies.comparison", "robot.studies.degradation",
@@ -73,7 +73,8 @@ API_MODULES = {
     "paper_figures": ["paper_figures.claims", "paper_figures.report", "paper_figures.explore",
                       "paper_figures.widgets", "paper_figures.animation",
                       "paper_figures.fig_sweeps", "paper_figures.beyond",
-                      "paper_figures.claims.reproducibility"],
+                      "paper_figures.claims.registry", "paper_figures.claims.reproducibility",
+                      "paper_figures.parallel"],
 }
 
 CONF = '''\

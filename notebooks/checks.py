@@ -650,7 +650,7 @@ def _registry_measurement(claim_id: str):
     """The committed measurement of ``claim_id``: from :data:`REGISTRY_FILE` next to this
     file (a hand-out's: the claims its lessons read) or else the repository's
     ``paper_figures/gallery/claims.json``."""
-    from theory.claims import from_json
+    from paper_figures.claims.registry import from_json
     path = HERE / REGISTRY_FILE
     if not path.exists():
         # the registry the main command writes (python -m paper_figures --all --out

@@ -98,7 +98,7 @@ def claim_ids(cells) -> set[str]:
     set of str
     """
     from paper_figures.readme import GALLERY_JSON
-    from theory.claims import from_json
+    from paper_figures.claims.registry import from_json
     known = list(from_json(GALLERY_JSON))
     out = set()
     for cell in cells:
@@ -120,8 +120,8 @@ def claim_ids(cells) -> set[str]:
 
 
 def registry_subset(ids) -> dict:
-    """claims.json's entries for ``ids``, in its format (:func:`theory.claims.from_json`
-    reads it)."""
+    """claims.json's entries for ``ids``, in its format
+    (:func:`paper_figures.claims.registry.from_json` reads it)."""
     from paper_figures.readme import GALLERY_JSON
     raw = json.loads(GALLERY_JSON.read_text(encoding="utf-8"))
     return {k: v for k, v in raw.items() if k in ids}

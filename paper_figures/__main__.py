@@ -4,7 +4,7 @@ claims.json and the reproduction report.
 
 The independent runs go to a process pool (``--jobs``, default one per core), each result
 is kept in an on-disk cache keyed by the code, the parameters, the backend and the
-dependencies' versions (:class:`robot.parallel.RunCache`; ``--no-cache`` bypasses it),
+dependencies' versions (:class:`paper_figures.parallel.RunCache`; ``--no-cache`` bypasses it),
 and a progress bar shows on a terminal."""
 from __future__ import annotations
 
@@ -28,7 +28,7 @@ COST = {"theorem32": 5.0, "continuous": 5.0, "theorem31": 3.0, "long": 1.5, "swe
 def _merge_previous(measurements, previous_path):
     """Claims not measured in this run keep their values from ``previous_path`` (the
     committed gallery's claims.json), in registry order."""
-    from theory.claims import from_json
+    from .claims.registry import from_json
     from .claims import claim_ids
     previous = from_json(previous_path) if Path(previous_path).exists() else {}
     return {i: measurements.get(i, previous.get(i)) for i in claim_ids()
@@ -96,9 +96,9 @@ def main(argv=None):
     args = parser.parse_args(argv)
     if args.no_cache and not args.update_readme and args.jobs != 1:
         # every run will be computed, by workers forked from a fresh forkserver
-        # (robot.parallel.pool_context): started now, it imports the packages while this
+        # (paper_figures.parallel.pool_context): started now, it imports the packages while this
         # process imports the figures (with a cache it starts only if a run is missing)
-        from robot.parallel import start_pool_early
+        from .parallel import start_pool_early
         start_pool_early()
     from .readme import GALLERY_JSON, update_documents
     if args.update_readme:
@@ -107,12 +107,12 @@ def main(argv=None):
               f"rewritten from {GALLERY_JSON}")
         return 0
     matplotlib.use("Agg")
-    from theory.claims import evaluate, to_json
+    from .claims.registry import evaluate, to_json
     from . import (fig2_position_error, fig3_direction_error, fig_controls,
                    fig_hold_modes, fig_long_horizon, fig_theorem32_robot, report, robot_runs,
                    theory_figures)
     from .claims import CLAIMS, Results
-    from robot.parallel import Job, RunCache, SerialExecutor, default_executor, run_jobs
+    from .parallel import Job, RunCache, SerialExecutor, default_executor, run_jobs
     out = args.out
     out.mkdir(parents=True, exist_ok=True)
     wanted = args.only or FIGURES

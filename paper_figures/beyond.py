@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import concurrent.futures as cf
 import dataclasses
+import functools
 import re
 
 import numpy as np
@@ -15,7 +16,6 @@ from robot.arms import ARMS, START_POSTURES, joint_limit_violations, scaled_circ
 from robot.controller import VelocityAccelerationController
 from robot.model import paper_robot
 from robot.paper import APPROACH_BOUND, APPROACH_RATIO, HOLDS, PERIOD
-from robot.parallel import pmap
 from robot.preflight import preflight
 from robot.simulate import simulate
 from robot.studies.degradation import imperfection_study, mismatch_sweep, scaled_plant
@@ -193,7 +193,8 @@ def reconstruction_study(name, t_final=10.0, law=None, period=PERIOD, speed=1.0,
 def compute_studies(t_final=10.0, convergence_periods=CONVERGENCE_PERIODS, pairs=True,
                     progress=print, executor=None) -> dict:
     """Run the five studies on the paper's scenario; returns plain data for the claims.
-    Every run goes to ``executor`` (default the local process pool).
+    Every run goes to ``executor`` (default the local process pool), through
+    :func:`paper_figures.parallel.pmap`.
 
     Parameters
     ----------
@@ -206,7 +207,7 @@ def compute_studies(t_final=10.0, convergence_periods=CONVERGENCE_PERIODS, pairs
     progress : callable
         Called with one line of text as each study starts.
     executor : concurrent.futures.Executor, optional
-        Where the runs go (default :func:`robot.parallel.default_executor`, the
+        Where the runs go (default :func:`paper_figures.parallel.default_executor`, the
         local process pool).
 
     Returns
@@ -216,29 +217,30 @@ def compute_studies(t_final=10.0, convergence_periods=CONVERGENCE_PERIODS, pairs
         ``degradation``, ``robustness``, ``comparison`` and ``comparison_ur5``: plain data
         (numbers, strings, lists) for the claims.
     """
-    from robot.parallel import SerialExecutor, default_executor
+    from .parallel import SerialExecutor, default_executor, pmap
     executor = executor or default_executor()
+    mapper = functools.partial(pmap, executor=executor)
     ctrl = VelocityAccelerationController(paper_robot())
     tasks = {   # key → (label, the study); each sends its runs to ``executor``
         "mr_six_joint": ("Theorem 3.1 on Modern Robotics' law, six joints",
                          lambda: executor.submit(mr_six_joint_study).result()),
         "remedies": ("remedies", lambda: remedy_runs(ctrl, pairs=pairs, t_final=t_final,
-                                                     executor=executor)),
+                                                     mapper=mapper)),
         "convergence_torque": ("convergence in T, Q held", lambda: period_convergence(
-            ctrl, convergence_periods, t_final, "torque", executor=executor)),
+            ctrl, convergence_periods, t_final, "torque", mapper=mapper)),
         "convergence_acceleration": ("convergence in T, θ̈ held", lambda: period_convergence(
-            ctrl, convergence_periods, t_final, "acceleration", executor=executor)),
-        "reconstructions": ("reconstructions", lambda: dict(zip(RECONSTRUCTIONS, pmap(
-            reconstruction_study, list(RECONSTRUCTIONS), executor, t_final=t_final)))),
-        "real_arms": ("real arms", lambda: dict(zip(ARMS, pmap(
-            real_arm_study, list(ARMS), executor, t_final=t_final)))),
-        "degradation": ("degradation", lambda: degradation_study(ctrl, t_final, executor)),
+            ctrl, convergence_periods, t_final, "acceleration", mapper=mapper)),
+        "reconstructions": ("reconstructions", lambda: dict(zip(RECONSTRUCTIONS, mapper(
+            functools.partial(reconstruction_study, t_final=t_final), RECONSTRUCTIONS)))),
+        "real_arms": ("real arms", lambda: dict(zip(ARMS, mapper(
+            functools.partial(real_arm_study, t_final=t_final), ARMS)))),
+        "degradation": ("degradation", lambda: degradation_study(ctrl, t_final, mapper)),
         "robustness": ("the degradation on five laws",
-                       lambda: robustness_study(ctrl, t_final, executor=executor)),
+                       lambda: robustness_study(ctrl, t_final, mapper=mapper)),
         "comparison": ("the paper's law against its alternatives",
-                       lambda: comparison_study(t_final, executor)),
+                       lambda: comparison_study(t_final, mapper)),
         f"comparison_{IMPORTED_ARM}": (f"the same on {IMPORTED_ARM.upper()}",
-                                       lambda: comparison_study(t_final, executor,
+                                       lambda: comparison_study(t_final, mapper,
                                                                 arm=IMPORTED_ARM)),
     }
     done = {}
@@ -333,23 +335,23 @@ def _delay_run(case, ctrl):
     return {"status": r.status, "t_end": float(r.t[-1]), "late": float(r.err[late].max())}
 
 
-def degradation_study(ctrl, t_final=10.0, executor=None) -> dict:
+def degradation_study(ctrl, t_final=10.0, mapper=map) -> dict:
     """The paper's law on a plant of other masses (Q held), with a one-period delay, and
     under the imperfections of :func:`robot.studies.degradation.imperfection_study`."""
-    mismatch = mismatch_sweep(ctrl, MASS_FACTORS, t_final, executor=executor)
+    mismatch = mismatch_sweep(ctrl, MASS_FACTORS, t_final, mapper=mapper)
     return {"mismatch": [{"factor": m.factor, "status": m.point.status,
                           "t_end": m.point.t_end, "late": m.point.final_error, "lost": m.lost}
                          for m in mismatch],
-            **delay_study(ctrl, executor=executor),
-            "imperfections": imperfection_study(ctrl, t_final, executor)}
+            **delay_study(ctrl, mapper=mapper),
+            "imperfections": imperfection_study(ctrl, t_final, mapper)}
 
 
-def delay_study(ctrl, delays=(0, 1), executor=None) -> dict:
+def delay_study(ctrl, delays=(0, 1), mapper=map) -> dict:
     """The paper's law in each hold without and with a one-period delay (``delays``: the
     delay of the runs stored as ``HOLD_0`` and ``HOLD_1``; a test passes (0, 0)), and the
     idealised sampled loop's critical period and steady lag without and with it."""
     cases = [(h, d) for h in HOLDS for d in delays]
-    runs = pmap(_delay_run, cases, executor, ctrl=ctrl)
+    runs = list(mapper(functools.partial(_delay_run, ctrl=ctrl), cases))
     eds = [ErrorDynamics((ctrl.lam1, ctrl.mu1), delay=d) for d in delays]
     keys = [f"{h}_{i}" for h in HOLDS for i in range(len(delays))]
     return {"delay": dict(zip(keys, runs)),

@@ -30,15 +30,16 @@ COLUMNS = {
 IMPORTED_ARM = "ur5"
 
 
-def comparison_study(t_final=10.0, executor=None, arm=None) -> dict:
+def comparison_study(t_final=10.0, mapper=map, arm=None) -> dict:
     """Run the five laws (:func:`robot.studies.comparison.compare`) and keep plain data.
 
     Parameters
     ----------
     t_final : float
         The horizon (s).
-    executor : concurrent.futures.Executor, optional
-        Where the runs go (default the local process pool).
+    mapper : callable
+        Runs the calls (as :func:`robot.studies.comparison.compare`'s; default here, in
+        order).
     arm : str, optional
         None: the paper's arm and scenario. A key of :data:`robot.arms.ARMS`: that arm from
         its start posture on the paper's circle moved to it (:func:`robot.arms.scaled_circle`).
@@ -51,7 +52,7 @@ def comparison_study(t_final=10.0, executor=None, arm=None) -> dict:
         circle's ``radius``.
     """
     if arm is None:
-        return as_data(compare(t_final=t_final, executor=executor))
+        return as_data(compare(t_final=t_final, mapper=mapper))
     from robot.arms import ARMS, START_POSTURES, scaled_circle
     from robot.controller import VelocityAccelerationController
     if arm not in ARMS:
@@ -59,7 +60,7 @@ def comparison_study(t_final=10.0, executor=None, arm=None) -> dict:
     model, theta0 = ARMS[arm](), START_POSTURES[arm]
     target = scaled_circle(model, theta0)
     ctrl = VelocityAccelerationController(model, target=target)
-    data = as_data(compare(ctrl, t_final=t_final, executor=executor, theta0=theta0))
+    data = as_data(compare(ctrl, t_final=t_final, mapper=mapper, theta0=theta0))
     for row in data.values():
         row["radius"] = float(target.radius)
     return data

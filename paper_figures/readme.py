@@ -11,7 +11,7 @@ import re
 from pathlib import Path
 
 from robot.studies.remedies import REMEDIES
-from theory.claims import from_json
+from .claims.registry import from_json
 
 from .report import claims_table
 

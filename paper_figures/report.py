@@ -1,5 +1,5 @@
 """The reproduction report, rendered from the claims registry (no number or verdict in it
-is written by hand: each cell is a :class:`theory.claims.Measurement`)."""
+is written by hand: each cell is a :class:`paper_figures.claims.registry.Measurement`)."""
 from __future__ import annotations
 
 from robot.paper import HOLDS
@@ -114,7 +114,7 @@ def render_report(measurements) -> str:
     Parameters
     ----------
     measurements : dict
-        ``{claim id: Measurement}`` (:func:`theory.claims.evaluate` or
+        ``{claim id: Measurement}`` (:func:`paper_figures.claims.registry.evaluate` or
         ``claims.json``).
 
     Returns
@@ -128,7 +128,8 @@ def render_report(measurements) -> str:
              "(`paper_figures/claims/`; values in `claims.json`). Each row: what the paper "
              "says and where, what this package measures, the conditions (reading) it "
              "applies to, and the verdict, which follows from the value, the threshold and "
-             "the claim's rule (`theory/claims.py`). Rows of `--all` studies carry their last "
+             "the claim's rule (`paper_figures/claims/registry.py`). Rows of `--all` studies "
+             "carry their last "
              "computed values. Each value is printed with the digits its measured "
              "reproducibility supports (`paper_figures/gallery/reproducibility.json`): a "
              "rounding-level value as the bound it is below, a chaotic one after ≈ (last "

@@ -13,7 +13,7 @@ from robot.continuous import simulate_continuous
 from robot.controller import VelocityAccelerationController
 from robot.model import ArmModel, paper_robot
 from robot.paper import CLAIM_LEVEL, CLAIM_TIME, HOLDS, THETA0
-from robot.parallel import Job, SerialExecutor, run_jobs
+from .parallel import Job, run_jobs
 from robot.simulate import simulate
 from robot.studies.mechanism import direction_budget
 from robot.studies.metrics import sweep
@@ -68,7 +68,7 @@ class RobotResults:
 
 def jobs(t_final=10.0, controller=None, variants=True, sweep_periods=True, theorem32=True,
          report_runs=True) -> list:
-    """The independent runs of :func:`compute` as jobs (:func:`robot.parallel.run_jobs`)."""
+    """The independent runs of :func:`compute` as jobs (:func:`paper_figures.parallel.run_jobs`)."""
     ctrl = controller or VelocityAccelerationController(paper_robot())
     out = [Job(f"robot:{hold}", simulate, (ctrl, t_final), {"hold": hold})
            for hold in ("torque", "acceleration")]
@@ -88,7 +88,7 @@ def jobs(t_final=10.0, controller=None, variants=True, sweep_periods=True, theor
     if sweep_periods and t_final > CLAIM_TIME:
         for hold in ("torque", "acceleration"):
             out += [Job(f"robot:sweep:{hold}:{T}", sweep, (ctrl, "period", [T]),
-                        {"t_final": t_final, "hold": hold, "executor": SerialExecutor()})
+                        {"t_final": t_final, "hold": hold})
                     for T in SWEEP_PERIODS]
     if theorem32:
         out.append(Job("robot:theorem32", theorem32_demo, (ctrl.model, min(t_final, 4.0))))
@@ -143,7 +143,7 @@ def compute(t_final=10.0, controller=None, variants=True, sweep_periods=True, th
     ``mechanism`` the split of ΔD per period (:func:`robot.studies.mechanism.direction_budget`).
     ``controller`` defaults to the paper's (on :func:`robot.model.paper_robot`). The runs go
     to ``executor`` (default the local process pool) and ``cache``
-    (:class:`robot.parallel.RunCache`, default none)."""
+    (:class:`paper_figures.parallel.RunCache`, default none)."""
     ctrl = controller or VelocityAccelerationController(paper_robot())
     results = run_jobs(jobs(t_final, ctrl, variants, sweep_periods, theorem32, report_runs),
                        executor, cache, progress, desc="robot runs")

@@ -121,8 +121,8 @@ def symbolic_checks(names=SYMBOLIC_EXAMPLES, printed=None, corrected=None):
 
 
 def jobs(fast=False) -> list:
-    """The theory computations as independent jobs (:func:`robot.parallel.run_jobs`)."""
-    from robot.parallel import Job
+    """The theory computations as independent jobs (:func:`paper_figures.parallel.run_jobs`)."""
+    from .parallel import Job
     t_final = 5.0 if fast else 10.0
     return [Job("theory:theorem31", pendulum_counterexample, (t_final,)),
             Job("theory:theorem32", two_link_counterexample, (t_final,)),

@@ -44,7 +44,7 @@ TARGETS = [
      ["_integer_near", "classify", "number_digits", "round_numbers", "first_differing_digit",
       "disagreement", "compare", "annotate", "document_digits", "round_document"],
      ["tests/test_reproducibility.py"]),
-    ("theory/claims.py",
+    ("paper_figures/claims/registry.py",
      ["verdict", "supported_digits", "significant_digits", "shorten", "shorten_against",
       "format_against"], ["tests/test_reproducibility.py", "tests/test_claims.py"]),
 ]

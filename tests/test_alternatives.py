@@ -11,7 +11,6 @@ from robot.studies.alternatives import (ALTERNATIVES, BlendedTarget, JointSpaceC
                                 ResolvedRateController, _blend, ik_reference, make_alternative)
 from robot.studies.comparison import compare, comparison_run, measure
 from robot.controller import VelocityAccelerationController
-from robot.parallel import SerialExecutor
 from robot.paper import THETA0
 from robot.simulate import simulate
 from robot.targets import PAPER_CIRCLE
@@ -165,7 +164,7 @@ def test_measures_are_what_they_say():
 
 
 def test_compare_runs_every_law_and_a_stopped_run_keeps_its_status():
-    rows = compare(CTRL, 2.0, names=("paper", "no_feedforward"), executor=SerialExecutor())
+    rows = compare(CTRL, 2.0, names=("paper", "no_feedforward"))
     assert [r.name for r in rows] == ["paper", "no_feedforward"]
     again = comparison_run("no_feedforward", CTRL, 2.0)
     assert (again.status, again.t_end) == (rows[1].status, rows[1].t_end)
@@ -183,7 +182,7 @@ def test_the_table_and_the_figure_show_a_stopped_run_as_an_outcome(tmp_path):
     import matplotlib
     matplotlib.use("Agg")
     from paper_figures import comparison
-    rows = compare(CTRL, 3.0, names=("paper", "no_feedforward"), executor=SerialExecutor())
+    rows = compare(CTRL, 3.0, names=("paper", "no_feedforward"))
     data = comparison.as_data(rows)
     assert data["paper"]["err"] == rows[0].err.tolist()
     lines = comparison.table(data)

@@ -14,7 +14,6 @@ from paper_figures.explore import plot_sampled_design, plot_scenario  # noqa: E4
 from robot.controller import VelocityAccelerationController  # noqa: E402
 from robot.studies.metrics import scenario, sweep  # noqa: E402
 from robot.model import paper_robot  # noqa: E402
-from robot.parallel import SerialExecutor  # noqa: E402
 from robot.simulate import simulate  # noqa: E402
 from theory.error_dynamics import ErrorDynamics, sampled_design  # noqa: E402
 
@@ -119,7 +118,7 @@ def test_sliders_drive_the_plain_functions():
     assert s.result.time_to_grasp == time_to_grasp(simulate(CTRL, 10.0, hold="acceleration"))
     sliders["λ2"].value = 4.0
     # the same run by another path: a one-value sweep through simulate
-    ref, = sweep(CTRL, "lam2", [4.0], t_final=10.0, executor=SerialExecutor())
+    ref, = sweep(CTRL, "lam2", [4.0], t_final=10.0)
     assert s.result.time_to_grasp == ref.time_to_grasp
     sliders["D_s"].value = 0.005                        # its dead zone allows d_a = 0.1
     assert s.result.outcome == "never grasped"

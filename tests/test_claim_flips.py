@@ -208,12 +208,10 @@ def test_fig3_at_a_short_period_and_the_angle_flip_with_a_wider_dead_zone():
     """θ̈ held at T = 0.01 s the Fig. 3 claim holds, and the continuous angle stays below 6°;
     a dead zone of D_s = 0.01 lets d_a sit at √(2 D_s) = 0.14, and both flip."""
     from robot.studies.metrics import sweep
-    from robot.parallel import SerialExecutor
     wide = VelocityAccelerationController(MODEL, D_s=0.01)
 
     def swept(ctrl):
-        pts = sweep(ctrl, "period", [0.01], t_final=10.0, hold="acceleration",
-                    executor=SerialExecutor())
+        pts = sweep(ctrl, "period", [0.01], t_final=10.0, hold="acceleration")
         return SimpleNamespace(robot=SimpleNamespace(sweep={"acceleration": pts}))
     assert _verdict("fig3_acceleration_T0.01", swept(CTRL)) == "holds"
     assert _verdict("fig3_acceleration_T0.01", swept(wide)) == "does not hold"
@@ -258,10 +256,9 @@ def test_the_long_run_reaches_its_horizon_only_with_damping():
 def _robustness(monkeypatch, cases, laws=("paper",)):
     """``robustness_study`` itself, on the cases given instead of its 23 (its runs, its
     loss rules, its payload scale)."""
-    from robot.parallel import SerialExecutor
     from robot.studies import robustness
     monkeypatch.setattr(robustness, "robustness_cases", lambda: list(cases))
-    return robustness.robustness_study(CTRL, 10.0, laws=laws, executor=SerialExecutor())
+    return robustness.robustness_study(CTRL, 10.0, laws=laws)
 
 
 def test_robustness_counts_move_with_the_perturbation(monkeypatch):
@@ -293,10 +290,9 @@ def test_the_delay_claim_moves_with_the_delay():
     0 and 0) it is the one without."""
     from paper_figures.beyond import delay_study
     from paper_figures.claims.beyond import _delay
-    from robot.parallel import SerialExecutor
     ctrl = VelocityAccelerationController(MODEL)
-    with_it = delay_study(ctrl, executor=SerialExecutor())
-    without = delay_study(ctrl, delays=(0, 0), executor=SerialExecutor())
+    with_it = delay_study(ctrl)
+    without = delay_study(ctrl, delays=(0, 0))
     for hold in ("acceleration",):
         value, _ = _delay(SimpleNamespace(studies={"degradation": with_it}), hold)
         now = with_it["delay"][f"{hold}_0"]["late"]
@@ -529,13 +525,12 @@ def test_the_convergence_order_vanishes_when_the_law_drops_its_feedforward():
     """θ̈ held: the sampled runs approach the continuous (4.5) at about first order in T;
     without p̈* they approach another loop, and the distance to (4.5)'s error does not
     shrink at all (order ≈ 0)."""
-    from robot.parallel import SerialExecutor
     from robot.studies.convergence import period_convergence
     from robot.studies.variants import NoFeedforward, variant_of
     periods = (0.02, 0.01, 0.005)
 
     def orders(ctrl):
-        c = period_convergence(ctrl, periods, hold="acceleration", executor=SerialExecutor())
+        c = period_convergence(ctrl, periods, hold="acceleration")
         res = SimpleNamespace(studies={"convergence": {"acceleration": c}})
         return [BY_ID[f"order_acceleration_{w}"].evaluate(res).value for w in ("slope", "last")]
     assert all(0.8 < o < 1.5 for o in orders(CTRL))

@@ -32,7 +32,7 @@ import pytest
 from paper_figures.claims import CLAIMS
 from robot.controller import VelocityAccelerationController
 from robot.model import paper_robot
-from theory.claims import from_json
+from paper_figures.claims.registry import from_json
 
 ROOT = Path(__file__).resolve().parents[1]
 RECORD = from_json(ROOT / "paper_figures" / "gallery" / "claims.json")
@@ -120,14 +120,13 @@ def test_every_remedy_reading_flips(cid):
 # --- the period sweep: 7 periods × 2 holds -------------------------------------------------
 
 def _sweep_tries(cid):
-    from robot.parallel import SerialExecutor
     from robot.studies.metrics import sweep
     hold, T = re.fullmatch(r"fig3_(torque|acceleration)_T([0-9.]+)", cid).groups()
     T = float(T)
 
     def lazy(ctrl):
         def results():
-            pts = sweep(ctrl, "period", [T], t_final=10.0, hold=hold, executor=SerialExecutor())
+            pts = sweep(ctrl, "period", [T], t_final=10.0, hold=hold)
             return SimpleNamespace(robot=SimpleNamespace(sweep={hold: pts}))
         return results
     if RECORD[cid].verdict == "holds":
@@ -298,12 +297,11 @@ def test_every_law_s_robustness_counts_move_through_the_study(law, monkeypatch):
     imperfection (the plant equal to the model; for the absolute rule with the target at a
     quarter speed, since two laws miss the bound even then), and the first imperfection of
     :data:`ROBUST_TRIES` that loses the run makes it 1, under each rule."""
-    from robot.parallel import SerialExecutor
     from robot.studies import robustness
 
     def counts(case, ctrl=CTRL):
         monkeypatch.setattr(robustness, "robustness_cases", lambda: [case])
-        rec = robustness.robustness_study(ctrl, 10.0, laws=(law,), executor=SerialExecutor())
+        rec = robustness.robustness_study(ctrl, 10.0, laws=(law,))
         res = SimpleNamespace(studies={"robustness": rec})
         return {r: BY_ID[f"robust_{law}_{r}"].evaluate(res).value
                 for r in ("stopped", "absolute", "relative")}

@@ -10,7 +10,8 @@ from paper_figures.claims import CLAIMS, Results, claim_ids
 from paper_figures.readme import (BLOCKS, GALLERY_JSON, blocks_in, documents, render_block,
                                   update_readme)
 from paper_figures.report import render_report
-from theory.claims import RULES, Claim, Measurement, evaluate, from_json, to_json, verdict
+from paper_figures.claims.registry import (RULES, Claim, Measurement, evaluate, from_json,
+                                           to_json, verdict)
 
 
 @pytest.mark.parametrize("rule, below, above", [
@@ -232,7 +233,7 @@ def test_committed_claims_are_current(tmp_path):
 def test_a_value_is_printed_with_the_digits_its_side_of_the_threshold_needs():
     """0.100213 against 0.1 with ".3g" reads "0.1": it must read 0.1002; and in claims.json
     every printed value sits on the same side of its threshold as the value itself."""
-    from theory.claims import format_against
+    from paper_figures.claims.registry import format_against
     assert format_against(0.100213, ".3g", 0.1) == "0.1002"
     assert format_against(0.0999996, ".4f", 0.1) == "0.0999996"
     assert format_against(0.25, ".3g", 0.1) == "0.25"          # already clear: unchanged

@@ -224,8 +224,7 @@ def test_orientation_rate_check():
     right = checks.EXERCISES["05.2"].expected(**ctx)
     # the same choice by another path: a sweep of λ2 through robot.studies.metrics
     from robot.studies.metrics import sweep
-    from robot.parallel import SerialExecutor
-    pts = sweep(CTRL, "lam2", [1.0, 2.0, 4.0, 8.0], t_final=10.0, executor=SerialExecutor())
+    pts = sweep(CTRL, "lam2", [1.0, 2.0, 4.0, 8.0], t_final=10.0)
     assert right == min(pts, key=lambda p: p.time_to_grasp or math.inf).value
     assert check("05.2", right, **ctx).passed
     r = check("05.2", 8.0, **ctx)
@@ -366,9 +365,8 @@ BATTERY = {
 
 def _earliest_grasp():
     """The earliest time-to-grasp of the λ2 sweep of 05.2, by another path (the sweep)."""
-    from robot.parallel import SerialExecutor
     from robot.studies.metrics import sweep
-    pts = sweep(CTRL, "lam2", [1.0, 2.0, 4.0, 8.0], t_final=10.0, executor=SerialExecutor())
+    pts = sweep(CTRL, "lam2", [1.0, 2.0, 4.0, 8.0], t_final=10.0)
     return min(p.time_to_grasp for p in pts if p.time_to_grasp is not None)
 
 

@@ -11,7 +11,6 @@ from robot.paper import THETA0 as CTRL_THETA0
 from robot.studies.imperfect import Delayed
 from robot.studies.metrics import SweepPoint
 from robot.model import paper_robot
-from robot.parallel import SerialExecutor
 from robot.simulate import simulate
 
 MODEL = paper_robot()
@@ -44,7 +43,7 @@ def test_the_loss_rule():
 def test_mismatch_sweep_on_this_reconstruction():
     """The nominal plant is the law's own model (the same run as without a plant); on this
     reconstruction a 10 % lighter plant loses tracking with Q held."""
-    pts = mismatch_sweep(CTRL, [0.9], t_final=7.0, executor=SerialExecutor())
+    pts = mismatch_sweep(CTRL, [0.9], t_final=7.0)
     assert [p.factor for p in pts] == [1.0, 0.9]
     ref = simulate(CTRL, 7.0, hold="torque")
     assert pts[0].point.end_error == ref.err[-1] and not pts[0].lost

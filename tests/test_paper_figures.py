@@ -32,7 +32,7 @@ def test_main_command_writes_figures_and_report(tmp_path):
         cells = [len(re.split(r"(?<!\\)\|", r)) for r in rows]
         assert len(set(cells)) == 1, rows[0]
     # claims.json holds what the report shows
-    from theory.claims import from_json
+    from paper_figures.claims.registry import from_json
     ms = from_json(tmp_path / "claims.json")
     assert ms["theorem32_two_link"].verdict == "holds" and ms["fig3_torque"].value is None
 

@@ -1,4 +1,4 @@
-"""robot.parallel: jobs on any executor, a cache that cannot go stale; the main command's
+"""paper_figures.parallel: jobs on any executor, a cache that cannot go stale; the main command's
 --jobs and --no-cache."""
 
 import concurrent.futures as cf
@@ -12,7 +12,7 @@ from paper_figures.__main__ import main
 from robot.controller import VelocityAccelerationController
 from robot.studies.metrics import sweep
 from robot.model import paper_robot
-from robot.parallel import Job, RunCache, SerialExecutor, code_fingerprint, pmap, run_jobs
+from paper_figures.parallel import Job, RunCache, SerialExecutor, code_fingerprint, pmap, run_jobs
 
 CTRL = VelocityAccelerationController(paper_robot())
 COUNTER = Path(os.environ.get("PYTEST_TMP_COUNTER", "/tmp")) / "zh_parallel_calls"
@@ -93,12 +93,13 @@ def test_fingerprint_changes_with_any_source_file(tmp_path):
 
 def test_sweep_on_a_dask_cluster_equals_the_serial_sweep():
     distributed = pytest.importorskip("distributed")
-    serial = sweep(CTRL, "period", [0.05, 0.025], t_final=4.0, executor=SerialExecutor())
+    serial = sweep(CTRL, "period", [0.05, 0.025], t_final=4.0)
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=False,
                                   dashboard_address=None) as cluster, \
             distributed.Client(cluster) as client:
+        # any executor's map is a map-like callable
         remote = sweep(CTRL, "period", [0.05, 0.025], t_final=4.0,
-                       executor=client.get_executor())
+                       mapper=client.get_executor().map)
     assert remote == serial
 
 
@@ -176,7 +177,7 @@ import sys, threading
 import concurrent.futures as cf
 import multiprocessing as mp
 import held_lock
-from robot.parallel import Job, default_executor, run_jobs
+from paper_figures.parallel import Job, default_executor, run_jobs
 
 if __name__ == "__main__":
     threading.Thread(target=held_lock.hold, daemon=True).start()
@@ -189,7 +190,7 @@ if __name__ == "__main__":
 
 @pytest.mark.parametrize("start", ["package", "fork"])
 def test_the_pools_workers_do_not_inherit_another_threads_lock(tmp_path, start):
-    """The pool starts its workers from a fresh forkserver (robot.parallel.pool_context):
+    """The pool starts its workers from a fresh forkserver (paper_figures.parallel.pool_context):
     a lock that another thread of the parent holds (as Jupyter's ZMQ threads hold theirs in
     a kernel, or in a test run that started one) is free in the worker, and the job runs.
     A pool that forks the parent itself copies the lock held and never finishes the job
@@ -198,7 +199,7 @@ def test_the_pools_workers_do_not_inherit_another_threads_lock(tmp_path, start):
     import subprocess
     import sys
     if start == "package":
-        from robot.parallel import pool_context
+        from paper_figures.parallel import pool_context
         if pool_context().get_start_method() != "forkserver":
             pytest.skip("no forkserver on this platform")
     (tmp_path / "held_lock.py").write_text(_HELD_LOCK)
@@ -226,7 +227,7 @@ def test_jobs_defined_in_main_reach_forkserver_workers(tmp_path):
     import sys
     script = ('''
 from dataclasses import dataclass
-from robot.parallel import Job, default_executor, run_jobs
+from paper_figures.parallel import Job, default_executor, run_jobs
 
 @dataclass
 class Scale:

@@ -13,7 +13,7 @@ from paper_figures.claims.reproducibility import (FLOOR, KINDS, RECORD, ROUNDING
                                                   first_differing_digit, load_record,
                                                   number_digits, round_numbers, skeleton)
 from paper_figures.readme import GALLERY_JSON
-from theory.claims import (Claim, environment_of, from_json, shorten,
+from paper_figures.claims.registry import (Claim, environment_of, from_json, shorten,
                            significant_digits, supported_digits, to_json)
 
 
@@ -382,7 +382,7 @@ def test_shortening_by_hand():
     assert supported_digits(0.5) == 1 and supported_digits(0.099) == 2
     assert supported_digits(1e-30) == 17 and supported_digits(1e-30, cap=5) == 5
     assert supported_digits(math.inf) == 1 and supported_digits(-1.0) == 17
-    from theory.claims import format_against, shorten_against
+    from paper_figures.claims.registry import format_against, shorten_against
     assert shorten_against("0.1004", 1, 0.1) == "0.1004"     # "0.1" would sit on the bound
     assert shorten_against("0.1004", 1, None) == "0.1"
     assert shorten_against("0.0996", 2, 0.1) == "0.0996"     # "0.10" would be on it

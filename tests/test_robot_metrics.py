@@ -7,7 +7,6 @@ import pytest
 from robot.controller import VelocityAccelerationController
 from robot.studies.metrics import (GraspCriterion, SweepPoint, accuracy, kept_fraction, sweep,
                            sweep_table, time_to_grasp)
-from robot.parallel import SerialExecutor
 from robot.preflight import StopOutOfReach
 from robot.model import paper_robot
 from robot.simulate import simulate
@@ -124,8 +123,7 @@ def test_plot_sweep_draws_only_finished_runs_and_marks_the_rest():
 
 def test_sweep_over_a_target_field_and_its_errors():
     guarded = dataclasses.replace(CTRL, max_cond=10.0)
-    pts = sweep(StopOutOfReach(guarded), "target.radius", [4.0, 5.0], t_final=1.0,
-                executor=SerialExecutor())
+    pts = sweep(StopOutOfReach(guarded), "target.radius", [4.0, 5.0], t_final=1.0)
     assert [p.status for p in pts] == ["ok", "singular"]
     assert pts[1].outcome.startswith("singular at") and pts[1].t_end < 1.0
     with pytest.raises(ValueError, match="has no field 'size'"):

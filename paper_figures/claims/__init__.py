@@ -2,7 +2,7 @@
 says, how this package measures it, and the rule that turns the value into a verdict.
 
 The report, claims.json and the README's marked blocks are built from :data:`CLAIMS`
-evaluated on :class:`Results` (see :mod:`theory.claims` for the rules). Each measure is a
+evaluated on :class:`Results` (:mod:`.registry` holds the rules). Each measure is a
 module-level function of the results (with :func:`functools.partial` for its parameters),
 so it pickles. :mod:`.paper` holds the paper's claims, :mod:`.beyond` those of the studies
 (group ``"all"``), which need ``python -m paper_figures --all``; a default run keeps their

@@ -16,7 +16,7 @@ from robot.studies.degradation import IMPERFECTIONS, LOSS_FACTOR, imperfection_c
 from robot.studies.metrics import Approach
 from robot.studies.remedies import REMEDIES, remedy_list
 from robot.studies.robustness import LAW_LABELS, LAWS
-from theory.claims import Claim
+from .registry import Claim
 
 from ..beyond import (ARM_TEXT, case_text, ARM_THEOREM32_T, MASS_FACTORS, MR6_OFFSET,
                       MR6_T, RECON_TEXT, RECONSTRUCTIONS, slug)
@@ -233,7 +233,7 @@ def claims():
 
     Returns
     -------
-    list of theory.claims.Claim
+    list of paper_figures.claims.registry.Claim
         Their measures read the plain data of
         :func:`paper_figures.beyond.compute_studies`.
     """
@@ -407,7 +407,7 @@ def comparison_claims():
 
     Returns
     -------
-    list of theory.claims.Claim
+    list of paper_figures.claims.registry.Claim
         In group ``"all"``; their measures read :func:`comparison_study`'s data.
     """
     out = []

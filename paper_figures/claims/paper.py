@@ -12,7 +12,7 @@ from robot.paper import (APPROACH_BOUND, APPROACH_WINDOW, CLAIM_LEVEL, CLAIM_TIM
 from robot.simulate import period_settings
 from robot.studies.mechanism import TERMS, dense_direction_error, excursions
 from robot.studies.metrics import approach, late_direction_error
-from theory.claims import Claim
+from .registry import Claim
 
 from ..robot_runs import GRASP_RADIUS, LONG_RUNS, SWEEP_PERIODS
 
@@ -500,6 +500,6 @@ def claims():
 
     Returns
     -------
-    list of theory.claims.Claim
+    list of paper_figures.claims.registry.Claim
     """
     return _theory_claims() + _robot_claims()

@@ -73,7 +73,7 @@ import sys
 import time
 from pathlib import Path
 
-from theory.claims import shorten, supported_digits
+from .registry import shorten, supported_digits
 
 __all__ = ["VARIANTS", "KINDS", "SAFETY", "FLOOR", "SMOOTH_SPREAD", "CHAOTIC_SPREAD",
            "ROUNDING_LEVEL", "ROUNDING_ROOM", "MEANING", "DOCUMENTS", "RECORD", "classify",
@@ -284,7 +284,7 @@ def annotate(measurements: dict, record: dict) -> dict:
     Parameters
     ----------
     measurements : dict
-        ``{claim id: theory.claims.Measurement}``.
+        ``{claim id: paper_figures.claims.registry.Measurement}``.
     record : dict
         :func:`load_record`.
 
@@ -355,7 +355,7 @@ def disagreement(recorded, value, verdict=None) -> str | None:
 
     Parameters
     ----------
-    recorded : theory.claims.Measurement
+    recorded : paper_figures.claims.registry.Measurement
         The committed measurement (``claims.json``).
     value : float or None
         The value computed now.
@@ -368,7 +368,7 @@ def disagreement(recorded, value, verdict=None) -> str | None:
         A sentence for the failure message, naming both values to the digit they differ
         in and the tolerance.
     """
-    from theory.claims import verdict as rule_verdict
+    from .registry import verdict as rule_verdict
     v = None if value is None else float(value)
     now = verdict if verdict is not None else rule_verdict(recorded.rule, v, recorded.threshold)
     was = recorded.value
@@ -655,7 +655,7 @@ def apply_record(gallery: Path = RECORD.parent) -> int:
     int
         0.
     """
-    from theory.claims import environment_of, from_json, to_json
+    from .registry import environment_of, from_json, to_json
 
     from ..readme import update_documents
     from ..report import write_report

@@ -10,6 +10,8 @@ and how the run ended (``ok``, or ``diverged``/``singular`` with the time and th
 """
 from __future__ import annotations
 
+import functools
+
 from dataclasses import dataclass
 
 import numpy as np
@@ -17,7 +19,6 @@ import numpy as np
 from .alternatives import ALTERNATIVES, make_alternative
 from ..controller import VelocityAccelerationController
 from .metrics import GraspCriterion, late_direction_error, time_to_grasp
-from ..parallel import pmap
 from ..paper import PERIOD, T_FINAL, THETA0
 from ..simulate import simulate
 
@@ -152,7 +153,7 @@ def comparison_run(name: str, controller: VelocityAccelerationController, t_fina
 
 
 def compare(controller: VelocityAccelerationController | None = None, t_final=T_FINAL,
-            period=PERIOD, hold="torque", names=ALTERNATIVES, executor=None,
+            period=PERIOD, hold="torque", names=ALTERNATIVES, mapper=map,
             **kwargs) -> list:
     """Run every law of the comparison on the same scenario.
 
@@ -168,8 +169,10 @@ def compare(controller: VelocityAccelerationController | None = None, t_final=T_
         What is held over a period.
     names : sequence of str
         The laws, from :data:`robot.studies.alternatives.ALTERNATIVES`.
-    executor : concurrent.futures.Executor, optional
-        Where the runs go (default the local process pool).
+    mapper : callable
+        ``mapper(func, items)``: runs the calls and gives their results in order (default
+        the builtin :func:`map`, here; ``paper_figures.parallel.pmap`` spreads them over
+        processes).
     **kwargs
         Passed on to :func:`comparison_run` (``theta0``, ``blend_time``, ``window``).
 
@@ -184,5 +187,6 @@ def compare(controller: VelocityAccelerationController | None = None, t_final=T_
     unknown = [n for n in names if n not in ALTERNATIVES]
     if unknown:
         raise ValueError(f"names must be among {ALTERNATIVES}, got {unknown}")
-    return pmap(comparison_run, list(names), executor, controller=controller,
-                t_final=t_final, period=period, hold=hold, **kwargs)
+    run = functools.partial(comparison_run, controller=controller, t_final=t_final,
+                            period=period, hold=hold, **kwargs)
+    return list(mapper(run, list(names)))

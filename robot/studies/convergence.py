@@ -4,6 +4,8 @@ gathers the values for the claims registry.
 """
 from __future__ import annotations
 
+import functools
+
 from dataclasses import dataclass
 
 import numpy as np
@@ -14,7 +16,6 @@ from .. import kinematics
 from ..controller import VelocityAccelerationController
 from ..model import ArmModel
 from ..paper import APPROACH_WINDOW, T_FINAL, THETA0
-from ..parallel import pmap
 from ..simulate import simulate
 
 __all__ = ["observed_orders", "period_convergence", "path_reach", "ReachCheck"]
@@ -58,14 +59,13 @@ def _convergence_run(T, controller, t_final, hold, theta0, e0, window):
 
 
 def period_convergence(controller, periods, t_final=T_FINAL, hold="torque", theta0=THETA0,
-                       executor=None, window=APPROACH_WINDOW):
+                       mapper=map, window=APPROACH_WINDOW):
     """How the sampled run approaches continuous time as T → 0: for each period the RMS,
     over the samples of the last ``window`` seconds, of the distance between the sampled
     error e_T = p* − p and the continuous-time error e_c of (4.5) (exact, from
     :class:`theory.ErrorDynamics`; a run that stops gives NaN), and the observed orders of
     that distance. A window, not one instant: the run is not stationary, and at a single
-    time the distance can pass near zero. The runs go to ``executor`` (default the local
-    process pool).
+    time the distance can pass near zero.
 
     Parameters
     ----------
@@ -79,9 +79,10 @@ def period_convergence(controller, periods, t_final=T_FINAL, hold="torque", thet
         What is held over a period.
     theta0 : array (N,)
         The arm's initial joint angles θ0 (default the paper's scenario's).
-    executor : concurrent.futures.Executor, optional
-        Where the runs go (default :func:`robot.parallel.default_executor`, the
-        local process pool).
+    mapper : callable
+        ``mapper(func, items)``: runs the calls and gives their results in order (default
+        the builtin :func:`map`, here; ``paper_figures.parallel.pmap`` spreads them over
+        processes).
     window : float
         The final window (s).
 
@@ -95,14 +96,15 @@ def period_convergence(controller, periods, t_final=T_FINAL, hold="torque", thet
     jet0 = controller.target.jet(0.0)
     e0 = np.vstack([jet0[0] - kinematics.gripper_root(controller.model, theta0), jet0[1]])
     e_c = ed.free_error(e0, np.array([t_final]))[0]
-    runs = pmap(_convergence_run, list(periods), executor, controller=controller,
-                t_final=t_final, hold=hold, theta0=theta0, e0=e0, window=window)
+    run = functools.partial(_convergence_run, controller=controller, t_final=t_final,
+                            hold=hold, theta0=theta0, e0=e0, window=window)
+    runs = list(mapper(run, list(periods)))
     gaps = np.array([g for g, _ in runs])
     status = [st for _, st in runs]
     good = np.isfinite(gaps)
     successive, slope = (observed_orders(np.asarray(periods)[good], gaps[good])
                          if good.sum() >= 2 else (np.array([]), np.nan))
-    return {"periods": list(map(float, periods)), "errors": gaps.tolist(),
+    return {"periods": [float(T) for T in periods], "errors": gaps.tolist(),
             "continuous": float(np.linalg.norm(e_c)), "status": status,
             "successive": successive.tolist(), "slope": slope}
 

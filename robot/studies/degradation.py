@@ -21,6 +21,8 @@ comparison measures a law (:func:`robot.studies.comparison.measure`).
 """
 from __future__ import annotations
 
+import functools
+
 import dataclasses
 from dataclasses import dataclass
 
@@ -28,7 +30,6 @@ import numpy as np
 
 from ..model import ArmModel
 from ..paper import PERIOD, T_FINAL
-from ..parallel import pmap
 from ..simulate import simulate
 from .imperfect import Measured, TorqueLimited
 from .metrics import GraspCriterion, SweepPoint, measure_point
@@ -103,7 +104,7 @@ def _mismatch_run(case, criterion, window):
 
 def mismatch_sweep(controller, factors, t_final=T_FINAL, hold="torque",
                    criterion: GraspCriterion = GraspCriterion(), window=2.0,
-                   executor=None) -> list:
+                   mapper=map) -> list:
     """The paper's scenario with the law on the nominal model and the plant's masses and
     inertias scaled by each factor (Q held: θ̈ held would not see the plant at all).
 
@@ -118,8 +119,10 @@ def mismatch_sweep(controller, factors, t_final=T_FINAL, hold="torque",
     criterion : GraspCriterion
     window : float
         Accuracy window (s).
-    executor : concurrent.futures.Executor, optional
-        As in :func:`robot.studies.metrics.sweep`.
+    mapper : callable
+        ``mapper(func, items)``: runs the calls and gives their results in order (default
+        the builtin :func:`map`, here; ``paper_figures.parallel.pmap`` spreads them over
+        processes).
 
     Returns
     -------
@@ -132,8 +135,8 @@ def mismatch_sweep(controller, factors, t_final=T_FINAL, hold="torque",
     factors = [float(f) for f in factors]
     if 1.0 not in factors:
         factors = [1.0] + factors
-    points = pmap(_mismatch_run, [(f, controller, t_final, hold) for f in factors], executor,
-                  criterion=criterion, window=window)
+    run = functools.partial(_mismatch_run, criterion=criterion, window=window)
+    points = list(mapper(run, [(f, controller, t_final, hold) for f in factors]))
     nominal = points[factors.index(1.0)]
     return [MismatchPoint(f, p, tracking_lost(p, nominal)) for f, p in zip(factors, points)]
 
@@ -235,7 +238,7 @@ def imperfection_run(case, controller, t_final=T_FINAL, peak=None):
     return measure("paper", run)
 
 
-def imperfection_study(controller, t_final=T_FINAL, executor=None) -> dict:
+def imperfection_study(controller, t_final=T_FINAL, mapper=map) -> dict:
     """The paper's law under every case of :func:`imperfection_cases`.
 
     Parameters
@@ -244,8 +247,10 @@ def imperfection_study(controller, t_final=T_FINAL, executor=None) -> dict:
         The paper's controller.
     t_final : float
         The horizon (s).
-    executor : concurrent.futures.Executor, optional
-        Where the runs go (default the local process pool).
+    mapper : callable
+        ``mapper(func, items)``: runs the calls and gives their results in order (default
+        the builtin :func:`map`, here; ``paper_figures.parallel.pmap`` spreads them over
+        processes).
 
     Returns
     -------
@@ -259,8 +264,9 @@ def imperfection_study(controller, t_final=T_FINAL, executor=None) -> dict:
     nominal = measure("paper", nominal_run)
     peak = np.abs(nominal_run.Q).max(axis=0)
     cases = imperfection_cases()
-    runs = pmap(imperfection_run, cases, executor, controller=controller, t_final=t_final,
-                peak=peak)
+    run = functools.partial(imperfection_run, controller=controller, t_final=t_final,
+                            peak=peak)
+    runs = list(mapper(run, cases))
 
     def scalars(r):
         return {k: v for k, v in vars(r).items() if k not in ("t", "err", "d_a")}

@@ -12,6 +12,8 @@ never satisfies it, or ends before the dwell is over, has no time-to-grasp (None
 
 from __future__ import annotations
 
+import functools
+
 import dataclasses
 from dataclasses import dataclass
 from typing import NamedTuple
@@ -19,7 +21,6 @@ from typing import NamedTuple
 import numpy as np
 
 from ..sampling import ControllerWrapper, replace
-from ..parallel import pmap
 from ..preflight import whole_periods
 from ..paper import CLAIM_LEVEL, CLAIM_TIME, PERIOD, T_FINAL
 from ..results import SimulationResult
@@ -245,7 +246,7 @@ _SIMULATE_PARAMETERS = ("period",)
 
 
 def sweep(controller, parameter: str, values, t_final=T_FINAL, hold="acceleration",
-          criterion: GraspCriterion = GraspCriterion(), window=2.0, executor=None,
+          criterion: GraspCriterion = GraspCriterion(), window=2.0, mapper=map,
           **simulate_kwargs):
     """Run :func:`robot.simulate.simulate` for each value of one parameter.
 
@@ -260,9 +261,8 @@ def sweep(controller, parameter: str, values, t_final=T_FINAL, hold="acceleratio
     finished). Each run ends at the last whole period k·T ≤ ``t_final``
     (:func:`robot.preflight.whole_periods`), recorded as ``t_end``.
 
-    ``executor``: any ``concurrent.futures.Executor`` for the runs (default
-    :func:`robot.parallel.default_executor`, the local process pool;
-    :class:`robot.parallel.SerialExecutor` runs them here, in order).
+    ``mapper`` runs the calls: the builtin :func:`map` (default) here and in order,
+    ``paper_figures.parallel.pmap`` over processes, or any map-like callable.
 
     Parameters
     ----------
@@ -280,8 +280,10 @@ def sweep(controller, parameter: str, values, t_final=T_FINAL, hold="acceleratio
         The definition of time-to-grasp (:func:`time_to_grasp`).
     window : float
         The accuracy window: the last ``window`` seconds of each run.
-    executor : concurrent.futures.Executor, optional
-        Where the runs go (default the local process pool).
+    mapper : callable
+        ``mapper(func, items)``: runs the calls and gives their results in order (default
+        the builtin :func:`map`, here; ``paper_figures.parallel.pmap`` spreads them over
+        processes).
     **simulate_kwargs
         Passed on to :func:`robot.simulate.simulate` (``theta0``, ``phi0``, …).
 
@@ -316,7 +318,8 @@ def sweep(controller, parameter: str, values, t_final=T_FINAL, hold="acceleratio
             ctrl, kw = replace(controller, **{parameter: v}), {}
         horizon = whole_periods(t_final, kw.get("period", simulate_kwargs.get("period", PERIOD)))
         cases.append((float(v), ctrl, horizon, dict(simulate_kwargs, hold=hold, **kw)))
-    return pmap(_sweep_point, cases, executor, criterion=criterion, window=window)
+    return list(mapper(functools.partial(_sweep_point, criterion=criterion, window=window),
+                       cases))
 
 
 def sweep_table(points, name="value", unit="") -> str:

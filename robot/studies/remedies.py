@@ -7,6 +7,8 @@ fields of the paper's own (λ2); its name is the slug of its claims.
 """
 from __future__ import annotations
 
+import functools
+
 import itertools
 from dataclasses import dataclass
 
@@ -14,7 +16,6 @@ import numpy as np
 
 from ..controller import VelocityAccelerationController
 from ..paper import CLAIM_TIME, D_S, PERIOD, T_FINAL
-from ..parallel import pmap
 from ..simulate import simulate
 from .mechanism import dense_d_a
 from .metrics import late_direction_error
@@ -125,10 +126,9 @@ def remedy_run(controller: VelocityAccelerationController, remedy: Remedy, hold,
             "final_error": float(r.err[-1])}
 
 
-def remedy_runs(controller, holds=("acceleration", "torque"), pairs=True, executor=None,
+def remedy_runs(controller, holds=("acceleration", "torque"), pairs=True, mapper=map,
                 **kw):
-    """:func:`remedy_run` for the paper's law and every remedy of :func:`remedy_list`, on
-    ``executor`` (default the local process pool, :func:`robot.parallel.default_executor`).
+    """:func:`remedy_run` for the paper's law and every remedy of :func:`remedy_list`.
 
     Parameters
     ----------
@@ -138,9 +138,10 @@ def remedy_runs(controller, holds=("acceleration", "torque"), pairs=True, execut
         The holds to run each case in.
     pairs : bool
         Also the pairs of remedies of :func:`remedy_list`.
-    executor : concurrent.futures.Executor, optional
-        Where the runs go (default :func:`robot.parallel.default_executor`, the
-        local process pool).
+    mapper : callable
+        ``mapper(func, items)``: runs the calls and gives their results in order (default
+        the builtin :func:`map`, here; ``paper_figures.parallel.pmap`` spreads them over
+        processes).
     **kw
         Passed on to :func:`remedy_run` (``t_final``, ``period``, ``dense_points``).
 
@@ -152,7 +153,7 @@ def remedy_runs(controller, holds=("acceleration", "torque"), pairs=True, execut
     cases = [(Remedy("the paper's law"), h) for h in holds]
     for remedy in remedy_list(pairs):
         cases += [(remedy, h) for h in holds]
-    return pmap(_remedy_case, cases, executor, controller=controller, **kw)
+    return list(mapper(functools.partial(_remedy_case, controller=controller, **kw), cases))
 
 
 def _remedy_case(case, controller, **kw):

@@ -21,13 +21,14 @@ that stops loses under both. Each loss carries what caused it: the self-motion s
 """
 from __future__ import annotations
 
+import functools
+
 import dataclasses
 
 import numpy as np
 
 from ..controller import VelocityAccelerationController
 from ..paper import APPROACH_BOUND, APPROACH_WINDOW, PERIOD, T_FINAL, THETA0
-from ..parallel import pmap
 from ..simulate import simulate
 from .alternatives import make_alternative
 from .degradation import IMPERFECTIONS, LOSS_FACTOR, payload_plant, scaled_plant
@@ -206,7 +207,7 @@ def operational_mass(controller: VelocityAccelerationController, theta) -> float
 
 
 def robustness_study(controller: VelocityAccelerationController, t_final=T_FINAL,
-                     laws=LAWS, executor=None) -> dict:
+                     laws=LAWS, mapper=map) -> dict:
     """Every case of :func:`robustness_cases` on every law, and each law's nominal run.
 
     Parameters
@@ -217,8 +218,10 @@ def robustness_study(controller: VelocityAccelerationController, t_final=T_FINAL
         The horizon (s).
     laws : sequence of str
         Laws of :data:`LAWS`.
-    executor : concurrent.futures.Executor, optional
-        Where the runs go (default the local process pool).
+    mapper : callable
+        ``mapper(func, items)``: runs the calls and gives their results in order (default
+        the builtin :func:`map`, here; ``paper_figures.parallel.pmap`` spreads them over
+        processes).
 
     Returns
     -------
@@ -228,12 +231,13 @@ def robustness_study(controller: VelocityAccelerationController, t_final=T_FINAL
         ``operational_mass`` (kg, the smallest over the paper's nominal run) and
         ``arm_mass`` (kg).
     """
-    nominal = dict(zip(laws, pmap(_case_run, [(law, None) for law in laws], executor,
-                                  controller=controller, t_final=t_final, peaks={})))
+    nominal = dict(zip(laws, mapper(functools.partial(
+        _case_run, controller=controller, t_final=t_final, peaks={}),
+        [(law, None) for law in laws])))
     peaks = {law: rec["peak_torque"] for law, rec in nominal.items()}
     items = [(law, case) for case in robustness_cases() for law in laws]
-    runs = pmap(_case_run, items, executor, controller=controller, t_final=t_final,
-                peaks=peaks)
+    runs = list(mapper(functools.partial(_case_run, controller=controller, t_final=t_final,
+                                         peaks=peaks), items))
     cases = [(case, law, rec, *losses(rec, nominal[law]))
              for (law, case), rec in zip(items, runs)]
     paper_run = simulate(controller, t_final, period=PERIOD, hold="torque")

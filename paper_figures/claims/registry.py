@@ -20,8 +20,8 @@ A value that could not be measured (None or NaN: a run too short, a study not ru
 "at_most" a negative margin is the room left.
 
 This module knows nothing of the robot or the figures: the registry's claims are declared
-in :mod:`paper_figures.claims`, and the notebooks' checks (``notebooks/checks.py``) use the
-same types. Nothing in :mod:`theory` itself makes claims.
+beside it (:mod:`paper_figures.claims.paper`, :mod:`paper_figures.claims.beyond`), and the
+notebooks' checks (``notebooks/checks.py``) read the same records.
 """
 from __future__ import annotations
 

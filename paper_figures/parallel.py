@@ -186,12 +186,12 @@ def code_fingerprint(root: Path = ROOT, packages=PACKAGES) -> str:
                 h.update(str(path.relative_to(root)).encode())
                 h.update(path.read_bytes())
     h.update(f"{sys.version}|{platform.machine()}".encode())
-    from .backends import default_backend     # what backend=None means on this machine
+    from robot.backends import default_backend   # what backend=None means on this machine
     h.update(f"default backend={default_backend()}".encode())
-    from .paper import PERIOD
-    from .simulate import period_settings       # what settings=None integrates with
+    from robot.paper import PERIOD
+    from robot.simulate import period_settings  # what settings=None integrates with
     h.update(f"default integrator={period_settings(PERIOD).method}".encode())
-    from .controller import law_choice           # the law's implementation (ZH_LAW)
+    from robot.controller import law_choice      # the law's implementation (ZH_LAW)
     h.update(f"law={law_choice()}".encode())
     for dep in DEPENDENCIES:
         try:
@@ -372,5 +372,6 @@ def pmap(func, items, executor: cf.Executor | None = None, progress: bool | None
     jobs = [Job(str(i), func, (item,), kwargs) for i, item in enumerate(items)]
     if len(jobs) < 2:
         progress = False
-    out = run_jobs(jobs, executor, progress=progress, desc=func.__name__.strip("_"))
+    name = getattr(func, "func", func).__name__           # a functools.partial's too
+    out = run_jobs(jobs, executor, progress=progress, desc=name.strip("_"))
     return [out[str(i)] for i in range(len(jobs))]
