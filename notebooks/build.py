@@ -187,7 +187,7 @@ def build(out: Path, versions=VERSIONS, run: bool = False, source: Path = HERE) 
     (:func:`handout.support_files`: the student's is the hand-out, without the answers)."""
     import nbformat
 
-    import handout
+    from notebooks import handout
     written = []
     for version in versions:
         folder = Path(out) / version

@@ -33,12 +33,10 @@ import sys
 import time
 from pathlib import Path
 
+from notebooks import build, handout
+
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent
-sys.path.insert(0, str(HERE))
-
-import build  # noqa: E402  (notebooks/build.py, beside this file)
-import handout  # noqa: E402  (notebooks/handout.py)
 
 WIDGET_VIEW = "application/vnd.jupyter.widget-view+json"
 WIDGET_STATE = "application/vnd.jupyter.widget-state+json"

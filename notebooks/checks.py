@@ -40,7 +40,7 @@ import numpy as np
 
 __all__ = ["check", "claim", "registry", "Result", "Exercise", "EXERCISES", "compare_number",
            "NumberSpec", "SealedNumber", "Probe", "Probed", "plain_reader", "from_plain",
-           "read", "parse_srepr", "Unreadable"]
+           "read", "parse_srepr", "Unreadable", "register", "critical_period"]
 
 
 
@@ -578,7 +578,7 @@ _REFERENCE_INPUTS: dict = {}
 EXERCISES: dict[str, Exercise] = {}
 
 
-def _exercise(id, title, context=(), placeholder=Exercise.placeholder, reference=dict):
+def register(id, title, context=(), placeholder=Exercise.placeholder, reference=dict):
     """Register the pair (``expected(**context)``, ``grade(answer, **context)``) as
     exercise ``id``; ``placeholder`` is what NO ANSWER says; ``reference()`` gives the
     context as the lesson builds it."""
@@ -722,14 +722,16 @@ def _ex_01_2():
     return expected, grade
 
 
-_exercise("01.2", "your own law, and its untrackable target",
+register("01.2", "your own law, and its untrackable target",
           context=("system", "x0", "y0", "parameter_values"),
           placeholder="replace `answer = None` by your law, a sympy Matrix of one "
                       "expression in x, ẋ, y*, ẏ*")(_ex_01_2())
 
 
-def _tc(lam1, mu1):
-    return min(2 / lam1, 2 * lam1 / mu1)         # the Jury conditions of the sampled loop
+def critical_period(lam1, mu1):
+    """T_c = min(2/λ1, 2λ1/μ1): below it the sampled loop of (4.4) with θ̈ held is stable
+    (the Jury conditions of its characteristic polynomial)."""
+    return min(2 / lam1, 2 * lam1 / mu1)
 
 
 
@@ -761,10 +763,10 @@ def _ex_05_3():
             return Result("05.3", "TRY AGAIN", "s² + λ1 s + μ1 is not Hurwitz: take λ1, μ1 > 0")
         if not lam2 > 0:
             return Result("05.3", "TRY AGAIN", "λ2 must be > 0 for D to decay, (4.7)")
-        if not 0 < T < _tc(lam1, mu1):
+        if not 0 < T < critical_period(lam1, mu1):
             return Result("05.3", "TRY AGAIN", f"T = {T:g} s is not below T_c = "
-                          f"min(2/λ1, 2λ1/μ1) = {_tc(lam1, mu1):.4g} s: the sampled loop "
-                          f"is unstable")
+                          f"min(2/λ1, 2λ1/μ1) = {critical_period(lam1, mu1):.4g} s: the "
+                          f"sampled loop is unstable")
         from robot.preflight import whole_periods
         ctrl = dataclasses.replace(controller, lam1=lam1, mu1=mu1, lam2=lam2)
         # the deadline plus the dwell and a margin, in whole periods
@@ -780,11 +782,11 @@ def _ex_05_3():
                           f"{DESIGN_DEADLINE:g} s (faster poles? a smaller T? what limits "
                           f"d_a?)")
         return Result("05.3", "PASS", f"grasped at {ttg:.2f} s ≤ {DESIGN_DEADLINE:g} s with "
-                      f"T = {T:g} s < T_c = {_tc(lam1, mu1):.3g} s")
+                      f"T = {T:g} s < T_c = {critical_period(lam1, mu1):.3g} s")
     return expected, grade
 
 
-_exercise("05.3", "design: grasp within the deadline", context=("controller",),
+register("05.3", "design: grasp within the deadline", context=("controller",),
           placeholder="set `answer = dict(lam1=…, mu1=…, lam2=…, T=…)`")(_ex_05_3())
 
 
@@ -800,6 +802,9 @@ def _load_exercises():
         spec = importlib.util.spec_from_file_location("course_exercises",
                                                       HERE / REFERENCE_FILE)
         module = importlib.util.module_from_spec(spec)
+        # the reference computations register into this module, under whichever name it
+        # was imported (a lesson's ``checks`` beside it, or ``notebooks.checks``)
+        module.checks = sys.modules[__name__]
         sys.modules[spec.name] = module
         spec.loader.exec_module(module)
     elif (HERE / KEY_FILE).exists():

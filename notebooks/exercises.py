@@ -15,7 +15,12 @@ import math
 
 import numpy as np
 
-from checks import EXERCISES, Result, _exercise, _tc, compare_number
+#: the checks module that loads this file (``notebooks/checks.py``, beside it): it sets
+#: ``checks`` before running the file, so that the exercises land in its registry whether
+#: it was imported as a lesson's ``checks`` or as ``notebooks.checks``
+checks = globals()["checks"]
+EXERCISES, Result, compare_number = checks.EXERCISES, checks.Result, checks.compare_number
+register, critical_period = checks.register, checks.critical_period
 
 # --- the inputs each lesson passes to its checks (what the grader uses) ---------------------
 
@@ -90,7 +95,7 @@ def _ex_01_1():
     return expected, grade
 
 
-_exercise("01.1", "the constant error of a PD law on a parabola",
+register("01.1", "the constant error of a PD law on a parabola",
           reference=lambda: dict(c=1.5, mu1=4.0))(_ex_01_1())
 
 
@@ -114,7 +119,7 @@ def _ex_01_3():
     return expected, grade
 
 
-_exercise("01.3", "the bound a for Δ = (0, π/2)", context=("l2",),
+register("01.3", "the bound a for Δ = (0, π/2)", context=("l2",),
           reference=_two_link_context)(_ex_01_3())
 
 
@@ -144,12 +149,12 @@ def _ex_02_1():
     return expected, grade
 
 
-_exercise("02.1", "the unstable root of z³ + z² + z + 2")(_ex_02_1())
+register("02.1", "the unstable root of z³ + z² + z + 2")(_ex_02_1())
 
 
 def _ex_02_2():
     def expected():
-        return np.array([_tc(4, 3), _tc(2, 5)])
+        return np.array([critical_period(4, 3), critical_period(2, 5)])
 
     def grade(answer):
         e = expected()
@@ -163,7 +168,7 @@ def _ex_02_2():
     return expected, grade
 
 
-_exercise("02.2", "two critical sampling periods")(_ex_02_2())
+register("02.2", "two critical sampling periods")(_ex_02_2())
 
 
 def _ex_02_3():
@@ -180,7 +185,7 @@ def _ex_02_3():
     return expected, grade
 
 
-_exercise("02.3", "the exponent of the steady lag in T")(_ex_02_3())
+register("02.3", "the exponent of the steady lag in T")(_ex_02_3())
 
 
 # --- notebook 03 ----------------------------------------------------------------------------
@@ -199,7 +204,7 @@ def _ex_03_1():
     return expected, grade
 
 
-_exercise("03.1", "the 2l property of another arm",
+register("03.1", "the 2l property of another arm",
           reference=lambda: dict(last_link=0.8))(_ex_03_1())
 
 
@@ -219,7 +224,7 @@ def _ex_03_2():
     return expected, grade
 
 
-_exercise("03.2", "B(θ, 0) as the gradient of V", context=("model", "theta"),
+register("03.2", "B(θ, 0) as the gradient of V", context=("model", "theta"),
           reference=_gravity_context)(_ex_03_2())
 
 
@@ -241,7 +246,7 @@ def _ex_03_3():
     return expected, grade
 
 
-_exercise("03.3", "the power balance dT/dt = −dV/dt",
+register("03.3", "the power balance dT/dt = −dV/dt",
           context=("model", "theta", "dtheta"), reference=_free_fall_context)(_ex_03_3())
 
 
@@ -287,7 +292,7 @@ def _ex_04_1():
     return expected, grade
 
 
-_exercise("04.1", "the angle of d_a = 0.1")(_ex_04_1())
+register("04.1", "the angle of d_a = 0.1")(_ex_04_1())
 
 
 def _ex_04_2():
@@ -309,7 +314,7 @@ def _ex_04_2():
     return expected, grade
 
 
-_exercise("04.2", "the first switch for λ2 = 4",
+register("04.2", "the first switch for λ2 = 4",
           context=("model", "controller"), reference=_model_and_controller)(_ex_04_2())
 
 
@@ -340,7 +345,7 @@ def _ex_04_3():
     return expected, grade
 
 
-_exercise("04.3", "the Q-held error with null-space damping k = 2",
+register("04.3", "the Q-held error with null-space damping k = 2",
           context=("controller", "t_final"),
           reference=_scenario_context(t_final=10.0))(_ex_04_3())
 
@@ -388,7 +393,7 @@ def _ex_05_1():
     return expected, grade
 
 
-_exercise("05.1", "time-to-grasp under a stricter criterion",
+register("05.1", "time-to-grasp under a stricter criterion",
           context=("controller", "t_final"), reference=_scenario_context(t_final=10.0),
           placeholder="replace `answer = None` by the time-to-grasp in seconds (math.inf if "
                       "there is none)")(_ex_05_1())
@@ -429,7 +434,7 @@ def _ex_05_2():
     return expected, grade
 
 
-_exercise("05.2", "the λ2 with the earliest grasp", context=("controller", "t_final"),
+register("05.2", "the λ2 with the earliest grasp", context=("controller", "t_final"),
           reference=_scenario_context(t_final=10.0))(_ex_05_2())
 
 
@@ -458,7 +463,7 @@ def _ex_06_1():
     return expected, grade
 
 
-_exercise("06.1", "the acceleration of python-control's untrackable target",
+register("06.1", "the acceleration of python-control's untrackable target",
           context=("poles", "x0", "y0"),
           reference=lambda: dict(poles=(-2.0, -3.0), x0=0.5, y0=0.0))(_ex_06_1())
 
@@ -484,7 +489,7 @@ def _ex_06_2():
     return expected, grade
 
 
-_exercise("06.2", "the steady lag of (4.4) without p̈*",
+register("06.2", "the steady lag of (4.4) without p̈*",
           context=("lam1", "mu1", "radius", "omega"),
           reference=lambda: dict(lam1=4.0, mu1=4.0, radius=4.0, omega=math.pi / 2))(_ex_06_2())
 
@@ -531,7 +536,7 @@ def _ex_06_3():
     return expected, grade
 
 
-_exercise("06.3", "the largest torque limit at which tracking is lost",
+register("06.3", "the largest torque limit at which tracking is lost",
           context=("controller", "fractions"),
           reference=_scenario_context(fractions=(0.99, 0.98, 0.97, 0.95)))(_ex_06_3())
 

@@ -68,11 +68,9 @@ from concurrent.futures import ProcessPoolExecutor
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
-HERE = Path(__file__).resolve().parent
-sys.path.insert(0, str(HERE))
+from notebooks import build, checks
 
-import build  # noqa: E402
-import checks  # noqa: E402
+HERE = Path(__file__).resolve().parent
 
 #: what a verdict earns: the exercise's points for PASS, nothing otherwise. "LESSON FAILED":
 #: a cell of the course itself (unchanged by the student) raised before the answer was read
@@ -259,7 +257,7 @@ def student_files() -> Path:
     call the reference computations."""
     import atexit
 
-    import handout
+    from notebooks import handout
     folder = Path(tempfile.mkdtemp(prefix="zh-grade-files-"))
     atexit.register(shutil.rmtree, folder, ignore_errors=True)
     handout.support_files(folder, "student")

@@ -26,10 +26,9 @@ import shutil
 import sys
 from pathlib import Path
 
-HERE = Path(__file__).resolve().parent
-sys.path.insert(0, str(HERE))
+from notebooks import build
 
-import build  # noqa: E402  (notebooks/build.py)
+HERE = Path(__file__).resolve().parent
 
 README = """# The course: the student's hand-out
 
@@ -59,7 +58,7 @@ def answer_key(salt: str | None = None) -> dict:
     -------
     dict
     """
-    import checks
+    from notebooks import checks
     salt = salt or secrets.token_hex(16)
     out = {}
     for id, ex in checks.EXERCISES.items():

@@ -58,13 +58,9 @@ def executed(tmp_path_factory):
     ZH_NOTEBOOK_FAST=1 and MPLBACKEND=Agg exported, in a folder with the files that version
     has (the student's: the hand-out's checks, sealed answer key and registry, no
     exercises.py): ``executed(path, version)`` (shared by the notebook and site tests)."""
-    import sys
-    from pathlib import Path
 
     import nbformat
-    sys.path.insert(0, str(Path(__file__).parent.parent / "notebooks"))
-    import build  # notebooks/build.py
-    import handout  # notebooks/handout.py
+    from notebooks import build, handout
     cache, folders = {}, {}
 
     def get(path, version):

@@ -2,23 +2,20 @@
 hint (never an exception), placeholders get NO ANSWER; the expected values agree with closed
 forms computed here and with the library by another route."""
 import math
-import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
 import sympy as sp
 
-sys.path.insert(0, str(Path(__file__).parent.parent / "notebooks"))
-import checks  # noqa: E402
-from checks import check, claim, compare_number  # noqa: E402
+from notebooks import checks
+from notebooks.checks import check, claim, compare_number
 
-from robot import dynamics, paper_robot  # noqa: E402
-from robot.controller import VelocityAccelerationController  # noqa: E402
-from robot.simulate import simulate  # noqa: E402
-from robot.studies.metrics import time_to_grasp  # noqa: E402
-from theory import ErrorDynamics  # noqa: E402
-from theory.examples import pendulum  # noqa: E402
+from robot import dynamics, paper_robot
+from robot.controller import VelocityAccelerationController
+from robot.simulate import simulate
+from robot.studies.metrics import time_to_grasp
+from theory import ErrorDynamics
+from theory.examples import pendulum
 
 MODEL = paper_robot()
 CTRL = VelocityAccelerationController(MODEL)
@@ -439,10 +436,7 @@ def _through_the_grader(ex, answer):
     before the student's code (checks.plain_reader), sent as JSON, rebuilt and graded with
     the exercise's reference inputs."""
     import json
-    import sys
-    from pathlib import Path
-    sys.path.insert(0, str(Path(__file__).parent.parent / "notebooks"))
-    import grade
+    from notebooks import grade
     data = json.loads(json.dumps(checks.plain_reader()(answer)))
     return grade._grade_one("s", "lesson", ex, data, None, True, "ok", True).verdict
 

@@ -9,16 +9,15 @@ Every public function and method meets this; a new one joins the rule as it land
 """
 import importlib
 import inspect
-import sys
 from pathlib import Path
 
 import pytest
 
 numpydoc = pytest.importorskip("numpydoc.docscrape")
 
+from notebooks import build_site  # noqa: E402
+
 ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT / "notebooks"))
-import build_site  # noqa: E402  (notebooks/build_site.py: the API reference's modules)
 
 def _public_functions():
     for modules in build_site.API_MODULES.values():

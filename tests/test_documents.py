@@ -1,14 +1,13 @@
 """The README is the front door: short, and every page of docs/ (the long analysis, the
 concordance) is reachable from it and from the site; no link of any document is broken."""
 import re
-import sys
 from pathlib import Path
 
 from paper_figures.readme import DOCS, README, documents
 
+from notebooks import build_site
+
 ROOT = README.parent
-sys.path.insert(0, str(ROOT / "notebooks"))
-import build_site  # noqa: E402  (notebooks/build_site.py)
 
 LINK = re.compile(r"!?\[[^\]]*\]\(([^)\s]+)\)")
 

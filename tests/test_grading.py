@@ -12,12 +12,9 @@ import numpy as np
 import pytest
 import sympy as sp
 
+from notebooks import build, checks, grade, gradescope_kit
+
 NOTEBOOKS = Path(__file__).parent.parent / "notebooks"
-sys.path.insert(0, str(NOTEBOOKS))
-import build  # noqa: E402
-import checks  # noqa: E402
-import gradescope_kit  # noqa: E402  (notebooks/gradescope_kit.py)
-import grade  # noqa: E402
 
 
 # --- the pieces ------------------------------------------------------------------------------

@@ -10,12 +10,10 @@ import numpy as np
 import pytest
 import sympy as sp
 
+from notebooks import build, checks, handout
+from test_course_checks import BATTERY, SLOW_CHECKS, _forms
+
 NOTEBOOKS = Path(__file__).parent.parent / "notebooks"
-sys.path.insert(0, str(NOTEBOOKS))
-import build  # noqa: E402  (notebooks/build.py)
-import checks  # noqa: E402  (the teacher's side: with notebooks/exercises.py)
-import handout  # noqa: E402  (notebooks/handout.py)
-from test_course_checks import BATTERY, SLOW_CHECKS, _forms  # noqa: E402
 
 
 @pytest.fixture(scope="module")

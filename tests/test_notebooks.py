@@ -8,7 +8,6 @@ each kind of outcome a sweep can have (diverged, singular, never grasped) as suc
 """
 import ast
 import re
-import sys
 from pathlib import Path
 
 import nbformat
@@ -17,10 +16,9 @@ import pytest
 
 nbclient = pytest.importorskip("nbclient")
 
+from notebooks import build, checks  # noqa: E402
+
 FOLDER = Path(__file__).parent.parent / "notebooks"
-sys.path.insert(0, str(FOLDER))
-import build  # noqa: E402  (notebooks/build.py)
-import checks  # noqa: E402  (notebooks/checks.py)
 
 NOTEBOOKS = build.notebooks(FOLDER)
 IDS = [p.stem[:2] for p in NOTEBOOKS]

@@ -1,20 +1,17 @@
 """The 3-D replay (paper_figures/replay3d.py): one HTML file, opened in headless Chromium
 driven through its DevTools protocol (tests/devtools.py): no request leaves the machine,
 the WebGL canvas draws the arm, and scrubbing the time line moves it."""
-import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
 
-sys.path.insert(0, str(Path(__file__).parent))
-import devtools  # noqa: E402
+import devtools
 
-from paper_figures import replay3d  # noqa: E402
-from paper_figures.animation import arm_frames  # noqa: E402
-from robot import paper_robot  # noqa: E402
-from robot.controller import VelocityAccelerationController  # noqa: E402
-from robot.simulate import simulate  # noqa: E402
+from paper_figures import replay3d
+from paper_figures.animation import arm_frames
+from robot import paper_robot
+from robot.controller import VelocityAccelerationController
+from robot.simulate import simulate
 
 pytestmark = pytest.mark.skipif(not replay3d.available(),
                                 reason=f"viser {replay3d.VISER_VERSION} is not installed")

@@ -11,7 +11,6 @@ import functools
 import http.server
 import re
 import subprocess
-import sys
 import threading
 from pathlib import Path
 
@@ -23,11 +22,8 @@ pytest.importorskip("sphinx")
 pytest.importorskip("myst_nb")
 
 FOLDER = Path(__file__).parent.parent / "notebooks"
-sys.path.insert(0, str(FOLDER))
-sys.path.insert(0, str(Path(__file__).parent))
-import build  # noqa: E402  (notebooks/build.py)
-import build_site  # noqa: E402  (notebooks/build_site.py)
 import devtools  # noqa: E402  (tests/devtools.py)
+from notebooks import build, build_site  # noqa: E402
 
 LESSONS = [p.stem for p in build.notebooks(FOLDER)]
 PAGES = ["index.html", f"lessons/{LESSONS[1]}.html", f"lessons/{LESSONS[4]}.html",
@@ -234,8 +230,8 @@ def test_no_page_of_the_student_site_gives_an_exercises_answer(sites):
     answer that coarse (the loosest numeric tolerance is 0.5 % relative). The same search
     finds a value planted on a page."""
     import html as html_lib
-    import checks
-    import handout
+    from notebooks import checks
+    from notebooks import handout
 
     def shown(value):
         out = set()
