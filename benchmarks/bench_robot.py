@@ -311,12 +311,18 @@ def main_command():
 _JOB_TIMES = """
 import time
 from paper_figures import robot_runs, theory_figures
-jobs = robot_runs.jobs(10.0) + theory_figures.jobs(False)
+from paper_figures.parallel import Runner, SerialExecutor
+run = Runner(SerialExecutor())
+robot_runs.plan(run, 10.0, mechanism=False)
+theory_figures.plan(run, False)
 rows = []
-for job in jobs:
+for task in run.tasks:
+    if task.here:                       # gathering steps, not runs
+        continue
     t0 = time.perf_counter()
-    job.func(*job.args, **job.kwargs)
-    rows.append((time.perf_counter() - t0, job.name))
+    task.func(*task.args, **task.kwargs)
+    shown = ", ".join(f"{k}={v}" for k, v in task.kwargs.items())
+    rows.append((time.perf_counter() - t0, f"{task.func.__name__}({shown})"))
 total = sum(t for t, _ in rows)
 for t, name in sorted(rows, reverse=True):
     print(f"{name:40s} {t:6.2f}  {t / total:4.0%}")

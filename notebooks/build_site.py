@@ -71,8 +71,7 @@ API_MODULES = {
     "paper_figures": ["paper_figures.claims", "paper_figures.report", "paper_figures.explore",
                       "paper_figures.widgets", "paper_figures.animation",
                       "paper_figures.fig_sweeps", "paper_figures.beyond",
-                      "paper_figures.claims.registry", "paper_figures.claims.reproducibility",
-                      "paper_figures.parallel"],
+                      "paper_figures.claims.reproducibility", "paper_figures.parallel"],
 }
 
 CONF = '''\

@@ -445,3 +445,45 @@ def robustness_table(rec) -> list:
         rows.append(f"| {case_text(case)} | " + " | ".join(cells[law] for law in laws) + " |")
     return head + nominal + rows
 
+
+
+def write_studies(studies: dict, out) -> list:
+    """The studies' figures and tables in ``out``: the comparison of the laws (on the
+    paper's arm and on :data:`IMPORTED_ARM`), the imperfections and the robustness tables,
+    each number with the digits its measured spread supports.
+
+    Parameters
+    ----------
+    studies : dict
+        :func:`compute_studies`' data.
+    out : pathlib.Path
+        The folder.
+
+    Returns
+    -------
+    list of str
+        The files' names.
+    """
+    from . import comparison
+    from .claims.reproducibility import DOCUMENTS, load_record, round_document
+    comparison.make(studies["comparison"], out)
+    imported = studies[f"comparison_{IMPORTED_ARM}"]
+    comparison.make(imported, out, f"comparison_{IMPORTED_ARM}")
+    comparison.write_table(studies["comparison"], out / "comparison.md", imported)
+    (out / "imperfections.md").write_text(
+        "# The paper's law under imperfections (Q held, T = 0.05 s, 10 s)\n\n"
+        + "\n".join(imperfection_table(studies["degradation"]["imperfections"])) + "\n",
+        encoding="utf-8")
+    rb = studies["robustness"]
+    (out / "robustness.md").write_text(
+        "# Every imperfection on five laws (Q held, T = 0.05 s, 10 s)\n\n"
+        f"A: the worst ‖p* − p‖ over the last 2 s below {rb['bound']:g} m (the package's "
+        f"Fig. 2 bound); R: at most {rb['factor']:g} × the same law's nominal run; a run "
+        "that stops fails both.\n\n" + "\n".join(robustness_table(rb)) + "\n",
+        encoding="utf-8")
+    tables = load_record(part="documents")
+    for name in DOCUMENTS:        # each number with the digits its spread supports
+        path = out / name
+        path.write_text(round_document(path.read_text(encoding="utf-8"), tables.get(name)),
+                        encoding="utf-8")
+    return ["comparison.png", "comparison.md", "imperfections.md", "robustness.md"]

@@ -1,16 +1,18 @@
 """Independent runs in parallel, and an on-disk cache of their results that cannot go stale.
 
-* :func:`run_jobs` runs named :class:`Job` s on any ``concurrent.futures.Executor``: the
-  local process pool of :func:`default_executor` (one worker per core), a
+* :class:`Runner` runs a pipeline's calls (:class:`Task` s, declared first, each taking
+  the results of others as arguments) on any ``concurrent.futures.Executor``: the local
+  process pool of :func:`default_executor` (one worker per core), a
   :class:`SerialExecutor` (in this process, in order), or a distributed engine's executor
-  (dask.distributed's ``Client(...).get_executor()``). Results travel back as
-  cloudpickle bytes, so results holding closures (a counter-example's dense target) can
-  cross process boundaries too.
-* :class:`RunCache` keeps each result on disk under a key made of the job's function,
+  (dask.distributed's ``Client(...).get_executor()``). A call starts once the results it
+  takes are in. Calls and results travel as cloudpickle bytes, so results holding
+  closures (a counter-example's dense target) can cross process boundaries too.
+  :func:`pmap` is the same for one function over many items.
+* :class:`RunCache` keeps each result on disk under a key made of the call's function,
   its arguments (pickled: a parameter, a backend or a model that differs gives another
-  key), and a fingerprint of the code: every source file of ``theory``, ``robot`` and
-  ``paper_figures``, the shipped URDFs, and the versions of Python and of the numerical
-  dependencies. Any change to any of them changes every key.
+  key; a task's result by its digest), and a fingerprint of the code: every source file
+  of ``theory``, ``robot`` and ``paper_figures``, the shipped URDFs, and the versions of
+  Python and of the numerical dependencies. Any change to any of them changes every key.
 """
 from __future__ import annotations
 
@@ -21,14 +23,12 @@ import os
 import pickle
 import platform
 import sys
-from dataclasses import dataclass, field
 from importlib import metadata
 from pathlib import Path
-from typing import Callable
 
 import cloudpickle
 
-__all__ = ["Job", "SerialExecutor", "default_executor", "run_jobs", "pmap", "RunCache",
+__all__ = ["Runner", "Task", "SerialExecutor", "default_executor", "pmap", "RunCache",
            "code_fingerprint", "pool_context", "start_pool_early", "PRELOAD"]
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -37,18 +37,6 @@ DEPENDENCIES = ("numpy", "scipy", "sympy", "control", "symengine", "pin", "cloud
 
 _IN_WORKER = False
 _POOL: cf.Executor | None = None
-
-
-@dataclass(frozen=True)
-class Job:
-    """``func(*args, **kwargs)`` under a name; ``func`` must be importable by name.
-    ``cacheable=False``: always run (a job whose effect is a file, such as a figure)."""
-
-    name: str
-    func: Callable
-    args: tuple = ()
-    kwargs: dict = field(default_factory=dict)
-    cacheable: bool = True
 
 
 class SerialExecutor(cf.Executor):
@@ -151,15 +139,6 @@ def default_executor(jobs: int | None = None) -> cf.Executor:
     return _POOL
 
 
-def _call(blob: bytes) -> bytes:
-    """Run a job sent as cloudpickle bytes ``(func, args, kwargs)`` and return its result
-    as cloudpickle bytes: functions and classes defined in ``__main__`` (a script, a
-    notebook, the main command) travel by value, so a worker that did not import them
-    (the forkserver's) can still run them."""
-    func, args, kwargs = cloudpickle.loads(blob)
-    return cloudpickle.dumps(func(*args, **kwargs))
-
-
 def code_fingerprint(root: Path = ROOT, packages=PACKAGES) -> str:
     """sha256 of every source file of ``packages``, the URDFs they ship, the versions
     of Python and of :data:`DEPENDENCIES` (absent ones count as absent), the default
@@ -210,23 +189,28 @@ class RunCache:
         self.directory.mkdir(parents=True, exist_ok=True)
         self.fingerprint = fingerprint or code_fingerprint()
 
-    def key(self, job: Job) -> str:
-        """The cache key of ``job``: sha256 of the fingerprint, the function's import name
-        and its arguments.
+    def key(self, func, args: tuple, kwargs: dict) -> str:
+        """The cache key of the call ``func(*args, **kwargs)``: sha256 of the fingerprint,
+        the function's import name and its arguments (a :class:`Task` among them counts
+        by the digest of its result).
 
         Parameters
         ----------
-        job : Job
-            The job.
+        func : callable
+            An importable function.
+        args : tuple
+            Its positional arguments.
+        kwargs : dict
+            Its keyword arguments.
 
         Returns
         -------
         str
             A hex digest.
         """
-        func = f"{job.func.__module__}.{job.func.__qualname__}"
-        payload = pickle.dumps((self.fingerprint, func, job.args, sorted(job.kwargs.items())),
-                               protocol=4)
+        name = f"{func.__module__}.{func.__qualname__}"
+        args, kwargs = _replace_tasks((args, sorted(kwargs.items())), lambda t: ("task", t.digest))
+        payload = cloudpickle.dumps((self.fingerprint, name, args, kwargs), protocol=4)
         return hashlib.sha256(payload).hexdigest()
 
     def get(self, key) -> bytes | None:
@@ -260,96 +244,237 @@ class RunCache:
         tmp.replace(self.directory / f"{key}.pkl")     # atomic: no half-written entry
 
 
-def run_jobs(jobs, executor: cf.Executor | None = None, cache: RunCache | None = None,
-             progress: bool | None = None, desc: str = "runs", then=None) -> dict:
-    """``{job.name: result}`` for ``jobs``, computed on ``executor`` (default
-    :func:`default_executor`), taken from ``cache`` where present and stored there after.
+class Task:
+    """One call of a pipeline, ``func(*args, **kwargs)``, declared by :meth:`Runner.submit`.
+    A task among the arguments of another (at the top level or inside a list, tuple or
+    dict) stands for its result: the other starts once it is in. :meth:`result` gives the
+    value after :meth:`Runner.run`."""
 
-    ``then(name, results)``, if given, is called as each job finishes (``results``: every
-    result so far) and returns further jobs to schedule at once: a job that needs the
-    results of others starts as soon as they are in, while the rest still run.
-    ``progress``: a tqdm bar (None: only when stderr is a terminal).
+    __slots__ = ("func", "args", "kwargs", "here", "cost", "cacheable", "done", "value",
+                 "_blob", "_digest")
+
+    def __init__(self, func, args, kwargs, here=False, cost=1.0, cacheable=True):
+        self.func, self.args, self.kwargs = func, args, kwargs
+        self.here, self.cost, self.cacheable = here, cost, cacheable
+        self.done, self.value, self._blob, self._digest = False, None, None, None
+
+    def inputs(self) -> list:
+        """The tasks among this one's arguments.
+
+        Returns
+        -------
+        list of Task
+        """
+        found = []
+        _replace_tasks((self.args, self.kwargs), lambda t: found.append(t) or t)
+        return found
+
+    def result(self):
+        """The value of the call (after :meth:`Runner.run`).
+
+        Returns
+        -------
+        object
+        """
+        if not self.done:
+            raise RuntimeError(f"the task {self.func.__qualname__} has not run: call "
+                               f"Runner.run() (or leave the runner's with block) first")
+        return self.value
+
+    def finish(self, value, blob: bytes | None = None) -> None:
+        """Record the call's value.
+
+        Parameters
+        ----------
+        value : object
+            The result.
+        blob : bytes, optional
+            Its cloudpickle bytes, where they are at hand (from a worker or the cache).
+        """
+        self.done, self.value, self._blob = True, value, blob
+
+    @property
+    def blob(self) -> bytes:
+        """The value as cloudpickle bytes (pickled once, on first need)."""
+        if self._blob is None:
+            self._blob = cloudpickle.dumps(self.value)
+        return self._blob
+
+    @property
+    def digest(self) -> str:
+        """sha256 of :attr:`blob`: what stands for this result in another task's key."""
+        if self._digest is None:
+            self._digest = hashlib.sha256(self.blob).hexdigest()
+        return self._digest
+
+
+def _replace_tasks(obj, f):
+    """``obj`` with every :class:`Task` in it (through lists, tuples and dict values)
+    replaced by ``f(task)``."""
+    if isinstance(obj, Task):
+        return f(obj)
+    if isinstance(obj, (list, tuple)):
+        return type(obj)(_replace_tasks(x, f) for x in obj)
+    if isinstance(obj, dict):
+        return {k: _replace_tasks(v, f) for k, v in obj.items()}
+    return obj
+
+
+class _Sent:
+    """A result travelling to a worker as the bytes it already is (not pickled again)."""
+
+    __slots__ = ("blob",)
+
+    def __init__(self, blob):
+        self.blob = blob
+
+
+def _call(blob: bytes) -> bytes:
+    """Run a call sent as cloudpickle bytes ``(func, args, kwargs)`` and return its result
+    as cloudpickle bytes: functions and classes defined in ``__main__`` (a script, a
+    notebook, the main command) travel by value, so a worker that did not import them
+    (the forkserver's) can still run them."""
+    func, args, kwargs = cloudpickle.loads(blob)
+    unpack = lambda x: (cloudpickle.loads(x.blob) if isinstance(x, _Sent)
+                        else _replace_sent(x, unpack))
+    return cloudpickle.dumps(func(*unpack(args), **unpack(kwargs)))
+
+
+def _replace_sent(obj, f):
+    if isinstance(obj, (list, tuple)):
+        return type(obj)(f(x) for x in obj)
+    if isinstance(obj, dict):
+        return {k: f(v) for k, v in obj.items()}
+    return obj
+
+
+class Runner:
+    """A pipeline's calls: declared with :meth:`submit`, then run by :meth:`run` (or on
+    leaving a ``with`` block). Each call goes to ``executor`` (default
+    :func:`default_executor`, the local process pool; a :class:`SerialExecutor` runs them
+    here, in order) as soon as the tasks it takes are in, the costliest of the ready ones
+    first; its result comes from ``cache`` (a :class:`RunCache`) where the same call ran
+    before, and is stored there after. ``here=True`` runs a call in this process (cheap
+    steps that gather results, or write files). ``progress``: a tqdm bar (None: only when
+    stderr is a terminal).
 
     Parameters
     ----------
-    jobs : iterable of Job
-        The jobs, each with a unique name.
     executor : concurrent.futures.Executor, optional
-        Where they run.
+        Where the calls run.
     cache : RunCache, optional
         The on-disk cache (None: no cache).
     progress : bool, optional
-        Show a tqdm bar (None: only when stderr is a terminal).
+        Show a progress bar.
     desc : str
-        The progress bar's label.
-    then : callable, optional
-        ``then(name, results)`` → further jobs, called as each job finishes.
-
-    Returns
-    -------
-    dict
-        ``{job name: result}`` of every job run, the scheduled ones included.
+        The bar's label.
     """
-    executor = executor or default_executor()
-    results, pending, names, keys = {}, {}, [], {}
-    bar = None
-    if not _IN_WORKER and (progress or (progress is None and sys.stderr.isatty())):
-        from tqdm import tqdm
-        bar = tqdm(total=0, desc=desc, unit="job", leave=False)
-    ready = []                       # finished (from the cache) but not yet reported
 
-    def schedule(batch):
-        batch = list(batch)
-        new = [j.name for j in batch]
-        if len(set(new)) != len(new) or set(new) & set(names):
-            raise ValueError(f"job names must be unique, got {names + new}")
-        names.extend(new)
-        if bar is not None:
-            bar.total += len(batch)
-            bar.refresh()
-        for job in batch:
-            if cache is not None and job.cacheable:
-                keys[job.name] = cache.key(job)
-            blob = cache.get(keys[job.name]) if job.name in keys else None
+    def __init__(self, executor: cf.Executor | None = None, cache: RunCache | None = None,
+                 progress: bool | None = None, desc: str = "runs"):
+        self.executor = executor or default_executor()
+        self.cache = cache
+        self.progress = not _IN_WORKER and (progress or (progress is None
+                                                         and sys.stderr.isatty()))
+        self.desc = desc
+        self.tasks: list[Task] = []
+
+    def submit(self, func, *args, here=False, cost=1.0, cacheable=True, **kwargs) -> Task:
+        """Declare the call ``func(*args, **kwargs)``; a task among the arguments stands for
+        its result.
+
+        Parameters
+        ----------
+        func : callable
+            An importable function (its import name is part of the cache key).
+        *args
+            Its positional arguments.
+        here : bool
+            Run it in this process (never cached), not in the pool.
+        cost : float
+            Its rough relative cost: of the ready calls, the costliest start first.
+        cacheable : bool
+            False: always run it (a call whose effect is a file).
+        **kwargs
+            Its keyword arguments.
+
+        Returns
+        -------
+        Task
+        """
+        task = Task(func, args, kwargs, here, cost, cacheable and not here)
+        self.tasks.append(task)
+        return task
+
+    def run(self) -> None:
+        """Run every declared call not yet done (calls declared meanwhile, too)."""
+        bar = None
+        if self.progress:
+            from tqdm import tqdm
+            bar = tqdm(total=0, desc=self.desc, unit="call", leave=False)
+        pending, keys = {}, {}          # future → task; task → its cache key
+        try:
+            while True:
+                flying = set(pending.values())
+                waiting = [t for t in self.tasks if not t.done and t not in flying]
+                ready = sorted((t for t in waiting if all(i.done for i in t.inputs())),
+                               key=lambda t: -t.cost)
+                if bar is not None and bar.total != len(self.tasks):
+                    bar.total = len(self.tasks)
+                    bar.refresh()
+                for task in ready:
+                    self._start(task, pending, keys)
+                    if task.done and bar is not None:
+                        bar.update(1)
+                if any(t.done for t in ready):
+                    continue            # a call run here, or cached, may free others
+                if not pending:
+                    if waiting:
+                        raise RuntimeError(f"{len(waiting)} tasks wait on tasks that never "
+                                           f"run (declared on another runner?)")
+                    return
+                done, _ = cf.wait(list(pending), return_when=cf.FIRST_COMPLETED)
+                for future in done:
+                    task = pending.pop(future)
+                    blob = future.result()
+                    task.finish(pickle.loads(blob), blob)
+                    if task in keys:
+                        self.cache.put(keys[task], blob)
+                    if bar is not None:
+                        bar.update(1)
+        finally:
+            if bar is not None:
+                bar.close()
+
+    def _start(self, task, pending, keys):
+        """Run ``task`` here, answer it from the cache, or send it to the executor."""
+        if task.here:
+            args, kwargs = _replace_tasks((task.args, task.kwargs), Task.result)
+            task.finish(task.func(*args, **kwargs))
+            return
+        if self.cache is not None and task.cacheable:
+            keys[task] = self.cache.key(task.func, task.args, task.kwargs)
+            blob = self.cache.get(keys[task])
             if blob is not None:
-                results[job.name] = pickle.loads(blob)
-                ready.append(job.name)
-            else:
-                blob = cloudpickle.dumps((job.func, job.args, job.kwargs))
-                pending[executor.submit(_call, blob)] = job.name
+                task.finish(pickle.loads(blob), blob)
+                return
+        args, kwargs = _replace_tasks((task.args, task.kwargs), lambda t: _Sent(t.blob))
+        pending[self.executor.submit(_call, cloudpickle.dumps((task.func, args, kwargs)))] = task
 
-    def finished(name):
-        if bar is not None:
-            bar.update(1)
-        if then is not None:
-            schedule(then(name, results))
+    def __enter__(self):
+        return self
 
-    try:
-        schedule(jobs)
-        while ready or pending:
-            while ready:
-                finished(ready.pop(0))
-            if not pending:
-                break
-            done, _ = cf.wait(list(pending), return_when=cf.FIRST_COMPLETED)
-            for future in done:
-                name = pending.pop(future)
-                blob = future.result()
-                results[name] = pickle.loads(blob)
-                if name in keys:
-                    cache.put(keys[name], blob)
-                finished(name)
-    finally:
-        if bar is not None:
-            bar.close()
-    return {name: results[name] for name in names}
+    def __exit__(self, kind, value, traceback):
+        if kind is None:
+            self.run()
+        return False
 
 
 def pmap(func, items, executor: cf.Executor | None = None, progress: bool | None = None,
          **kwargs) -> list:
     """``[func(item, **kwargs) for item in items]`` on ``executor`` (default
     :func:`default_executor`), in order; a progress bar on a terminal for more than one item
-    (``progress``: as :func:`run_jobs`).
+    (``progress``: as :class:`Runner`'s).
 
     Parameters
     ----------
@@ -369,9 +494,10 @@ def pmap(func, items, executor: cf.Executor | None = None, progress: bool | None
     list
         The results, in the order of ``items``.
     """
-    jobs = [Job(str(i), func, (item,), kwargs) for i, item in enumerate(items)]
-    if len(jobs) < 2:
-        progress = False
+    items = list(items)
     name = getattr(func, "func", func).__name__           # a functools.partial's too
-    out = run_jobs(jobs, executor, progress=progress, desc=name.strip("_"))
-    return [out[str(i)] for i in range(len(jobs))]
+    runner = Runner(executor, progress=False if len(items) < 2 else progress,
+                    desc=name.strip("_"))
+    tasks = [runner.submit(func, item, **kwargs) for item in items]
+    runner.run()
+    return [t.result() for t in tasks]

@@ -203,3 +203,41 @@ def write_report(path, measurements):
     """
     path.write_text(render_report(measurements), encoding="utf-8")
     return path
+
+
+def write_claims(out, theory=None, robot=None, studies=None, fast=False) -> tuple:
+    """Evaluate the registry on what was computed (a group left None is not measured),
+    keep the committed gallery's values for the others (not after a ``fast`` run, whose
+    horizons differ), annotate each with its measured reproducibility and write
+    ``claims.json`` and ``report.md`` in ``out``.
+
+    Parameters
+    ----------
+    out : pathlib.Path
+        The folder.
+    theory, robot, studies : optional
+        The theory data, the :class:`paper_figures.robot_runs.RobotResults` and the
+        studies' data.
+    fast : bool
+        The run used the short horizons.
+
+    Returns
+    -------
+    (int, int)
+        Claims measured now, and kept from the gallery.
+    """
+    from .claims import CLAIMS, Results, claim_ids
+    from .claims.registry import evaluate, from_json, to_json
+    from .claims.reproducibility import annotate, environment, load_record
+    from .readme import GALLERY_JSON
+    groups = {g for g, d in (("theory", theory), ("robot", robot), ("all", studies))
+              if d is not None}
+    measured = evaluate(CLAIMS, Results(theory, robot, studies), groups)
+    previous = {} if fast or not GALLERY_JSON.exists() else from_json(GALLERY_JSON)
+    merged = {i: measured.get(i, previous.get(i)) for i in claim_ids()
+              if i in measured or i in previous}
+    # each value's kind and tolerance, measured (python -m paper_figures.claims.reproducibility)
+    merged = annotate(merged, {} if fast else load_record())
+    to_json(merged, out / "claims.json", environment=environment())
+    write_report(out / "report.md", merged)
+    return len(measured), len(merged) - len(measured)

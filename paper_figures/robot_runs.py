@@ -13,7 +13,6 @@ from robot.continuous import simulate_continuous
 from robot.controller import VelocityAccelerationController
 from robot.model import ArmModel, paper_robot
 from robot.paper import CLAIM_LEVEL, CLAIM_TIME, HOLDS, THETA0
-from .parallel import Job, run_jobs
 from robot.simulate import simulate
 from robot.studies.mechanism import direction_budget
 from robot.studies.metrics import sweep
@@ -21,7 +20,9 @@ from robot.studies.variants import GraspRadius, NullSpaceDamping, variant_of
 from robot.tracking_system import Theorem32Demo, theorem32_demo
 from theory.error_dynamics import ErrorDynamics, SteadyStateCircle
 
-__all__ = ["RobotResults", "compute", "jobs", "budget_jobs", "assemble", "sampling_sweep",
+from .parallel import Runner, Task
+
+__all__ = ["RobotResults", "Planned", "plan", "assemble", "compute", "write_csvs", "sampling_sweep",
            "GRASP_RADIUS", "SWEEP_PERIODS", "CLAIM_LEVEL", "CLAIM_TIME"]
 
 #: grasp radius of the variant run (m): about a gripper's size, far below the circle's 4 m
@@ -66,89 +67,113 @@ class RobotResults:
     budgets: dict = field(default_factory=dict)    # run → robot.studies.mechanism.DirectionBudget
 
 
-def jobs(t_final=10.0, controller=None, variants=True, sweep_periods=True, theorem32=True,
-         report_runs=True) -> list:
-    """The independent runs of :func:`compute` as jobs (:func:`paper_figures.parallel.run_jobs`)."""
+@dataclass(frozen=True)
+class Planned:
+    """The tasks :func:`plan` declared: ``results`` (the :class:`RobotResults`), and the
+    runs by name, for what needs one run only (the animation)."""
+
+    controller: VelocityAccelerationController
+    results: Task
+    runs: dict                       # "torque", "acceleration", "continuous", "grasp"
+    long: dict                       # LONG_RUNS name → task
+
+
+def plan(run: Runner, t_final=10.0, controller=None, variants=True, sweep_periods=True,
+         theorem32=True, report_runs=True, mechanism=True, long_runs=None) -> Planned:
+    """Declare on ``run`` the runs of the paper's scenario: Q held and θ̈ held always; with
+    ``variants`` the continuous-time and grasp-radius runs, with ``sweep_periods`` the
+    sampling-period sweep, with ``theorem32`` the robot's Theorem 3.2 demo, with
+    ``report_runs`` the reconstruction variants, with ``long_runs`` the long horizon
+    (default: with ``report_runs`` when t_final ≥ 10 s), with ``mechanism`` the split of
+    ΔD per period (:func:`robot.studies.mechanism.direction_budget`) once the held runs
+    are in; then
+    their :class:`RobotResults`. ``controller`` defaults to the paper's (on
+    :func:`robot.model.paper_robot`). Each ``cost`` is the call's rough relative time
+    (measured once): the pool starts the longest first."""
     ctrl = controller or VelocityAccelerationController(paper_robot())
-    out = [Job(f"robot:{hold}", simulate, (ctrl, t_final), {"hold": hold})
-           for hold in ("torque", "acceleration")]
+    runs = {"torque": run.submit(simulate, ctrl, t_final, hold="torque", cost=0.4),
+            "acceleration": run.submit(simulate, ctrl, t_final, hold="acceleration", cost=0.1)}
+    choices, long, table, demo = {}, {}, {}, None
     if variants:
-        out += [Job("robot:continuous", simulate_continuous, (ctrl, t_final)),
-                Job("robot:grasp", simulate,
-                    (variant_of(ctrl, GraspRadius, grasp_radius=GRASP_RADIUS), t_final),
-                    {"hold": "torque"})]
+        runs["continuous"] = run.submit(simulate_continuous, ctrl, t_final, cost=5.0)
+        runs["grasp"] = run.submit(simulate, variant_of(ctrl, GraspRadius,
+                                                        grasp_radius=GRASP_RADIUS),
+                                   t_final, hold="torque", cost=0.4)
     if report_runs:
-        out += [Job(f"robot:choice:{name}", simulate,
-                    (dataclasses.replace(ctrl, model=paper_robot(**kwargs)), t_final),
-                    {"hold": "torque"}) for name, kwargs in CHOICES.items()]
-        if t_final >= 10.0:
-            damped = variant_of(ctrl, NullSpaceDamping, null_damping=NULL_DAMPING)
-            for name, (c, hold) in _long_cases(ctrl, damped).items():
-                out.append(Job(f"robot:long:{name}", simulate, (c, LONG_HORIZON), {"hold": hold}))
+        choices = {name: run.submit(simulate, dataclasses.replace(ctrl, model=paper_robot(**kw)),
+                                    t_final, hold="torque", cost=0.5)
+                   for name, kw in CHOICES.items()}
+    if (report_runs and t_final >= 10.0) if long_runs is None else long_runs:
+        damped = variant_of(ctrl, NullSpaceDamping, null_damping=NULL_DAMPING)
+        long = {name: run.submit(simulate, c, LONG_HORIZON, hold=hold, cost=1.5)
+                for name, (c, hold) in _long_cases(ctrl, damped).items()}
     if sweep_periods and t_final > CLAIM_TIME:
-        for hold in ("torque", "acceleration"):
-            out += [Job(f"robot:sweep:{hold}:{T}", sweep, (ctrl, "period", [T]),
-                        {"t_final": t_final, "hold": hold})
-                    for T in SWEEP_PERIODS]
+        table = {hold: [run.submit(sweep, ctrl, "period", [T], t_final=t_final, hold=hold,
+                                   cost=0.9) for T in SWEEP_PERIODS]
+                 for hold in ("torque", "acceleration")}
     if theorem32:
-        out.append(Job("robot:theorem32", theorem32_demo, (ctrl.model, min(t_final, 4.0))))
-    return out
+        demo = run.submit(theorem32_demo, ctrl.model, min(t_final, 4.0), cost=5.0)
+    budgets = ({hold: run.submit(direction_budget, ctrl, runs[hold])
+                for hold in ("torque", "acceleration")} if mechanism else {})
+    results = run.submit(assemble, ctrl, runs, table, demo, choices, long, budgets, here=True)
+    return Planned(ctrl, results, runs, long)
 
 
 def _long_cases(ctrl, damped):
     return dict(zip(LONG_RUNS, ((ctrl, "torque"), (ctrl, "acceleration"), (damped, "torque"))))
 
 
-def budget_jobs(ctrl, runs) -> list:
-    """The second stage: ΔD split per period of the two held runs."""
-    return [Job(f"robot:budget:{hold}", direction_budget, (ctrl, runs[hold]))
-            for hold in ("torque", "acceleration")]
-
-
-def assemble(ctrl, t_final, results: dict, budgets: dict) -> RobotResults:
-    """:class:`RobotResults` from the results of :func:`jobs` and :func:`budget_jobs`."""
+def assemble(ctrl, runs, sweep_table, theorem32, choices, long, budgets) -> RobotResults:
+    """:class:`RobotResults` from the results :func:`plan` declared (each point of the
+    sweep a one-point sweep), with the prediction of (4.5) and the steady lag."""
     model = ctrl.model
-    # a fixed order, whatever order the jobs finished in: the figures' data, pickled, is part
-    # of their cache key
-    runs = {k: results[f"robot:{k}"] for k in ("torque", "acceleration", "continuous", "grasp")
-            if f"robot:{k}" in results}
-    choices = {name: results[f"robot:choice:{name}"] for name in CHOICES
-               if f"robot:choice:{name}" in results}
-    long = {name: results[f"robot:long:{name}"] for name in _long_cases(ctrl, ctrl)
-            if f"robot:long:{name}" in results}
-    table = {}
-    for hold in ("torque", "acceleration"):
-        pts = [results[f"robot:sweep:{hold}:{T}"][0] for T in SWEEP_PERIODS
-               if f"robot:sweep:{hold}:{T}" in results]
-        if pts:
-            table[hold] = pts
     ed = ErrorDynamics((ctrl.lam1, ctrl.mu1), dim=3)
     jet0 = ctrl.target.jet(0.0)
     e0 = np.vstack([jet0[0] - kinematics.gripper_root(model, THETA0), jet0[1]])
     prediction = np.linalg.norm(ed.free_error(e0, runs["torque"].t), axis=1)
     steady = ErrorDynamics((ctrl.lam1, ctrl.mu1)).steady_state_circle(
         0.05, ctrl.target.radius, ctrl.target.omega)
-    budgets = {k.rsplit(":", 1)[1]: v for k, v in budgets.items()}
-    return RobotResults(model, ctrl, runs, prediction, steady, e0, table,
-                        results.get("robot:theorem32"), choices, long, budgets)
+    table = {hold: [pts[0] for pts in points] for hold, points in sweep_table.items()}
+    return RobotResults(model, ctrl, runs, prediction, steady, e0, table, theorem32, choices,
+                        long, budgets)
+
+
+def write_csvs(results: RobotResults, out) -> None:
+    """The runs' samples as CSV: Q held, θ̈ held and continuous time (where present)."""
+    for key, file in (("torque", "simulation.csv"),
+                      ("acceleration", "simulation_hold_acceleration.csv"),
+                      ("continuous", "simulation_continuous.csv")):
+        if key in results.runs:
+            results.runs[key].write_csv(out / file)
 
 
 def compute(t_final=10.0, controller=None, variants=True, sweep_periods=True, theorem32=True,
             report_runs=True, mechanism=True, executor=None, cache=None,
             progress=None) -> RobotResults:
-    """Runs of the paper's scenario: Q held and θ̈ held always; with ``variants`` the
-    continuous-time and grasp-radius runs, with ``sweep_periods`` the sampling-period sweep,
-    with ``theorem32`` the robot's Theorem 3.2 demo, with ``report_runs`` the runs only
-    the report uses (reconstruction variants; the long horizon when t_final ≥ 10 s), with
-    ``mechanism`` the split of ΔD per period (:func:`robot.studies.mechanism.direction_budget`).
-    ``controller`` defaults to the paper's (on :func:`robot.model.paper_robot`). The runs go
-    to ``executor`` (default the local process pool) and ``cache``
-    (:class:`paper_figures.parallel.RunCache`, default none)."""
-    ctrl = controller or VelocityAccelerationController(paper_robot())
-    results = run_jobs(jobs(t_final, ctrl, variants, sweep_periods, theorem32, report_runs),
-                       executor, cache, progress, desc="robot runs")
-    budgets = (run_jobs(budget_jobs(ctrl, {h: results[f"robot:{h}"] for h in
-                                           ("torque", "acceleration")}),
-                        executor, cache, progress, desc="ΔD per period")
-               if mechanism else {})
-    return assemble(ctrl, t_final, results, budgets)
+    """The runs of :func:`plan` (with its options), run on ``executor`` (default the local
+    process pool) with ``cache`` (:class:`paper_figures.parallel.RunCache`, default none).
+
+    Parameters
+    ----------
+    t_final : float
+        The horizon (s).
+    controller : VelocityAccelerationController, optional
+        The paper's by default.
+    variants, sweep_periods, theorem32, report_runs, mechanism : bool
+        What to run besides the two held runs (see :func:`plan`).
+    executor : concurrent.futures.Executor, optional
+        Where the runs go.
+    cache : paper_figures.parallel.RunCache, optional
+        The run cache.
+    progress : bool, optional
+        A progress bar (None: only on a terminal).
+
+    Returns
+    -------
+    RobotResults
+    """
+    run = Runner(executor, cache, progress, desc="robot runs")
+    planned = plan(run, t_final, controller, variants, sweep_periods, theorem32, report_runs,
+                   mechanism)
+    run.run()
+    return planned.results.result()

@@ -46,3 +46,15 @@ def make_figure(plot, data, out_dir, name):
         paths = save(fig, out_dir, name)
         plt.close(fig)
     return paths
+
+
+def files_of(draw, *args, **kwargs) -> dict:
+    """Run ``draw(*args, folder, **kwargs)`` in a fresh folder and return what it wrote,
+    ``{name: bytes}``: a figure's result is its files, so the run cache keeps it like any
+    other result."""
+    import tempfile
+    from pathlib import Path
+    matplotlib.use("Agg")
+    with tempfile.TemporaryDirectory(prefix="zh-figures-") as folder:
+        draw(*args, Path(folder), **kwargs)
+        return {p.name: p.read_bytes() for p in sorted(Path(folder).iterdir())}

@@ -120,19 +120,23 @@ def symbolic_checks(names=SYMBOLIC_EXAMPLES, printed=None, corrected=None):
     return out
 
 
-def jobs(fast=False) -> list:
-    """The theory computations as independent jobs (:func:`paper_figures.parallel.run_jobs`)."""
-    from .parallel import Job
+def plan(run, fast=False):
+    """Declare on ``run`` (a :class:`paper_figures.parallel.Runner`) the theory's three
+    computations, and the task of their data (:func:`assemble`)."""
     t_final = 5.0 if fast else 10.0
-    return [Job("theory:theorem31", pendulum_counterexample, (t_final,)),
-            Job("theory:theorem32", two_link_counterexample, (t_final,)),
-            Job("theory:symbolic", symbolic_checks)]
+    return run.submit(assemble, run.submit(pendulum_counterexample, t_final, cost=3.0),
+                      run.submit(two_link_counterexample, t_final, cost=5.0),
+                      run.submit(symbolic_checks, cost=0.6), here=True)
 
 
-def assemble(results: dict) -> dict:
-    """The theory data from the results of :func:`jobs`."""
-    return {**results["theory:theorem31"], **results["theory:theorem32"],
-            "symbolic": results["theory:symbolic"]}
+def assemble(theorem31: dict, theorem32: dict, symbolic: dict) -> dict:
+    """The theory data: both counter-examples and the symbolic checks."""
+    return {**theorem31, **theorem32, "symbolic": symbolic}
+
+
+def draw(data, out_dir):
+    """Save the theory figures from ``data`` (:func:`assemble`'s)."""
+    return make(out_dir, data=data)
 
 
 def make(out_dir, fast=False, data=None):

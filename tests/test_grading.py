@@ -22,9 +22,12 @@ NOTEBOOKS = Path(__file__).parent.parent / "notebooks"
 def _send(value):
     """``value`` through the grader's reader (grade.SETUP) in a namespace of its own, as
     the kernel would send it; the reset then sets ``answer`` to None."""
+    from unittest import mock
     names = {"setup": "_s", "read": "_r", "reset": "_z"}
     ns = {"answer": value}
-    exec(grade.SETUP.format(**names), ns)
+    # the kernel imports the lesson folder's checks.py as ``checks``
+    with mock.patch.dict(sys.modules, {"checks": checks}):
+        exec(grade.SETUP.format(**names), ns)
     assert "_s" not in ns
     sent = ns["_r"]()._repr_json_()["answer"]
     ns["_z"]()

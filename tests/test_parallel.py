@@ -1,5 +1,5 @@
-"""paper_figures.parallel: jobs on any executor, a cache that cannot go stale; the main command's
---jobs and --no-cache."""
+"""paper_figures.parallel: a pipeline's calls on any executor, a cache that cannot go stale;
+the main command's --jobs and --no-cache."""
 
 import concurrent.futures as cf
 import os
@@ -12,7 +12,7 @@ from paper_figures.__main__ import main
 from robot.controller import VelocityAccelerationController
 from robot.studies.metrics import sweep
 from robot.model import paper_robot
-from paper_figures.parallel import Job, RunCache, SerialExecutor, code_fingerprint, pmap, run_jobs
+from paper_figures.parallel import RunCache, Runner, SerialExecutor, code_fingerprint, pmap
 
 CTRL = VelocityAccelerationController(paper_robot())
 COUNTER = Path(os.environ.get("PYTEST_TMP_COUNTER", "/tmp")) / "zh_parallel_calls"
@@ -36,45 +36,68 @@ def fresh_counter():
     COUNTER.unlink(missing_ok=True)
 
 
-def test_results_come_back_in_job_order_on_every_executor():
-    jobs = [Job(f"j{i}", counted, (i,), {"scale": 2.0}) for i in range(5)]
-    serial = run_jobs(jobs, SerialExecutor())
+def add(a, b):
+    """A call that takes two others' results."""
+    with open(COUNTER, "a") as fh:
+        fh.write(f"add:{a['x']}+{b['x']}\n")
+    return {"x": a["x"] + b["x"], "y": a["y"] + b["y"]}
+
+
+def run_all(executor, calls_, cache=None):
+    """Run ``[(func, args, kwargs)]`` on one runner; their results, in order."""
+    with Runner(executor, cache) as run:
+        tasks = [run.submit(f, *a, **k) for f, a, k in calls_]
+    return [t.result() for t in tasks]
+
+
+def test_results_come_back_in_call_order_on_every_executor():
+    todo = [(counted, (i,), {"scale": 2.0}) for i in range(5)]
+    serial = run_all(SerialExecutor(), todo)
     with cf.ProcessPoolExecutor(2) as pool:
-        parallel = run_jobs(jobs, pool)
-    assert list(serial) == [f"j{i}" for i in range(5)]
-    assert serial == parallel == {f"j{i}": {"x": i, "y": 2.0 * i} for i in range(5)}
+        parallel = run_all(pool, todo)
+    assert serial == parallel == [{"x": i, "y": 2.0 * i} for i in range(5)]
     assert pmap(counted, [3, 1, 2], SerialExecutor()) == [{"x": v, "y": v} for v in (3, 1, 2)]
-    with pytest.raises(ValueError, match="job names must be unique"):
-        run_jobs([jobs[0], jobs[0]], SerialExecutor())
 
 
-def test_cache_answers_unchanged_jobs_and_only_those(tmp_path):
+def test_a_result_before_the_run_and_a_task_nobody_runs_are_refused():
+    run = Runner(SerialExecutor())
+    task = run.submit(counted, 1)
+    with pytest.raises(RuntimeError, match="has not run"):
+        task.result()
+    orphan = Runner(SerialExecutor()).submit(counted, 2)       # another runner's, never run
+    run.submit(add, task, orphan)
+    with pytest.raises(RuntimeError, match="never run"):
+        run.run()
+
+
+def test_cache_answers_unchanged_calls_and_only_those(tmp_path):
     cache = RunCache(tmp_path / "c", fingerprint="code-A")
-    jobs = [Job("a", counted, (1,)), Job("b", counted, (2,))]
-    first = run_jobs(jobs, SerialExecutor(), cache)
+    todo = [(counted, (1,), {}), (counted, (2,), {})]
+    first = run_all(SerialExecutor(), todo, cache)
     assert sorted(calls()) == ["1", "2"]
-    again = run_jobs(jobs, SerialExecutor(), cache)
+    again = run_all(SerialExecutor(), todo, cache)
     assert again == first and sorted(calls()) == ["1", "2"]          # nothing recomputed
     # a changed parameter is another key
-    run_jobs([Job("a", counted, (1,), {"scale": 3.0})], SerialExecutor(), cache)
+    run_all(SerialExecutor(), [(counted, (1,), {"scale": 3.0})], cache)
     assert sorted(calls()) == ["1", "1", "2"]
     # changed code (another fingerprint) recomputes everything
-    run_jobs(jobs, SerialExecutor(), RunCache(tmp_path / "c", fingerprint="code-B"))
+    run_all(SerialExecutor(), todo, RunCache(tmp_path / "c", fingerprint="code-B"))
     assert sorted(calls()) == ["1", "1", "1", "2", "2"]
-    # a job marked not cacheable always runs
-    run_jobs([Job("a", counted, (1,), cacheable=False)], SerialExecutor(), cache)
-    assert calls().count("1") == 4
+    # a call marked not cacheable always runs, and one run here is never cached
+    run_all(SerialExecutor(), [(counted, (1,), {"cacheable": False})], cache)
+    run_all(SerialExecutor(), [(counted, (1,), {"here": True})], cache)
+    assert calls().count("1") == 5
 
 
 def test_keys_see_the_backend_and_the_model(tmp_path):
     cache = RunCache(tmp_path, fingerprint="x")
-    base = cache.key(Job("r", counted, (CTRL,)))
+    base = cache.key(counted, (CTRL,), {})
     other_backend = VelocityAccelerationController(paper_robot(), backend="numpy")
     other_model = VelocityAccelerationController(paper_robot(density=301.0))
-    keys = {base, cache.key(Job("r", counted, (other_backend,))),
-            cache.key(Job("r", counted, (other_model,)))}
+    keys = {base, cache.key(counted, (other_backend,), {}),
+            cache.key(counted, (other_model,), {})}
     assert len(keys) == 3
-    assert cache.key(Job("r", counted, (VelocityAccelerationController(paper_robot()),))) == base
+    assert cache.key(counted, (VelocityAccelerationController(paper_robot()),), {}) == base
 
 
 def test_fingerprint_changes_with_any_source_file(tmp_path):
@@ -104,7 +127,7 @@ def test_sweep_on_a_dask_cluster_equals_the_serial_sweep():
 
 
 def test_progress_is_quiet_when_not_a_terminal(capsys):
-    run_jobs([Job("a", counted, (1,))], SerialExecutor())
+    run_all(SerialExecutor(), [(counted, (1,), {})])
     assert capsys.readouterr().err == ""
 
 
@@ -142,19 +165,25 @@ def test_main_reuses_the_cache_and_no_cache_bypasses_it(tmp_path, capsys):
         main(["--out", str(tmp_path / "d"), "--jobs", "0"])
 
 
-def test_then_starts_dependent_jobs_once_also_from_the_cache(tmp_path):
+@pytest.mark.parametrize("pool", [False, True], ids=["serial", "pool"])
+def test_a_call_on_others_results_runs_once_they_are_in_also_from_the_cache(tmp_path, pool):
     cache = RunCache(tmp_path, fingerprint="f")
+    executor = cf.ProcessPoolExecutor(2) if pool else SerialExecutor()
 
-    def then(name, results):
-        if {"a", "b"} <= results.keys() and "c" not in results and name in ("a", "b"):
-            return [Job("c", counted, (results["a"]["x"] + results["b"]["x"],))]
-        return []
+    def once(x):
+        with Runner(executor, cache) as run:
+            total = run.submit(add, run.submit(counted, x), run.submit(counted, 2))
+            here = run.submit(add, total, total, here=True)      # in this process
+        return total.result(), here.result()
 
-    for _ in range(2):           # the second time every result comes from the cache
-        out = run_jobs([Job("a", counted, (1,)), Job("b", counted, (2,))], SerialExecutor(),
-                       cache, then=then)
-        assert out["c"] == {"x": 3, "y": 3}
-    assert sorted(calls()) == ["1", "2", "3"]
+    with executor:
+        for _ in range(2):           # the second time every result comes from the cache
+            assert once(1) == ({"x": 3, "y": 3.0}, {"x": 6, "y": 6.0})
+        # another input gives the dependent call another key: it runs again
+        assert once(5)[0] == {"x": 7, "y": 7.0}
+    # the call run here runs every time; each cached call once
+    assert sorted(calls()) == sorted(["1", "2", "add:1+2", "add:3+3", "add:3+3",
+                                      "5", "add:5+2", "add:7+7"])
 
 
 _HELD_LOCK = '''
@@ -177,14 +206,16 @@ import sys, threading
 import concurrent.futures as cf
 import multiprocessing as mp
 import held_lock
-from paper_figures.parallel import Job, default_executor, run_jobs
+from paper_figures.parallel import Runner, default_executor
 
 if __name__ == "__main__":
     threading.Thread(target=held_lock.hold, daemon=True).start()
     held_lock.held.wait()            # another thread holds a lock while the pool starts
     executor = (cf.ProcessPoolExecutor(2, mp_context=mp.get_context("fork"))
                 if sys.argv[1] == "fork" else default_executor(2))
-    print(run_jobs([Job("a", held_lock.needs_the_lock)], executor)["a"], flush=True)
+    with Runner(executor) as run:
+        task = run.submit(held_lock.needs_the_lock)
+    print(task.result(), flush=True)
 '''
 
 
@@ -227,18 +258,17 @@ def test_jobs_defined_in_main_reach_forkserver_workers(tmp_path):
     import sys
     script = ('''
 from dataclasses import dataclass
-from paper_figures.parallel import Job, default_executor, run_jobs
+from paper_figures.parallel import default_executor, pmap
 
 @dataclass
 class Scale:
     k: float
 
-def apply(s, x):
+def apply(x, s):
     return s.k * x
 
 if __name__ == "__main__":
-    jobs = [Job(f"j{i}", apply, (Scale(2.0), i)) for i in range(3)]
-    print(sorted(run_jobs(jobs, default_executor(2)).values()))
+    print(sorted(pmap(apply, range(3), default_executor(2), s=Scale(2.0))))
 ''')
     # run with -c, as a notebook's cells run: __main__ has no file a worker could import,
     # so only the jobs' own bytes can carry Scale and apply there
