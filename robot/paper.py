@@ -20,7 +20,7 @@ import numpy as np
 
 __all__ = ["THETA0", "PHI0", "LAM1", "MU1", "LAM2", "D_S", "PERIOD", "T_FINAL", "CIRCLE",
            "CLAIM_TIME", "CLAIM_LEVEL", "APPROACH_BOUND", "APPROACH_WINDOW", "APPROACH_RATIO",
-           "HOLDS", "HOLD_LABELS", "hold_label", "check_hold"]
+           "HOLDS", "HOLD_LABELS", "check_hold"]
 
 #: θ(0) of Section 5 (rad)
 THETA0 = np.array([0.0, 0.0, np.pi / 4, np.pi / 4, np.pi / 4, np.pi / 2])
@@ -57,24 +57,6 @@ APPROACH_RATIO = APPROACH_BOUND / CIRCLE["radius"]
 HOLDS = {"torque": "Q held", "acceleration": "θ̈ held"}
 #: the labels of every reading ("continuous": the continuous-time run)
 HOLD_LABELS = {**HOLDS, "continuous": "continuous"}
-
-
-def hold_label(hold: str) -> str:
-    """The label of a hold in tables and figures (``"torque"`` → ``"Q held"``).
-
-    Parameters
-    ----------
-    hold : {"torque", "acceleration", "continuous"}
-        The hold's name.
-
-    Returns
-    -------
-    str
-    """
-    try:
-        return HOLD_LABELS[hold]
-    except KeyError:
-        raise ValueError(f"hold must be one of {tuple(HOLD_LABELS)}, got {hold!r}") from None
 
 
 def check_hold(hold) -> str:
