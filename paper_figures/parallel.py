@@ -251,23 +251,24 @@ class Task:
     value after :meth:`Runner.run`."""
 
     __slots__ = ("func", "args", "kwargs", "here", "cost", "cacheable", "done", "value",
-                 "_blob", "_digest")
+                 "_blob", "_digest", "_inputs")
 
     def __init__(self, func, args, kwargs, here=False, cost=1.0, cacheable=True):
         self.func, self.args, self.kwargs = func, args, kwargs
         self.here, self.cost, self.cacheable = here, cost, cacheable
         self.done, self.value, self._blob, self._digest = False, None, None, None
+        found = []
+        _replace_tasks((args, kwargs), lambda t: found.append(t) or t)
+        self._inputs = tuple(found)
 
-    def inputs(self) -> list:
+    def inputs(self) -> tuple:
         """The tasks among this one's arguments.
 
         Returns
         -------
-        list of Task
+        tuple of Task
         """
-        found = []
-        _replace_tasks((self.args, self.kwargs), lambda t: found.append(t) or t)
-        return found
+        return self._inputs
 
     def result(self):
         """The value of the call (after :meth:`Runner.run`).
@@ -308,16 +309,25 @@ class Task:
         return self._digest
 
 
-def _replace_tasks(obj, f):
-    """``obj`` with every :class:`Task` in it (through lists, tuples and dict values)
-    replaced by ``f(task)``."""
-    if isinstance(obj, Task):
+def _walk(obj, kind, f):
+    """``obj`` with every instance of ``kind`` in it (through lists, tuples, named tuples
+    and dict values) replaced by ``f(instance)``; ``obj`` itself where none is."""
+    if isinstance(obj, kind):
         return f(obj)
     if isinstance(obj, (list, tuple)):
-        return type(obj)(_replace_tasks(x, f) for x in obj)
+        items = [_walk(x, kind, f) for x in obj]
+        if all(a is b for a, b in zip(items, obj)):
+            return obj
+        return type(obj)(*items) if hasattr(obj, "_fields") else type(obj)(items)
     if isinstance(obj, dict):
-        return {k: _replace_tasks(v, f) for k, v in obj.items()}
+        items = {k: _walk(v, kind, f) for k, v in obj.items()}
+        return obj if all(items[k] is obj[k] for k in obj) else dict(items)
     return obj
+
+
+def _replace_tasks(obj, f):
+    """``obj`` with every :class:`Task` in it replaced by ``f(task)``."""
+    return _walk(obj, Task, f)
 
 
 class _Sent:
@@ -330,22 +340,15 @@ class _Sent:
 
 
 def _call(blob: bytes) -> bytes:
-    """Run a call sent as cloudpickle bytes ``(func, args, kwargs)`` and return its result
-    as cloudpickle bytes: functions and classes defined in ``__main__`` (a script, a
-    notebook, the main command) travel by value, so a worker that did not import them
-    (the forkserver's) can still run them."""
-    func, args, kwargs = cloudpickle.loads(blob)
-    unpack = lambda x: (cloudpickle.loads(x.blob) if isinstance(x, _Sent)
-                        else _replace_sent(x, unpack))
-    return cloudpickle.dumps(func(*unpack(args), **unpack(kwargs)))
-
-
-def _replace_sent(obj, f):
-    if isinstance(obj, (list, tuple)):
-        return type(obj)(f(x) for x in obj)
-    if isinstance(obj, dict):
-        return {k: f(v) for k, v in obj.items()}
-    return obj
+    """Run a call sent as cloudpickle bytes ``(func, args, kwargs, sent)`` and return its
+    result as cloudpickle bytes (``sent``: some arguments are results sent as their bytes):
+    functions and classes defined in ``__main__`` (a script, a notebook, the main command)
+    travel by value, so a worker that did not import them (the forkserver's) can still run
+    them."""
+    func, args, kwargs, sent = cloudpickle.loads(blob)
+    if sent:
+        args, kwargs = _walk((args, kwargs), _Sent, lambda x: cloudpickle.loads(x.blob))
+    return cloudpickle.dumps(func(*args, **kwargs))
 
 
 class Runner:
@@ -459,7 +462,8 @@ class Runner:
                 task.finish(pickle.loads(blob), blob)
                 return
         args, kwargs = _replace_tasks((task.args, task.kwargs), lambda t: _Sent(t.blob))
-        pending[self.executor.submit(_call, cloudpickle.dumps((task.func, args, kwargs)))] = task
+        blob = cloudpickle.dumps((task.func, args, kwargs, bool(task.inputs())))
+        pending[self.executor.submit(_call, blob)] = task
 
     def __enter__(self):
         return self

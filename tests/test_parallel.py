@@ -5,6 +5,7 @@ import concurrent.futures as cf
 import os
 import shutil
 from pathlib import Path
+from typing import NamedTuple
 
 import pytest
 
@@ -184,6 +185,30 @@ def test_a_call_on_others_results_runs_once_they_are_in_also_from_the_cache(tmp_
     # the call run here runs every time; each cached call once
     assert sorted(calls()) == sorted(["1", "2", "add:1+2", "add:3+3", "add:3+3",
                                       "5", "add:5+2", "add:7+7"])
+
+
+class Pair(NamedTuple):
+    first: object
+    second: object
+
+
+def first_plus_second(pair):
+    return pair.first["x"] + pair.second
+
+
+def first_plus_second_of(d):
+    return d["first"]["x"] + d["second"]
+
+
+def test_tasks_inside_named_tuples_and_dicts_are_their_results():
+    """A task nested in a named tuple (or a dict) stands for its result there; a named
+    tuple without one reaches the call as it is."""
+    with cf.ProcessPoolExecutor(2) as pool, Runner(pool) as run:
+        inner = run.submit(counted, 4)
+        nested = run.submit(first_plus_second, Pair(inner, 1))
+        as_is = run.submit(first_plus_second, Pair({"x": 2}, 3))
+        in_dict = run.submit(first_plus_second_of, {"first": inner, "second": 1})
+    assert (nested.result(), as_is.result(), in_dict.result()) == (5, 5, 5)
 
 
 _HELD_LOCK = '''
