@@ -49,8 +49,11 @@ def main(argv=None):
     from .readme import GALLERY_JSON, update_documents
     if args.update_readme:
         docs = update_documents()
-        print(f"the marked blocks of {len(docs)} documents rewritten from {GALLERY_JSON}")
+        print(f"the marked blocks of {len(docs)} documents (README.md, docs/*.md) "
+              f"rewritten from {GALLERY_JSON}")
         return 0
+    import matplotlib
+    matplotlib.use("Agg")      # this process draws too (the studies' figures, --jobs 1)
     from robot.codegen import cache_root
 
     from . import (animation, fig1_robot, fig2_position_error, fig3_direction_error,
@@ -63,7 +66,7 @@ def main(argv=None):
     executor = SerialExecutor() if args.jobs == 1 else default_executor(args.jobs)
     cache = None if args.no_cache else RunCache(args.cache_dir or cache_root())
     with Runner(executor, cache, desc="runs and figures") as run:
-        # the runs (--only animation: the held ones, and the long one it animates)
+        # the runs (--only animation: the held runs and, with --all, the long ones)
         full = "robot" in wanted
         robot = robot_runs.plan(run, t_final, variants=full, sweep_periods=full,
                                 theorem32=full, report_runs=full, mechanism=full,
