@@ -59,6 +59,14 @@ def conditioning(J, JJt=None) -> float:
     Returns
     -------
     float
+
+    Examples
+    --------
+    The ratio of J's largest to its smallest singular value:
+
+    >>> import numpy as np
+    >>> conditioning(np.diag([1.0, 2.0, 4.0]))
+    4.0
     """
     lam = np.linalg.eigvalsh(J @ J.T if JJt is None else JJt)
     if lam[0] > 0 and lam[-1] < COND_BY_EIGENVALUES**2 * lam[0]:

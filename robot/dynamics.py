@@ -66,6 +66,20 @@ def mass_matrix(model: ArmModel, theta, frames: Frames | None = None) -> np.ndar
     Returns
     -------
     (N, N) array
+
+    Examples
+    --------
+    A(θ) is symmetric and positive definite; at rest the kinetic energy is ½ θ̇ᵀAθ̇:
+
+    >>> import numpy as np
+    >>> from robot import paper_robot
+    >>> from robot.paper import THETA0
+    >>> arm, w = paper_robot(), np.linspace(0.1, 0.6, 6)
+    >>> A = mass_matrix(arm, THETA0)
+    >>> bool(np.allclose(A, A.T)), bool(np.all(np.linalg.eigvalsh(A) > 0))
+    (True, True)
+    >>> bool(np.isclose(kinetic_energy(arm, THETA0, w), 0.5 * w @ A @ w))
+    True
     """
     f = frames or forward(model, theta)
     com, inert = link_inertias(model, f)

@@ -122,6 +122,23 @@ def jacobian(model: ArmModel, theta, frames: Frames | None = None) -> np.ndarray
     Returns
     -------
     (3, N) array
+
+    Examples
+    --------
+    J = ∂p/∂θ, checked against a central difference of p:
+
+    >>> import numpy as np
+    >>> from robot import paper_robot
+    >>> from robot.paper import THETA0
+    >>> arm, h = paper_robot(), 1e-6
+    >>> J = jacobian(arm, THETA0)
+    >>> J.shape
+    (3, 6)
+    >>> p = lambda theta: gripper_root(arm, theta)
+    >>> fd = np.column_stack([(p(THETA0 + h * e) - p(THETA0 - h * e)) / (2 * h)
+    ...                       for e in np.eye(6)])
+    >>> bool(np.allclose(J, fd, atol=1e-8))
+    True
     """
     f = frames or forward(model, theta)
     if f.J is not None:
@@ -143,6 +160,15 @@ def least_norm(J, v) -> np.ndarray:
     Returns
     -------
     ndarray (N,) or (N, k)
+
+    Examples
+    --------
+    The least-norm solution of J x = v: in J's row space, so the joint J does not move is 0:
+
+    >>> import numpy as np
+    >>> J = np.array([[1.0, 0, 0, 0], [0, 2.0, 0, 0], [0, 0, 0, 4.0]])
+    >>> least_norm(J, np.array([1.0, 1.0, 1.0]))
+    array([1.  , 0.5 , 0.  , 0.25])
     """
     return J.T @ np.linalg.solve(J @ J.T, v)
 

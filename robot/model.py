@@ -246,6 +246,21 @@ def paper_robot(density: float = 300.0, gravity: float = 9.81,
     Returns
     -------
     ArmModel
+
+    Examples
+    --------
+    Six arm joints and the gripper's three; turning the last joint by π moves p by 2l,
+    twice p's 0.5 m from that joint's axis (Theorem 3.2's a):
+
+    >>> import numpy as np
+    >>> from robot.kinematics import gripper_root
+    >>> from robot.paper import THETA0
+    >>> arm = paper_robot()
+    >>> arm.dof, arm.gripper_dof, arm.last_link_length
+    (6, 3, 0.5)
+    >>> turned = THETA0 + np.r_[0, 0, 0, 0, 0, np.pi]
+    >>> round(float(np.linalg.norm(gripper_root(arm, turned) - gripper_root(arm, THETA0))), 12)
+    1.0
     """
     if gripper not in GRIPPERS:
         raise ValueError(f"gripper must be one of {sorted(GRIPPERS)}, got {gripper!r}")

@@ -149,6 +149,13 @@ def whole_periods(t_final, period) -> float:
     Returns
     -------
     float
+
+    Examples
+    --------
+    >>> whole_periods(1.0, 0.4)          # two whole periods of 0.4 s fit in 1 s
+    0.8
+    >>> whole_periods(10.0, 0.05)
+    10.0
     """
     check_seconds("period", period)
     k = int(np.floor(t_final / period + 1e-9))

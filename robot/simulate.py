@@ -188,6 +188,19 @@ def simulate(controller: VelocityAccelerationController, t_final=T_FINAL, period
     SimulationResult
         The log, one row per sample, with ``status`` and ``message`` (a stopped run
         says when and why).
+
+    Examples
+    --------
+    One second of the paper's scenario with θ̈ held: a sample every T = 0.05 s from t = 0,
+    and the position error smaller at the end:
+
+    >>> from robot import paper_robot
+    >>> from robot.controller import VelocityAccelerationController
+    >>> r = simulate(VelocityAccelerationController(paper_robot()), 1.0, hold="acceleration")
+    >>> r.status, len(r.t), float(r.t[-1])
+    ('ok', 21, 1.0)
+    >>> bool(r.err[-1] < r.err[0])
+    True
     """
     check_hold(hold)
     if hold not in controller.holds:

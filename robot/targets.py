@@ -46,6 +46,20 @@ class CircleTarget:
         -------
         ndarray (3, 3)
             Rows p*, ṗ*, p̈*.
+
+        Examples
+        --------
+        The paper's circle (R = 4 m, ω = π/2 rad/s): at t = 0 the speed is Rω and the
+        acceleration Rω², towards the centre:
+
+        >>> import numpy as np
+        >>> p, dp, ddp = CircleTarget().jet(0.0)
+        >>> p
+        array([0., 4., 4.])
+        >>> bool(np.isclose(np.linalg.norm(dp), 4 * np.pi / 2))
+        True
+        >>> bool(np.allclose(ddp, -(np.pi / 2) ** 2 * (p - [0, 0, 4])))
+        True
         """
         R, w = self.radius, self.omega
         s, c = np.sin(w * t - self.phase), np.cos(w * t - self.phase)

@@ -27,8 +27,11 @@ def _modules_with_examples():
 MODULES = _modules_with_examples()
 
 
-def test_the_law_module_has_examples():
-    assert "robot.law" in MODULES
+def test_the_core_modules_have_examples():
+    """The laws, the run, the arm and Section 3's theorems show their use, checked here."""
+    assert {"robot.law", "robot.simulate", "robot.kinematics", "robot.dynamics", "robot.model",
+            "robot.targets", "theory.laws", "theory.counterexamples", "theory.system",
+            "theory.hurwitz", "theory.error_dynamics"} <= set(MODULES)
 
 
 @pytest.mark.parametrize("name", MODULES)

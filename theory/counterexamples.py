@@ -226,6 +226,24 @@ def untrackable_target(system, law, x0, y0, t_final, parameter_values=None,
     -------
     UntrackableTarget
         With ``status`` "ok" or the reason and time of a stop.
+
+    Examples
+    --------
+    Theorem 3.1 on a pendulum-like system: the law (3.8) without ÿ* (a law of the form (3.2))
+    meets a target it never catches, the error staying at its initial g(x0) − y0:
+
+    >>> import sympy as sp
+    >>> from theory import TrackingSystem, drop_feedforward, jet_symbols
+    >>> (x,), (dx,) = jet_symbols(["x"], 1)
+    >>> s = TrackingSystem(["x"], drift=[-sp.sin(x) - 0.4 * dx], input_matrix=[[2 + sp.cos(x)]],
+    ...                    output=[x + sp.sin(x) / 2], order=2)
+    >>> law = drop_feedforward(s, s.tracking_law((3, 2)))
+    >>> cx = untrackable_target(s, law, x0=[[0.3], [0]], y0=[0.2], t_final=2.0)
+    >>> cx.status, bool(cx.max_deviation < 1e-9)
+    ('ok', True)
+    >>> e0 = 0.3 + float(sp.sin(0.3)) / 2 - 0.2
+    >>> bool(abs(cx.error[0, 0] - e0) < 1e-12 and abs(cx.error[-1, 0] - e0) < 1e-9)
+    True
     """
     ns = numeric_system(system, parameter_values)
     fl = _refuse_feedforward(system, law, parameter_values)

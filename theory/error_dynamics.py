@@ -288,6 +288,16 @@ class ErrorDynamics:
         -------
         float
             T_c, or inf.
+
+        Examples
+        --------
+        With θ̈ held the sampled loop of ë + λ1 ė + μ1 e = 0 is stable for
+        T < min(2/λ1, 2λ1/μ1) (the Jury conditions, by hand):
+
+        >>> round(ErrorDynamics((3, 2)).critical_sampling_period(), 6), round(2 / 3, 6)
+        (0.666667, 0.666667)
+        >>> round(ErrorDynamics((5, 6)).critical_sampling_period(), 6)   # 2/5, not 2·5/6
+        0.4
         """
         grid = np.geomspace(1e-4 / max(1.0, max(abs(self.poles()))), t_max, 4000)
         rho = np.array([self.spectral_radius(T) for T in grid]) - 1.0

@@ -39,6 +39,17 @@ def check_hurwitz(gains, name: str = "gains") -> tuple:
     ------
     NotHurwitzError
         Listing the roots with non-negative real part.
+
+    Examples
+    --------
+    z² + 3z + 2 = (z + 1)(z + 2) is Hurwitz; z² − z + 2 has roots ½ ± j√7/2:
+
+    >>> check_hurwitz((3, 2))
+    (3, 2)
+    >>> check_hurwitz((-1, 2), name="(lam1, mu1)")  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    theory.errors.NotHurwitzError: (lam1, mu1) = (-1.0, 2.0): ... 0.5+1.32288j, 0.5-1.32288j
     """
     try:
         gains = tuple(sp.sympify(g) for g in gains)

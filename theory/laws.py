@@ -66,6 +66,16 @@ def tracking_law(system, gains) -> sp.Matrix:
     gives :math:`e^{(l)} + \\lambda_1 e^{(l-1)} + \\dots + \\lambda_l e = 0`. The
     print lacks the :math:`-\\tilde f`, which leaves :math:`J\\tilde f` in the error
     equation (see :func:`printed_tracking_law`).
+
+    Examples
+    --------
+    The double integrator ẍ = u, y = x: (3.8) is u = ÿ* + λ1(ẏ* − ẋ) + λ2(y* − x), as
+    by hand.
+
+    >>> from theory import TrackingSystem
+    >>> s = TrackingSystem(["x"], drift=[0], input_matrix=[[1]], output=["x"], order=2)
+    >>> tracking_law(s, (3, 2))
+    Matrix([[-2*x - 3*x^(1) + 2*y*_1 + 3*y*_1^(1) + y*_1^(2)]])
     """
     gains = check_hurwitz(gains)
     check_gain_count(system, gains)
@@ -120,6 +130,15 @@ def drop_feedforward(system, law) -> sp.Matrix:
     -------
     sympy.Matrix (n×1)
         The same law with every y*^(l) symbol replaced by 0.
+
+    Examples
+    --------
+    The same law without ÿ*, a law of the form (3.2):
+
+    >>> from theory import TrackingSystem
+    >>> s = TrackingSystem(["x"], drift=[0], input_matrix=[[1]], output=["x"], order=2)
+    >>> drop_feedforward(s, tracking_law(s, (3, 2)))
+    Matrix([[-2*x - 3*x^(1) + 2*y*_1 + 3*y*_1^(1)]])
     """
     return sp.Matrix(law).subs({s: 0 for s in system.y_star[system.order]})
 

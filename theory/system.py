@@ -408,6 +408,21 @@ class TrackingSystem:
         -------
         VerificationResult
             ``holds`` and the ``residual``.
+
+        Examples
+        --------
+        Theorem 3.3: with (3.8) the error obeys ë + 3ė + 2e = 0 exactly; (3.8) as printed
+        leaves a residual (docs/errata.md, erratum 2):
+
+        >>> import sympy as sp
+        >>> from theory import TrackingSystem, jet_symbols
+        >>> (x,), (dx,) = jet_symbols(["x"], 1)
+        >>> s = TrackingSystem(["x"], drift=[-sp.sin(x) - 0.4 * dx], input_matrix=[[2 + sp.cos(x)]],
+        ...                    output=[x + sp.sin(x) / 2], order=2)
+        >>> s.verify_tracking_law((3, 2)).holds
+        True
+        >>> s.verify_tracking_law((3, 2), s.printed_tracking_law((3, 2))).holds
+        False
         """
         from .proofs import verify_tracking_law
         return verify_tracking_law(self, gains, law, method)
