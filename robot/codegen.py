@@ -50,10 +50,9 @@ from sympy.printing.pycode import PythonCodePrinter
 
 from .model import ArmModel, rotation_rpy
 
-__all__ = ["CompiledDynamics", "compiled_dynamics", "generate_source",
-           "CompiledKinematics", "compiled_kinematics", "generate_kinematics_source", "COMPILERS",
-           "derive_dynamics", "derive_kinematics", "symengine_outputs", "model_fingerprint",
-           "disk_cached", "cache_root", "ldlt_solve"]
+__all__ = ["CompiledDynamics", "compiled_dynamics", "generate_source", "CompiledKinematics",
+           "compiled_kinematics", "generate_kinematics_source", "COMPILERS", "derive_dynamics",
+           "derive_kinematics"]
 
 #: what the generated code is compiled to: Python source, or machine code by symengine's LLVM
 COMPILERS = ("python", "llvm")

@@ -34,8 +34,7 @@ from .sampling import ControllerWrapper, SampledLaw
 from .targets import PAPER_CIRCLE
 
 __all__ = ["ControllerSingularity", "VelocityAccelerationController", "ControlOutput",
-           "MIN_GAIN", "CONTINUOUS_MODES", "papers_rules", "conditioning", "COND_BY_EIGENVALUES",
-           "CompiledSampledLaw", "compiles_its_law", "law_choice", "LAWS"]
+           "conditioning", "law_choice", "LAWS"]
 
 #: the modes of the dead-zone rule in continuous time (:meth:`VelocityAccelerationController.
 #: continuous_gripper_rates`)

@@ -12,8 +12,7 @@ import numpy as np
 from .model import ArmModel, rotation_rpy
 
 __all__ = ["Frames", "forward", "gripper_root", "gripper_frames", "jacobian", "h1", "pointing",
-           "check_gripper_angles", "least_norm",
-           "h1_hessian"]
+           "least_norm", "h1_hessian"]
 
 
 def cross(a, b):

@@ -20,7 +20,7 @@ import numpy as np
 
 __all__ = ["THETA0", "PHI0", "LAM1", "MU1", "LAM2", "D_S", "PERIOD", "T_FINAL", "CIRCLE",
            "CLAIM_TIME", "CLAIM_LEVEL", "APPROACH_BOUND", "APPROACH_WINDOW", "APPROACH_RATIO",
-           "HOLDS", "HOLD_LABELS", "check_hold"]
+           "HOLDS", "HOLD_LABELS"]
 
 #: θ(0) of Section 5 (rad)
 THETA0 = np.array([0.0, 0.0, np.pi / 4, np.pi / 4, np.pi / 4, np.pi / 2])

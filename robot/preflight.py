@@ -25,10 +25,8 @@ from .sampling import ControllerWrapper, SampledLaw, WrappedLaw
 from .model import ArmModel
 from .paper import PERIOD, PHI0, T_FINAL, THETA0
 
-__all__ = ["TargetUnreachable", "StopOutOfReach", "reach_ball", "check_state", "check_seconds",
-           "check_horizon", "whole_periods",
-           "target_distance", "check_run", "unreachable_message", "preflight", "Preflight",
-           "Check", "REACH_MODES"]
+__all__ = ["TargetUnreachable", "StopOutOfReach", "reach_ball", "whole_periods", "check_run",
+           "preflight", "Preflight", "Check", "REACH_MODES"]
 
 #: what to do when the target leaves the reach: refuse before the run, stop the run there,
 #: or do not check

@@ -41,7 +41,7 @@ from .paper import PERIOD, PHI0, T_FINAL, THETA0, check_hold
 from .preflight import TargetUnreachable, check_run
 from .results import Log
 
-__all__ = ["simulate", "hold_period", "resolve_plant", "period_settings", "INTEGRATORS"]
+__all__ = ["simulate", "period_settings", "INTEGRATORS"]
 
 #: the integrators a held-Q period can use: Hairer's DOP853 stepped in Fortran (the
 #: default) and SciPy's DOP853 stepped from Python (the reference); ``ZH_INTEGRATOR``
