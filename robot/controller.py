@@ -2,15 +2,15 @@
 
 Sign convention as in (4.5): e = p* − p.
 
-The class here is the paper's law and nothing else: it computes, at a state, the arrays
-the two laws of :mod:`robot.law` take, and calls them. A change of the law (the remedies and
-alternatives of :mod:`robot.studies`) is a subclass that replaces one of the hooks
-:meth:`~VelocityAccelerationController.reference`,
-:meth:`~VelocityAccelerationController.commanded_acceleration`,
-:meth:`~VelocityAccelerationController.dead_zone_level`,
-:attr:`~VelocityAccelerationController.dead_zone_rate` or
-:meth:`~VelocityAccelerationController.sampled`; a change of what the law sees or what
-its output does (a sensor, a delay, a saturation) is a
+The class here is the paper's law: it computes, at a state, the arrays the two laws of
+:mod:`robot.law` take, and calls them. A change of the law (the remedies of
+:mod:`robot.studies.variants`) is a part the controller holds in its ``changes``: an
+object that gives another reference for (4.4), another dead-zone level or rate for
+(4.9), another sample's output or another sampled law, each through the one method of
+:class:`Change` it replaces; the controller asks its parts in turn. Another law
+altogether (the alternatives of :mod:`robot.studies.alternatives`) is a subclass with
+its own :meth:`~VelocityAccelerationController.commanded_acceleration`. A change of what
+the law sees or what its output does (a sensor, a delay, a saturation) is a
 :class:`~robot.sampling.ControllerWrapper`.
 """
 
@@ -19,7 +19,6 @@ from __future__ import annotations
 import math
 import os
 from dataclasses import dataclass
-from typing import ClassVar
 
 import numpy as np
 
@@ -29,11 +28,11 @@ from .backends import Dynamics, make_dynamics
 from .kinematics import least_norm
 from .law import MIN_GAIN, GripperSingularity, direction_drift, gripper_law, position_law
 from .model import ArmModel
-from .paper import D_S, HOLDS, LAM1, LAM2, MU1
+from .paper import D_S, LAM1, LAM2, MU1
 from .sampling import ControllerWrapper, SampledLaw
 from .targets import PAPER_CIRCLE
 
-__all__ = ["ControllerSingularity", "VelocityAccelerationController", "ControlOutput",
+__all__ = ["Change", "ControllerSingularity", "VelocityAccelerationController", "ControlOutput",
            "conditioning", "law_choice", "LAWS"]
 
 #: the modes of the dead-zone rule in continuous time (:meth:`VelocityAccelerationController.
@@ -92,6 +91,120 @@ class ControlOutput:
     p_star: np.ndarray       # p*(t), what the log measures ‖p* − p‖ against
 
 
+class Change:
+    """A change of the paper's law that a controller holds in ``changes``: each method is
+    the paper's rule as it stands (it returns what it is given); a change replaces the one
+    it changes. The controller calls its changes in order, each on what the one before
+    gave. The compiled sample (:mod:`robot.compiled_law`) honours :meth:`reference`,
+    :meth:`dead_zone_level` and :meth:`dead_zone_rate`; a change of :meth:`output` or
+    :meth:`sampled` runs the reference implementation.
+    """
+
+    def reference(self, law, t, period, jet):
+        """What (4.4) tracks at ``t``, given the target's ``jet``.
+
+        Parameters
+        ----------
+        law : VelocityAccelerationController
+            The controller that holds the change.
+        t : float
+            The sample's time (s).
+        period : float or None
+            The sampling period T (s).
+        jet : tuple of three arrays (3,)
+            p*, ṗ*, p̈* as the changes before this one give them.
+
+        Returns
+        -------
+        tuple of three arrays (3,)
+        """
+        return jet
+
+    def dead_zone_level(self, law, was_active, level):
+        """The D below which φ̇ stays in the dead zone.
+
+        Parameters
+        ----------
+        law : VelocityAccelerationController
+            The controller that holds the change.
+        was_active : bool
+            Whether the orientation law set φ̇ at the previous sample.
+        level : float
+            The level as the changes before this one give it (D_s).
+
+        Returns
+        -------
+        float
+        """
+        return level
+
+    def dead_zone_rate(self, law, rate):
+        """The Ḋ that φ̇ asks for inside the dead zone.
+
+        Parameters
+        ----------
+        law : VelocityAccelerationController
+            The controller that holds the change.
+        rate : float or None
+            The rate as the changes before this one give it (None: φ̇ = 0).
+
+        Returns
+        -------
+        float or None
+        """
+        return rate
+
+    def output(self, law, out, t, theta, dtheta, phi, n_star, period, was_active):
+        """The sample's output.
+
+        Parameters
+        ----------
+        law : VelocityAccelerationController
+            The controller that holds the change.
+        out : ControlOutput
+            The output as the paper's law (and the changes before this one) give it.
+        t, theta, dtheta, phi, n_star, period, was_active
+            The sample's arguments (:meth:`VelocityAccelerationController.__call__`).
+
+        Returns
+        -------
+        ControlOutput
+        """
+        return out
+
+    def sampled(self, law, period):
+        """Another sampled law for a run.
+
+        Parameters
+        ----------
+        law : VelocityAccelerationController
+            The controller that holds the change.
+        period : float
+            The sampling period T (s).
+
+        Returns
+        -------
+        SampledLaw or None
+            None: the controller's own.
+        """
+        return None
+
+    def bound(self, law):
+        """This change as it acts on ``law``: a default that depends on the law's fields
+        filled in, and checked.
+
+        Parameters
+        ----------
+        law : VelocityAccelerationController
+            The controller that holds the change.
+
+        Returns
+        -------
+        Change
+        """
+        return self
+
+
 @dataclass(frozen=True)
 class VelocityAccelerationController:
     """The paper's controller with its parameters as defaults (Section 5).
@@ -119,6 +232,11 @@ class VelocityAccelerationController:
     max_speed : float
         The run's safety bound on θ̇: a joint speed above it (rad/s) stops the run as
         diverged.
+    null_damping : float
+        k ≥ 0 of the null-space damping θ̈ −= k (I − J⁺J)θ̇ (0: the paper's law; a remedy of
+        :mod:`robot.studies.variants`).
+    changes : tuple of Change
+        Changes of the law, asked in order (empty: the paper's law).
     """
 
     model: ArmModel
@@ -130,19 +248,22 @@ class VelocityAccelerationController:
     backend: object = None
     max_cond: float = 1e6
     max_speed: float = 1e3
-
-    #: k of the null-space damping θ̈ −= k (I − J⁺J)θ̇ (0: the paper's law; the remedy
-    #: :class:`robot.studies.variants.NullSpaceDamping` makes it a field)
-    null_damping = 0.0
-
-    #: what the run does when the target leaves the reach: "refuse" it before the run
-    #: (:func:`robot.preflight.check_run`); :class:`robot.preflight.StopOutOfReach` says "stop"
-    reach: ClassVar[str] = "refuse"
-    #: the holds of :func:`robot.simulate.simulate` this controller runs with
-    holds: ClassVar[tuple] = tuple(HOLDS)
+    null_damping: float = 0.0
+    changes: tuple = ()
 
     def __post_init__(self):
         check_hurwitz((self.lam1, self.mu1), name="(lam1, mu1)")
+        if not self.null_damping >= 0:
+            raise ValueError(f"null_damping must be >= 0, got {self.null_damping}")
+        changes = tuple(self.changes)
+        if not all(isinstance(c, Change) for c in changes):
+            raise TypeError(f"changes must be robot.controller.Change objects, got {changes!r}")
+        if len(set(map(type, changes))) != len(changes):
+            raise ValueError(f"changes: one kind appears twice in {changes!r}")
+        own = [type(c).__name__ for c in changes if type(c).sampled is not Change.sampled]
+        if len(own) > 1:
+            raise ValueError(f"changes: {own} each replace the sampled law and cannot be "
+                             f"combined")
         if not self.lam2 > 0:
             raise ValueError(f"lam2 must be > 0 (4.7), got {self.lam2}")
         if not self.D_s > 0:
@@ -157,6 +278,15 @@ class VelocityAccelerationController:
                 f"{dynamics.model.gripper_dof} gripper joints; the controller's model has "
                 f"{self.model.dof} and {self.model.gripper_dof}")
         object.__setattr__(self, "_dynamics", dynamics)
+        object.__setattr__(self, "changes", tuple(c.bound(self) for c in changes))
+
+    def __getattr__(self, name):
+        # a change's own parameters read as the controller's (``D_on``, ``grasp_radius``)
+        if not name.startswith("_"):
+            for change in self.__dict__.get("changes", ()):
+                if name in getattr(change, "__dataclass_fields__", {}):
+                    return getattr(change, name)
+        raise AttributeError(f"{type(self).__name__!r} object has no attribute {name!r}")
 
     @property
     def dynamics(self) -> Dynamics:
@@ -197,8 +327,8 @@ class VelocityAccelerationController:
         return cond
 
     def reference(self, t, period=None):
-        """What (4.4) tracks at ``t``: p*, ṗ*, p̈* of the target (a hook: the remedies of
-        :mod:`robot.studies.variants` move or drop p̈*).
+        """What (4.4) tracks at ``t``: p*, ṗ*, p̈* of the target (as the changes give it: the
+        remedies of :mod:`robot.studies.variants` move or drop p̈*).
 
         Parameters
         ----------
@@ -212,7 +342,10 @@ class VelocityAccelerationController:
         (p*, ṗ*, p̈*)
             Three arrays (3,).
         """
-        return self.target.jet(t)
+        jet = self.target.jet(t)
+        for change in self.changes:
+            jet = change.reference(self, t, period, jet)
+        return jet
 
     def commanded_acceleration(self, t, theta, dtheta, frames=None, period=None):
         """θ̈ of (4.4): J⁺(p̈* + λ1(ṗ* − Jθ̇) + μ1(p* − p) − h1), J⁺ = Jᵀ(JJᵀ)⁻¹.
@@ -348,8 +481,9 @@ class VelocityAccelerationController:
         return D, direction_drift(n, ns, dns, dn_dth, dtheta), dn_dphi.T @ ns
 
     def dead_zone_level(self, was_active):
-        """The D below which (4.9) keeps φ̇ in its dead zone: D_s (a hook: the hysteresis of
-        the studies raises it while the previous sample, ``was_active``, was in the zone).
+        """The D below which (4.9) keeps φ̇ in its dead zone: D_s (as the changes give it:
+        the hysteresis of the studies raises it while the previous sample, ``was_active``,
+        was in the zone).
 
         Parameters
         ----------
@@ -360,13 +494,19 @@ class VelocityAccelerationController:
         -------
         float
         """
-        return self.D_s
+        level = self.D_s
+        for change in self.changes:
+            level = change.dead_zone_level(self, was_active, level)
+        return level
 
     @property
     def dead_zone_rate(self):
         """The Ḋ that φ̇ asks for inside the dead zone: None, the paper's φ̇ = 0 (a remedy of
         the studies asks Ḋ = 0)."""
-        return None
+        rate = None
+        for change in self.changes:
+            rate = change.dead_zone_rate(self, rate)
+        return rate
 
     def _gripper_law(self, t, phi, terms, D_s, **rule):
         """:func:`robot.law.gripper_law` on ``terms`` = (n, n*, ṅ*, ∂n/∂θ, ∂n/∂φ, θ̇, D), its
@@ -477,7 +617,10 @@ class VelocityAccelerationController:
         f = self._dynamics.frames(theta, dtheta, phi)
         Q, dd, J, f, cond = self.torques(t, theta, dtheta, period, f)
         dphi, D, active = self.gripper_rates(t, theta, dtheta, phi, J, f, n_star, was_active)
-        return ControlOutput(Q, dd, dphi, D, active, cond, J, f.p, self.target.jet(t)[0])
+        out = ControlOutput(Q, dd, dphi, D, active, cond, J, f.p, self.target.jet(t)[0])
+        for change in self.changes:
+            out = change.output(self, out, t, theta, dtheta, phi, n_star, period, was_active)
+        return out
 
     def sampled(self, period) -> "SampledLaw":
         """The law as the sampled loop of :func:`robot.simulate.simulate` calls it, once per
@@ -494,6 +637,10 @@ class VelocityAccelerationController:
         -------
         SampledLaw
         """
+        for change in self.changes:
+            law = change.sampled(self, period)
+            if law is not None:
+                return law
         if compiles_its_law(self):
             return CompiledSampledLaw(self, period)
         return SampledLaw(self, period)
@@ -521,8 +668,9 @@ def law_choice() -> str:
 def compiles_its_law(controller) -> bool:
     """Whether a sampled run of ``controller`` computes the law by one compiled call: the
     controller on the LLVM backend, ``ZH_LAW`` not "reference", and no hook replaced that
-    the compiled call cannot honour (:data:`_COMPILED_RULES`). It honours
-    :meth:`~VelocityAccelerationController.reference` (what (4.4) tracks), the dead zone's
+    the compiled call cannot honour (another law's class, a change of the sample's output).
+    It honours the changes of :meth:`~VelocityAccelerationController.reference` (what (4.4)
+    tracks) and of the dead zone's
     :meth:`~VelocityAccelerationController.dead_zone_level` and
     :attr:`~VelocityAccelerationController.dead_zone_rate`, and ``null_damping``: the
     remedies NoFeedforward, MidFeedforward, Hysteresis, DriftDeadZone and NullSpaceDamping
@@ -542,12 +690,15 @@ def compiles_its_law(controller) -> bool:
             law_choice() == "compiled" and isinstance(dyn, GeneratedDynamics)
             and dyn.name == "llvm"):
         return False
+    if {"__call__", "sampled"} & set(_changed_rules(controller.changes)):
+        return False
     cls = type(controller)
     return not any(getattr(cls, name) is not getattr(VelocityAccelerationController, name)
                    for name in _COMPILED_RULES)
 
 
-#: the hooks a compiled sample cannot honour: a class that replaces one runs the reference
+#: the methods a compiled sample cannot honour: a class (another law) that replaces one
+#: runs the reference
 _COMPILED_RULES = ("task_jacobian", "commanded_acceleration", "torques", "orientation_terms",
                    "drift_and_gain", "gripper_rates", "__call__", "sampled")
 
@@ -565,8 +716,8 @@ class CompiledSampledLaw(SampledLaw):
         self.gains = np.array([controller.lam1, controller.mu1, controller.lam2,
                                controller.null_damping])
         # the paper's reference is the target's jet itself: one call of it a sample
-        self.own_reference = (type(controller).reference
-                              is not VelocityAccelerationController.reference)
+        self.own_reference = bool(controller.changes) or (
+            type(controller).reference is not VelocityAccelerationController.reference)
 
     def __call__(self, k, t, theta, dtheta, phi):
         c = self.controller
@@ -593,13 +744,23 @@ class CompiledSampledLaw(SampledLaw):
 #: the methods of the paper's own rule that a run in continuous time relies on
 _PAPERS_RULES = ("reference", "commanded_acceleration", "dead_zone_level", "dead_zone_rate",
                  "gripper_rates", "sampled", "__call__")
+#: the method of a :class:`Change`, and the controller's rule it changes
+_CHANGE_RULES = {"reference": "reference", "dead_zone_level": "dead_zone_level",
+                 "dead_zone_rate": "dead_zone_rate", "output": "__call__", "sampled": "sampled"}
+
+
+def _changed_rules(changes) -> list:
+    """The controller's rules that ``changes`` replace (by the methods they define)."""
+    return [rule for change in changes for hook, rule in _CHANGE_RULES.items()
+            if getattr(type(change), hook) is not getattr(Change, hook)]
 
 
 def papers_rules(controller) -> tuple:
-    """The methods of :class:`VelocityAccelerationController` that ``controller``'s class
-    replaces among those that fix (4.4) and (4.9) with its dead zone: () for the paper's
-    law. A run that needs the paper's own rule (the continuous sliding mode, the
-    python-control systems) refuses a controller by what this returns.
+    """The rules of :class:`VelocityAccelerationController` that ``controller`` changes
+    among those that fix (4.4) and (4.9) with its dead zone, by its :class:`Change` parts
+    or (another law) by its class: () for the paper's law. A run that needs the paper's own
+    rule (the continuous sliding mode, the python-control systems) refuses a controller by
+    what this returns.
 
     Parameters
     ----------
@@ -608,10 +769,11 @@ def papers_rules(controller) -> tuple:
     Returns
     -------
     tuple of str
-        The names of the replaced methods (a wrapper counts as replacing ``sampled``).
+        The names of the changed rules (a wrapper counts as changing ``sampled``).
     """
     if isinstance(controller, ControllerWrapper):
         return ("sampled",)
     cls = type(controller)
-    return tuple(name for name in _PAPERS_RULES
-                 if getattr(cls, name) is not getattr(VelocityAccelerationController, name))
+    changed = [name for name in _PAPERS_RULES
+               if getattr(cls, name) is not getattr(VelocityAccelerationController, name)]
+    return tuple(dict.fromkeys(changed + _changed_rules(controller.changes)))

@@ -12,6 +12,8 @@ from __future__ import annotations
 
 import dataclasses
 
+from .paper import HOLDS
+
 __all__ = ["SampledLaw", "WrappedLaw", "ControllerWrapper", "replace"]
 
 
@@ -79,6 +81,21 @@ class ControllerWrapper:
         """The innermost controller: the law itself."""
         inner = self.controller
         return inner.law if isinstance(inner, ControllerWrapper) else inner
+
+    @property
+    def reach(self) -> str:
+        """What a run does when the target leaves the reach: the wrapped wrapper's policy,
+        else "refuse" it before the run (:func:`robot.preflight.check_run`);
+        :class:`robot.preflight.StopOutOfReach` says "stop"."""
+        inner = self.controller
+        return inner.reach if isinstance(inner, ControllerWrapper) else "refuse"
+
+    @property
+    def holds(self) -> tuple:
+        """The holds of :func:`robot.simulate.simulate` the wrapped controller runs with
+        (every hold, unless a wrapper narrows them)."""
+        inner = self.controller
+        return inner.holds if isinstance(inner, ControllerWrapper) else tuple(HOLDS)
 
     def sampled(self, period) -> "SampledLaw":
         """The wrapped controller's sampled law (see

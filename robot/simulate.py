@@ -40,6 +40,7 @@ from .model import ArmModel
 from .paper import PERIOD, PHI0, T_FINAL, THETA0, check_hold
 from .preflight import TargetUnreachable, check_run
 from .results import Log
+from .sampling import ControllerWrapper
 
 __all__ = ["simulate", "period_settings", "INTEGRATORS"]
 
@@ -203,12 +204,14 @@ def simulate(controller: VelocityAccelerationController, t_final=T_FINAL, period
     True
     """
     check_hold(hold)
-    if hold not in controller.holds:
+    # a wrapper may narrow the holds (a torque limit) or let the run meet the reach's edge
+    wrapped = isinstance(controller, ControllerWrapper)
+    if wrapped and hold not in controller.holds:
         raise ValueError(f"hold: a {type(controller).__name__} runs with hold in "
                          f"{controller.holds} only (it applies torques), got {hold!r}")
     plant = resolve_plant(controller, plant, hold)
     steps, theta, dtheta, phi = check_run(controller, t_final, period, theta0, dtheta0, phi0,
-                                          controller.reach)
+                                          controller.reach if wrapped else "refuse")
     settings = settings or period_settings(period)
     step = stepper(settings)
     law, log, N = controller.sampled(period), Log(), controller.model.dof

@@ -139,8 +139,9 @@ def test_a_compiled_remedy_is_its_reference_to_1e_12(name):
     rng = np.random.default_rng(11)
     for t, th, dth, ph in _states(ctrl, rng, 4):
         for D_s, was_active in ((1e-9, True), (1e-9, False), (10.0, True), (10.0, False)):
-            c = dataclasses.replace(ctrl, D_s=D_s, **({"D_on": 20.0} if hasattr(ctrl, "D_on")
-                                                     else {}))
+            # a hysteresis' switch-on level stays above the D_s tried here
+            c = dataclasses.replace(ctrl, D_s=D_s, changes=tuple(
+                Hysteresis(20.0) if isinstance(ch, Hysteresis) else ch for ch in ctrl.changes))
             law = c.sampled(0.05)
             assert isinstance(law, CompiledSampledLaw)
             law.was_active = was_active

@@ -4,7 +4,7 @@ import pytest
 from scipy.integrate import solve_ivp
 
 from robot import kinematics as k
-from robot.studies.variants import NullSpaceDamping
+from robot.studies.variants import NullSpaceDamping, variant_of
 from robot.controller import ControllerSingularity, VelocityAccelerationController
 from robot.model import paper_robot
 from robot.paper import PHI0, THETA0
@@ -188,7 +188,7 @@ def test_self_motion_diverges_with_q_held_and_null_damping_cures_it():
     assert len(q.t) == int(round(q.t[-1] / 0.05)) + 1
     a = simulate(ctrl, 35.0, hold="acceleration")
     assert a.ok and a.null_speed.max() < 2.0
-    damped = simulate(NullSpaceDamping(MODEL, null_damping=2.0), 35.0,
+    damped = simulate(variant_of(ctrl, NullSpaceDamping, null_damping=2.0), 35.0,
                       hold="torque")
     assert damped.ok and damped.null_speed[damped.t > 10].max() < 0.01
     assert damped.err[-1] < 0.1 * a.err[-1]

@@ -2,7 +2,7 @@
 
 =====================  ===================================================================
 ``variants``           changes of the law (remedies, the alternatives' building blocks),
-                       each a subclass of the paper's controller
+                       each a part the paper's controller holds (``changes``)
 ``imperfect``          a sensor, a delay, a torque limit: wrappers of a controller
 ``sensing``            measured θ and differenced θ̇, a target known by its samples
 ``alternatives``       four other laws on the paper's scenario

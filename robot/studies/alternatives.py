@@ -332,10 +332,10 @@ def make_alternative(name: str, controller: VelocityAccelerationController, thet
             for f in dataclasses.fields(VelocityAccelerationController)}
     if name == "paper":
         return VelocityAccelerationController(**base)
-    if name == "no_feedforward":
-        return NoFeedforward(**base)
-    if name == "mid_feedforward":
-        return MidFeedforward(**base)
+    if name in ("no_feedforward", "mid_feedforward"):
+        change = NoFeedforward() if name == "no_feedforward" else MidFeedforward()
+        return VelocityAccelerationController(**{**base,
+                                                 "changes": base["changes"] + (change,)})
     if name == "resolved_rate":
         return ResolvedRateController(**base)
     reference = ik_reference(controller.model, controller.target, theta0, t_final, blend_time)
