@@ -592,7 +592,8 @@ class VelocityAccelerationController:
 
     def __call__(self, t, theta, dtheta, phi, n_star=None, period=None,
                  was_active=True) -> ControlOutput:
-        """Q of (4.4) and φ̇ of (4.9) at one sample.
+        """Q of (4.4) and φ̇ of (4.9) at one sample (then each change's
+        :meth:`Change.output`).
 
         Parameters
         ----------
@@ -624,9 +625,10 @@ class VelocityAccelerationController:
 
     def sampled(self, period) -> "SampledLaw":
         """The law as the sampled loop of :func:`robot.simulate.simulate` calls it, once per
-        sample, for one run of sampling period ``period``: the paper's law on the LLVM
-        backend as one compiled call per sample (:mod:`robot.compiled_law`, unless
-        ``ZH_LAW=reference``), else through :meth:`__call__`.
+        sample, for one run of sampling period ``period``: a change's own sampled law
+        where one gives it (:meth:`Change.sampled`); the paper's law on the LLVM backend as
+        one compiled call per sample (:mod:`robot.compiled_law`, unless
+        ``ZH_LAW=reference``); else through :meth:`__call__`.
 
         Parameters
         ----------
