@@ -251,10 +251,10 @@ def sweep(controller, parameter: str, values, t_final=T_FINAL, hold="acceleratio
     """Run :func:`robot.simulate.simulate` for each value of one parameter.
 
     ``parameter`` is ``"period"`` (the sampling period T), a field of the controller
-    (``"lam1"``, ``"mu1"``, ``"lam2"``, ``"D_s"``, ``"max_cond"`` …, or a variant's, such
-    as ``"null_damping"``), replaced in a copy of ``controller``, or ``"target.FIELD"``, a
-    field of the controller's (dataclass) target such as ``"target.radius"``. ``hold`` defaults to θ̈
-    held (about 0.1 s a run, no integrator); pass ``hold="torque"`` for the Q-held
+    (``"lam1"``, ``"mu1"``, ``"lam2"``, ``"D_s"``, ``"max_cond"``, ``"null_damping"`` …, or
+    a field an alternative law adds), replaced in a copy of ``controller``, or
+    ``"target.FIELD"``, a field of the controller's (dataclass) target such as
+    ``"target.radius"``. ``hold`` defaults to θ̈ held (about 0.1 s a run, no integrator); pass ``hold="torque"`` for the Q-held
     reading. Returns a list of :class:`SweepPoint`; a run that stopped keeps its
     ``status`` (display it with :func:`sweep_table` or
     :func:`paper_figures.fig_sweeps.plot_sweep`, never plot its numbers as if it had
