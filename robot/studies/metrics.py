@@ -254,11 +254,11 @@ def sweep(controller, parameter: str, values, t_final=T_FINAL, hold="acceleratio
     (``"lam1"``, ``"mu1"``, ``"lam2"``, ``"D_s"``, ``"max_cond"``, ``"null_damping"`` …, or
     a field an alternative law adds), replaced in a copy of ``controller``, or
     ``"target.FIELD"``, a field of the controller's (dataclass) target such as
-    ``"target.radius"``. ``hold`` defaults to θ̈ held (about 0.1 s a run, no integrator); pass ``hold="torque"`` for the Q-held
-    reading. Returns a list of :class:`SweepPoint`; a run that stopped keeps its
-    ``status`` (display it with :func:`sweep_table` or
-    :func:`paper_figures.fig_sweeps.plot_sweep`, never plot its numbers as if it had
-    finished). Each run ends at the last whole period k·T ≤ ``t_final``
+    ``"target.radius"``. ``hold`` defaults to θ̈ held (about 0.1 s a run, no
+    integrator); pass ``hold="torque"`` for the Q-held reading. Returns a list of
+    :class:`SweepPoint`; a run that stopped keeps its ``status`` (display it with
+    :func:`sweep_table` or :func:`paper_figures.fig_sweeps.plot_sweep`, never plot its
+    numbers as if it had finished). Each run ends at the last whole period k·T ≤ ``t_final``
     (:func:`robot.preflight.whole_periods`), recorded as ``t_end``.
 
     ``mapper`` runs the calls: the builtin :func:`map` (default) here and in order,
