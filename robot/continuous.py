@@ -98,8 +98,8 @@ def simulate_continuous(controller: VelocityAccelerationController, t_final=T_FI
                                              phi0)
     replaced = [m for m in papers_rules(controller) if m != "commanded_acceleration"]
     if replaced:
-        raise ValueError(f"simulate_continuous runs the paper's law only: the controller's "
-                         f"class replaces {replaced}, which act on sampled runs "
+        raise ValueError(f"simulate_continuous runs the paper's law only: the controller "
+                         f"changes its rules {replaced}, which act on sampled runs "
                          f"(robot.simulate.simulate)")
     model = controller.model
     N = model.dof

@@ -61,7 +61,7 @@ def _outputs(controller, t, x):
 def _refuse_memory(controller, what):
     replaced = [m for m in papers_rules(controller) if m in ("dead_zone_level", "sampled")]
     if replaced:
-        raise ValueError(f"{what}: the controller's class replaces {replaced}, a rule that "
+        raise ValueError(f"{what}: the controller changes its rules {replaced}, one that "
                          f"carries the law's state from one sample to the next (hysteresis, "
                          f"a frozen n*, a delay); use robot.simulate.simulate")
 
@@ -87,8 +87,8 @@ def continuous_iosys(controller: VelocityAccelerationController, plant=None,
     """
     replaced = [m for m in papers_rules(controller) if m != "commanded_acceleration"]
     if replaced:
-        raise ValueError(f"continuous_iosys runs the paper's law only: the controller's class "
-                         f"replaces {replaced}, which act on sampled runs")
+        raise ValueError(f"continuous_iosys runs the paper's law only: the controller "
+                         f"changes its rules {replaced}, which act on sampled runs")
     plant = resolve_plant(controller, plant, "torque")
     model = controller.model
 
