@@ -478,6 +478,20 @@ def make_dynamics(model: ArmModel, backend=None) -> Dynamics:
     Dynamics
         Mass matrix, bias, forward dynamics and the controller's kinematics of
         ``model``.
+
+    Examples
+    --------
+    The numpy reference and the generated code give the same A and B, to rounding:
+
+    >>> import numpy as np
+    >>> from robot import paper_robot
+    >>> from robot.paper import THETA0
+    >>> arm, w = paper_robot(), np.linspace(0.0, 0.5, 6)
+    >>> (A1, B1), (A2, B2) = (make_dynamics(arm, b).mass_and_bias(THETA0, w)
+    ...                       for b in ("numpy", "generated"))
+    >>> close = lambda x, y: bool(np.abs(x - y).max() < 1e-12 * np.abs(x).max())
+    >>> close(A1, A2), close(B1, B2)
+    (True, True)
     """
     if backend is None:
         backend = default_backend()

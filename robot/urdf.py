@@ -287,6 +287,24 @@ def from_urdf(source, base: str | None = None, tip: str | None = None, gripper: 
     URDFError
         Malformed XML, a missing link, a chain joint that is not revolute, continuous
         or fixed, a tip that does not descend from the base, no arm joint at all.
+
+    Examples
+    --------
+    The package's arm written as URDF and read back: the same joints, the same p and A:
+
+    >>> import numpy as np
+    >>> from robot import kinematics, paper_robot
+    >>> from robot.dynamics import mass_matrix
+    >>> from robot.paper import THETA0
+    >>> arm = paper_robot()
+    >>> back = from_urdf(to_urdf(arm, gripper=False))
+    >>> back.dof, back.gripper_dof
+    (6, 3)
+    >>> p = [kinematics.gripper_root(a, THETA0) for a in (back, arm)]
+    >>> bool(np.allclose(*p))
+    True
+    >>> bool(np.allclose(mass_matrix(back, THETA0), mass_matrix(arm, THETA0), rtol=1e-12))
+    True
     """
     if gripper not in GRIPPERS:
         raise ValueError(f"gripper must be one of {sorted(GRIPPERS)}, got {gripper!r}")
