@@ -24,6 +24,20 @@ The kinematics (p, J, h1 = J̇θ̇, n and its derivatives) are the package's own
 :mod:`robot.kinematics` in numpy, and for the generated backends the frames, p, J and
 h1 come from one call of generated code (:func:`robot.codegen.compiled_kinematics`,
 equal to the numpy pass to rounding).
+
+Conventions: the parameters that keep one meaning in every method here, and that the
+methods' own Parameters do not repeat (N arm joints, m gripper angles):
+
+``theta``
+    θ, the joint angles (rad), an array (N,).
+``dtheta``
+    θ̇, the joint speeds (rad/s), an array (N,).
+``phi``
+    φ, the gripper's angles (rad), an array (m,).
+``Q``
+    The joint torques (N·m), an array (N,).
+``frames``
+    The forward pass at θ, where it is already at hand; computed when None.
 """
 
 from __future__ import annotations
@@ -102,13 +116,6 @@ class Dynamics(Protocol):
     def mass_and_bias(self, theta, dtheta) -> tuple[np.ndarray, np.ndarray]:
         """A(θ) and B(θ, θ̇) of (4.1), A(θ)θ̈ + B(θ, θ̇) = Q, in one call.
 
-        Parameters
-        ----------
-        theta : array (N,)
-            Joint angles θ (rad).
-        dtheta : array (N,)
-            Joint speeds θ̇ (rad/s).
-
         Returns
         -------
         (ndarray (N, N), ndarray (N,))
@@ -119,11 +126,6 @@ class Dynamics(Protocol):
     def mass_matrix(self, theta) -> np.ndarray:
         """A(θ) of (4.1).
 
-        Parameters
-        ----------
-        theta : array (N,)
-            Joint angles θ (rad).
-
         Returns
         -------
         ndarray (N, N)
@@ -133,13 +135,6 @@ class Dynamics(Protocol):
     def bias_forces(self, theta, dtheta) -> np.ndarray:
         """B(θ, θ̇) of (4.1): the torques that hold the arm at θ̈ = 0.
 
-        Parameters
-        ----------
-        theta : array (N,)
-            Joint angles θ (rad).
-        dtheta : array (N,)
-            Joint speeds θ̇ (rad/s).
-
         Returns
         -------
         ndarray (N,)
@@ -147,15 +142,6 @@ class Dynamics(Protocol):
 
     def forward_dynamics(self, theta, dtheta, Q) -> np.ndarray:
         """θ̈ = A⁻¹(θ)(Q − B(θ, θ̇)), (4.1), with the inputs checked.
-
-        Parameters
-        ----------
-        theta : array (N,)
-            Joint angles θ (rad).
-        dtheta : array (N,)
-            Joint speeds θ̇ (rad/s).
-        Q : array (N,)
-            Joint torques.
 
         Returns
         -------
@@ -166,15 +152,6 @@ class Dynamics(Protocol):
     def forward_dynamics_unchecked(self, theta, dtheta, Q) -> np.ndarray:
         """:meth:`forward_dynamics` without the input checks (integrator right-hand sides).
 
-        Parameters
-        ----------
-        theta : array (N,)
-            Joint angles θ (rad).
-        dtheta : array (N,)
-            Joint speeds θ̇ (rad/s).
-        Q : array (N,)
-            Joint torques.
-
         Returns
         -------
         ndarray (N,)
@@ -184,17 +161,6 @@ class Dynamics(Protocol):
     def frames(self, theta, dtheta=None, phi=None) -> kinematics.Frames:
         """The forward pass at θ: every joint's frame and p.
 
-        Parameters
-        ----------
-        theta : array (N,)
-            Joint angles θ (rad).
-        dtheta : array (N,), optional
-            The speeds :meth:`h1` will be asked for (a generated backend computes J and h1
-            in the same call).
-        phi : array (m,), optional
-            The gripper angles :meth:`pointing` will be asked for (a generated backend
-            computes n and its derivatives in the same call; the others ignore it).
-
         Returns
         -------
         robot.kinematics.Frames
@@ -202,13 +168,6 @@ class Dynamics(Protocol):
 
     def jacobian(self, theta, frames=None) -> np.ndarray:
         """J = ∂p/∂θ of (4.2).
-
-        Parameters
-        ----------
-        theta : array (N,)
-            Joint angles θ (rad).
-        frames : Frames, optional
-            The forward pass at θ, if already at hand.
 
         Returns
         -------
@@ -218,15 +177,6 @@ class Dynamics(Protocol):
     def h1(self, theta, dtheta, frames=None) -> np.ndarray:
         """h1 = J̇θ̇, the part of p̈ that θ̈ does not multiply: p̈ = Jθ̈ + h1.
 
-        Parameters
-        ----------
-        theta : array (N,)
-            Joint angles θ (rad).
-        dtheta : array (N,)
-            Joint speeds θ̇ (rad/s).
-        frames : Frames, optional
-            The forward pass at θ, if already at hand.
-
         Returns
         -------
         ndarray (3,)
@@ -234,15 +184,6 @@ class Dynamics(Protocol):
 
     def pointing(self, theta, phi, frames=None):
         """The gripper direction n(θ, φ) of (4.3) and its derivatives.
-
-        Parameters
-        ----------
-        theta : array (N,)
-            Joint angles θ (rad).
-        phi : array (3,)
-            Gripper angles φ (rad).
-        frames : Frames, optional
-            The forward pass at θ, if already at hand.
 
         Returns
         -------
@@ -337,15 +278,6 @@ class GeneratedDynamics(_Base):
         its derivatives, from one call of the generated kinematics
         (:func:`robot.codegen.compiled_kinematics`).
 
-        Parameters
-        ----------
-        theta : array (N,)
-            Joint angles θ (rad).
-        dtheta : array (N,), optional
-            Joint speeds (default 0).
-        phi : array (m,), optional
-            Gripper angles φ (rad).
-
         Returns
         -------
         Frames
@@ -416,15 +348,6 @@ class PinocchioDynamics(_Base):
     def frames(self, theta, dtheta=None, phi=None):
         """Frames, p, J and h1 from Pinocchio (forward kinematics, the frame Jacobian at p
         and p's classical acceleration at θ̈ = 0): the whole loop on Pinocchio.
-
-        Parameters
-        ----------
-        theta : array (N,)
-            Joint angles θ (rad).
-        dtheta : array (N,), optional
-            Joint speeds (default 0).
-        phi : array (m,), optional
-            Ignored (n is the package's own, :meth:`pointing`).
 
         Returns
         -------

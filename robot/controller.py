@@ -12,6 +12,22 @@ altogether (the alternatives of :mod:`robot.studies.alternatives`) is a subclass
 its own :meth:`~VelocityAccelerationController.commanded_acceleration`. A change of what
 the law sees or what its output does (a sensor, a delay, a saturation) is a
 :class:`~robot.sampling.ControllerWrapper`.
+
+Conventions: the parameters that keep one meaning in every method here, and that the
+methods' own Parameters do not repeat (N arm joints, three gripper angles):
+
+``t``
+    The time (s).
+``theta``
+    θ, the joint angles (rad), an array (N,).
+``dtheta``
+    θ̇, the joint speeds (rad/s), an array (N,).
+``phi``
+    φ, the gripper's angles (rad), an array (3,).
+``frames``
+    The forward pass at (θ, θ̇), where it is already at hand; computed when None.
+``J``
+    The Jacobian at θ, an array (3, N), where it is already at hand.
 """
 
 from __future__ import annotations
@@ -50,7 +66,6 @@ def conditioning(J, JJt=None) -> float:
 
     Parameters
     ----------
-    J : array (3, N)
     JJt : array (3, 3), optional
         JJᵀ, if already at hand.
 
@@ -298,17 +313,6 @@ class VelocityAccelerationController:
     def task_jacobian(self, t, theta, dtheta, frames=None):
         """The forward pass and J at θ, with the singularity check every law here makes.
 
-        Parameters
-        ----------
-        t : float
-            The time (s), for the message.
-        theta : array (N,)
-            Joint angles θ (rad).
-        dtheta : array (N,)
-            Joint speeds θ̇ (the generated backends compute h1 in the same call).
-        frames : Frames, optional
-            The forward pass at θ, if already at hand.
-
         Returns
         -------
         (frames, J, cond)
@@ -332,8 +336,6 @@ class VelocityAccelerationController:
 
         Parameters
         ----------
-        t : float
-            The time (s).
         period : float, optional
             The sampling period (unused by the paper's law).
 
@@ -352,14 +354,6 @@ class VelocityAccelerationController:
 
         Parameters
         ----------
-        t : float
-            The time (s).
-        theta : array (N,)
-            Joint angles θ (rad).
-        dtheta : array (N,)
-            Joint speeds θ̇ (rad/s).
-        frames : Frames, optional
-            The forward pass at θ, if already at hand.
         period : float, optional
             The sampling period (passed to :meth:`reference`).
 
@@ -385,16 +379,8 @@ class VelocityAccelerationController:
 
         Parameters
         ----------
-        t : float
-            The time (s).
-        theta : array (N,)
-            Joint angles θ (rad).
-        dtheta : array (N,)
-            Joint speeds θ̇ (rad/s).
         period : float, optional
             As in :meth:`commanded_acceleration`.
-        frames : Frames, optional
-            The forward pass at (θ, θ̇), if already at hand.
 
         Returns
         -------
@@ -417,18 +403,6 @@ class VelocityAccelerationController:
 
         Parameters
         ----------
-        t : float
-            The time (s).
-        theta : array (N,)
-            Joint angles θ (rad).
-        dtheta : array (N,)
-            Joint speeds θ̇ (rad/s).
-        phi : array (3,)
-            Gripper angles φ.
-        J : array (3, N), optional
-            The Jacobian at θ, if already at hand.
-        frames : Frames, optional
-            The forward pass at θ, if already at hand.
         n_star : array (3,), optional
             A fixed orientation target; default n* = (p* − p)/‖p* − p‖.
 
@@ -566,8 +540,6 @@ class VelocityAccelerationController:
 
         Parameters
         ----------
-        t, theta, dtheta, phi, J, frames
-            As in :meth:`orientation_terms`.
         mode : {"active", "sliding", "dead"}
             The mode of the continuous run.
 
@@ -597,12 +569,6 @@ class VelocityAccelerationController:
 
         Parameters
         ----------
-        t : float
-            The sample time (s).
-        theta, dtheta : array (N,)
-            The arm's state.
-        phi : array (3,)
-            Gripper angles φ.
         n_star : array (3,), optional
             A fixed orientation target (see :meth:`orientation_terms`).
         period : float, optional

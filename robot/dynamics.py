@@ -9,6 +9,19 @@ the tests):
 * :func:`inverse_dynamics`, the recursive Newton–Euler algorithm in world
   coordinates; B(θ, θ̇) = RNEA(θ, θ̇, 0) holds the Coriolis, centrifugal and gravity
   terms. The gripper is massless (Section 4), so it adds nothing.
+
+Conventions: the parameters that keep one meaning in every function here, and that the
+functions' own Parameters do not repeat:
+
+``model``
+    The arm, an :class:`~robot.model.ArmModel` of N joints.
+``theta``
+    θ, the joint angles (rad), an array (N,).
+``dtheta``
+    θ̇, the joint speeds (rad/s), an array (N,).
+``frames``
+    The forward pass at θ (:func:`robot.kinematics.forward`), where it is already at
+    hand; computed when None.
 """
 
 from __future__ import annotations
@@ -24,12 +37,6 @@ __all__ = ["mass_matrix", "bias_forces", "inverse_dynamics", "forward_dynamics",
 
 def link_inertias(model: ArmModel, frames: Frames):
     """World COM positions (N, 3) and world inertia tensors (N, 3, 3) about the COMs.
-
-    Parameters
-    ----------
-    model : ArmModel
-    frames : Frames
-        The forward pass at θ.
 
     Returns
     -------
@@ -54,14 +61,6 @@ def _masses(model):
 
 def mass_matrix(model: ArmModel, theta, frames: Frames | None = None) -> np.ndarray:
     """A(θ), symmetric positive definite (N×N), from the kinetic energy.
-
-    Parameters
-    ----------
-    model : ArmModel
-    theta : (N,) array
-        The joint angles θ [rad].
-    frames : Frames, optional
-        The forward pass at θ (:func:`robot.kinematics.forward`), if already at hand.
 
     Returns
     -------
@@ -101,17 +100,10 @@ def inverse_dynamics(model: ArmModel, theta, dtheta, ddtheta, gravity=True,
 
     Parameters
     ----------
-    model : ArmModel
-    theta : (N,) array
-        The joint angles θ [rad].
-    dtheta : (N,) array
-        The joint rates θ̇ [rad/s].
     ddtheta : (N,) array
         The joint accelerations θ̈ [rad/s²].
     gravity : bool
         Include the model's gravity (False: the torques without it).
-    frames : Frames, optional
-        The forward pass at θ (:func:`robot.kinematics.forward`), if already at hand.
 
     Returns
     -------
@@ -158,16 +150,6 @@ def inverse_dynamics(model: ArmModel, theta, dtheta, ddtheta, gravity=True,
 def bias_forces(model: ArmModel, theta, dtheta, frames: Frames | None = None) -> np.ndarray:
     """B(θ, θ̇): Coriolis, centrifugal and gravity torques (4.1).
 
-    Parameters
-    ----------
-    model : ArmModel
-    theta : (N,) array
-        The joint angles θ [rad].
-    dtheta : (N,) array
-        The joint rates θ̇ [rad/s].
-    frames : Frames, optional
-        The forward pass at θ (:func:`robot.kinematics.forward`), if already at hand.
-
     Returns
     -------
     (N,) array
@@ -181,15 +163,8 @@ def forward_dynamics(model: ArmModel, theta, dtheta, Q, frames: Frames | None = 
 
     Parameters
     ----------
-    model : ArmModel
-    theta : (N,) array
-        The joint angles θ [rad].
-    dtheta : (N,) array
-        The joint rates θ̇ [rad/s].
     Q : (N,) array
         The joint torques [N m].
-    frames : Frames, optional
-        The forward pass at θ (:func:`robot.kinematics.forward`), if already at hand.
 
     Returns
     -------
@@ -204,14 +179,6 @@ def forward_dynamics(model: ArmModel, theta, dtheta, Q, frames: Frames | None = 
 def kinetic_energy(model: ArmModel, theta, dtheta) -> float:
     """T = ½ θ̇ᵀ A(θ) θ̇.
 
-    Parameters
-    ----------
-    model : ArmModel
-    theta : (N,) array
-        The joint angles θ [rad].
-    dtheta : (N,) array
-        The joint rates θ̇ [rad/s].
-
     Returns
     -------
     float
@@ -223,12 +190,6 @@ def kinetic_energy(model: ArmModel, theta, dtheta) -> float:
 
 def potential_energy(model: ArmModel, theta) -> float:
     """V(θ) = −Σ m_i g · c_i, with c_i the links' centres of mass.
-
-    Parameters
-    ----------
-    model : ArmModel
-    theta : (N,) array
-        The joint angles θ [rad].
 
     Returns
     -------

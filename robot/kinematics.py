@@ -1,6 +1,21 @@
 """Kinematics of an :class:`~robot.model.ArmModel`: p (4.2), n (4.3), J, ∂n/∂θ, ∂n/∂φ, h1.
 
 All quantities are in the base (world) frame, from one forward pass over the chain.
+
+Conventions: the parameters that keep one meaning in every function here, and that the
+functions' own Parameters do not repeat:
+
+``model``
+    The arm, an :class:`~robot.model.ArmModel` of N joints and a gripper of m.
+``theta``
+    θ, the joint angles (rad), an array (N,).
+``dtheta``
+    θ̇, the joint speeds (rad/s), an array (N,).
+``phi``
+    φ, the gripper's angles (rad), an array (m,).
+``frames``
+    The forward pass at θ (:func:`forward`), where it is already at hand; computed when
+    None.
 """
 
 from __future__ import annotations
@@ -63,12 +78,6 @@ def _check(model, theta):
 def forward(model: ArmModel, theta) -> Frames:
     """Forward kinematics of the arm (without the gripper).
 
-    Parameters
-    ----------
-    model : ArmModel
-    theta : (N,) array
-        The joint angles θ [rad].
-
     Returns
     -------
     Frames
@@ -93,12 +102,6 @@ def forward(model: ArmModel, theta) -> Frames:
 def gripper_root(model: ArmModel, theta) -> np.ndarray:
     """p(θ), (4.2).
 
-    Parameters
-    ----------
-    model : ArmModel
-    theta : (N,) array
-        The joint angles θ [rad].
-
     Returns
     -------
     (3,) array
@@ -109,14 +112,6 @@ def gripper_root(model: ArmModel, theta) -> np.ndarray:
 
 def jacobian(model: ArmModel, theta, frames: Frames | None = None) -> np.ndarray:
     """J = ∂p/∂θ (3×N): column i is z_i × (p − o_i).
-
-    Parameters
-    ----------
-    model : ArmModel
-    theta : (N,) array
-        The joint angles θ [rad].
-    frames : Frames, optional
-        The forward pass at θ (:func:`robot.kinematics.forward`), if already at hand.
 
     Returns
     -------
@@ -181,16 +176,6 @@ def h1(model: ArmModel, theta, dtheta, frames: Frames | None = None) -> np.ndarr
     z_i, ż_i = ω_i × z_i, and J̇_i = ż_i × (p − o_i) + z_i × (ṗ − ȯ_i). The paper's
     Hessian form θ̇ᵀ ∂²p_k/∂θ² θ̇ is :func:`h1_hessian` (used to check this one).
 
-    Parameters
-    ----------
-    model : ArmModel
-    theta : (N,) array
-        The joint angles θ [rad].
-    dtheta : (N,) array
-        The joint rates θ̇ [rad/s].
-    frames : Frames, optional
-        The forward pass at θ (:func:`robot.kinematics.forward`), if already at hand.
-
     Returns
     -------
     (3,) array
@@ -220,11 +205,6 @@ def h1_hessian(model: ArmModel, theta, dtheta, eps=1e-5) -> np.ndarray:
 
     Parameters
     ----------
-    model : ArmModel
-    theta : (N,) array
-        The joint angles θ [rad].
-    dtheta : (N,) array
-        The joint rates θ̇ [rad/s].
     eps : float
         The step of the central differences [rad].
 
@@ -241,12 +221,6 @@ def h1_hessian(model: ArmModel, theta, dtheta, eps=1e-5) -> np.ndarray:
 
 def check_gripper_angles(model: ArmModel, phi) -> np.ndarray:
     """φ as a float array, or a ValueError naming ``phi`` and what was expected.
-
-    Parameters
-    ----------
-    model : ArmModel
-    phi : (m,) array
-        The gripper's joint angles φ [rad].
 
     Returns
     -------
@@ -281,16 +255,6 @@ def gripper_frames(model: ArmModel, theta, phi, frames: Frames | None = None) ->
     ``z[k]`` joint k's world axis, ``p`` the gripper's last origin. The joints' xyz
     offsets move these frames; they never change n, which is a direction (4.3).
 
-    Parameters
-    ----------
-    model : ArmModel
-    theta : (N,) array
-        The joint angles θ [rad].
-    phi : (m,) array
-        The gripper's joint angles φ [rad].
-    frames : Frames, optional
-        The forward pass at θ (:func:`robot.kinematics.forward`), if already at hand.
-
     Returns
     -------
     Frames
@@ -306,16 +270,6 @@ def pointing(model: ArmModel, theta, phi, frames: Frames | None = None):
 
     n is the gripper's pointing axis in the world; every joint upstream turns it
     rigidly, so ∂n/∂θ_i = z_i × n and ∂n/∂φ_j = w_j × n (w_j the gripper axes).
-
-    Parameters
-    ----------
-    model : ArmModel
-    theta : (N,) array
-        The joint angles θ [rad].
-    phi : (m,) array
-        The gripper's joint angles φ [rad].
-    frames : Frames, optional
-        The forward pass at θ (:func:`robot.kinematics.forward`), if already at hand.
 
     Returns
     -------

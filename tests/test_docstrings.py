@@ -5,10 +5,14 @@ As python-control's docstring test does: every parameter in a function's signatu
 documented in its Parameters section (not merely a heading; ``self`` excepted), and a
 function that returns something has a Returns (or Yields) section. A method without a
 docstring of its own inherits the one of the class it overrides (as Sphinx shows it).
-Every public function and method meets this; a new one joins the rule as it lands.
+A parameter that keeps one meaning across a module is documented once, in the module's
+conventions (a paragraph that begins "Conventions", then a definition list of ``name``
+terms), and its functions need not repeat it. Every public function and method meets
+this; a new one joins the rule as it lands.
 """
 import importlib
 import inspect
+import re
 from pathlib import Path
 
 import pytest
@@ -19,6 +23,16 @@ from notebooks import build_site  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 
+def conventions(module) -> set:
+    """The names the module's docstring documents once for all its functions: the
+    ````name```` terms of the definition list after the line that begins "Conventions"."""
+    doc = inspect.getdoc(module) or ""
+    if "\nConventions" not in "\n" + doc:
+        return set()
+    tail = ("\n" + doc).split("\nConventions", 1)[1]
+    return set(re.findall(r"^``(\w+)``$", tail, flags=re.M))
+
+
 def _public_functions():
     for modules in build_site.API_MODULES.values():
         for name in modules:
@@ -27,18 +41,20 @@ def _public_functions():
                 n for n in vars(module) if not n.startswith("_")]
             for attr in public:
                 obj = getattr(module, attr, None)
+                known = conventions(module)
                 if inspect.isfunction(obj) and obj.__module__ == name:
-                    yield f"{name}.{attr}", obj
+                    yield f"{name}.{attr}", obj, known
                 if inspect.isclass(obj) and obj.__module__ == name:
                     for method, func in vars(obj).items():
                         if not method.startswith("_") and inspect.isfunction(func):
-                            yield f"{name}.{attr}.{method}", getattr(obj, method)
+                            yield f"{name}.{attr}.{method}", getattr(obj, method), known
 
 
-def problems(func) -> list[str]:
-    """What the numpydoc docstring of ``func`` lacks (empty when complete)."""
+def problems(func, known=frozenset()) -> list[str]:
+    """What the numpydoc docstring of ``func`` lacks (empty when complete); ``known``: the
+    names its module's conventions document."""
     doc = numpydoc.FunctionDoc(func, doc=inspect.getdoc(func) or "")
-    documented = set()
+    documented = set(known)
     for param in doc["Parameters"]:
         for part in param.name.split(","):
             documented.add(part.strip().lstrip("*"))
@@ -54,9 +70,9 @@ def problems(func) -> list[str]:
 
 def test_public_functions_and_methods_are_documented():
     seen, undocumented = 0, []
-    for name, func in _public_functions():
+    for name, func, known in _public_functions():
         seen += 1
-        missing = problems(func)
+        missing = problems(func, known)
         if missing:
             undocumented.append(f"{name}: {'; '.join(missing)}")
     assert seen > 150
@@ -89,3 +105,16 @@ def test_the_rule_catches_a_missing_parameter_and_a_missing_returns():
 
     assert problems(complete) == []
     assert problems(heading_only) == ["parameter 'b' not documented", "no Returns section"]
+    # a name the module's conventions document needs no entry of its own
+    assert problems(heading_only, {"b"}) == ["no Returns section"]
+
+
+def test_the_conventions_are_read_from_the_module_docstring():
+    import types
+
+    import robot.kinematics
+    assert {"model", "theta", "dtheta", "phi", "frames"} <= conventions(robot.kinematics)
+    planted = types.ModuleType("planted", "Summary.\n\n``q`` is not a convention.\n\n"
+                                           "Conventions:\n\n``theta``\n    Angles.\n")
+    assert conventions(planted) == {"theta"}
+    assert conventions(types.ModuleType("bare", "No such paragraph.\n\n``theta``\n")) == set()
