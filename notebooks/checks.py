@@ -40,7 +40,7 @@ import numpy as np
 
 __all__ = ["check", "claim", "registry", "Result", "Exercise", "EXERCISES", "compare_number",
            "NumberSpec", "SealedNumber", "Probe", "Probed", "plain_reader", "from_plain",
-           "read", "parse_srepr", "Unreadable", "register", "critical_period"]
+           "read", "parse_srepr", "Unreadable", "register", "critical_period", "number"]
 
 
 
@@ -290,8 +290,25 @@ def compare_number(exercise, answer, expected, rtol=1e-3, atol=0.0, unit="", hin
     Called with a :class:`Probe` as ``answer``, it grades nothing and raises
     :class:`Probed` with the :class:`NumberSpec` (how the hand-out seals an exercise).
     """
-    spec = NumberSpec(exercise, np.asarray(expected, dtype=float), rtol, atol, unit,
+    return _graded(number(exercise, expected, rtol, atol, unit, hints, explain, digits,
+                          if_infinite), answer)
+
+
+def number(exercise, expected, rtol=1e-3, atol=0.0, unit="", hints=(), explain="",
+           digits=None, if_infinite="") -> "NumberSpec":
+    """A numeric exercise's decision as data: the :class:`NumberSpec` that
+    :func:`compare_number` grades with (the same arguments, without the answer).
+
+    Returns
+    -------
+    NumberSpec
+    """
+    return NumberSpec(exercise, np.asarray(expected, dtype=float), rtol, atol, unit,
                       tuple(hints), explain, digits, if_infinite)
+
+
+def _graded(spec, answer):
+    """``spec``'s :class:`Result` of ``answer``; a :class:`Probe` gets the spec itself."""
     if isinstance(answer, Probe):
         raise Probed(spec)
     return spec.grade(answer)
@@ -578,16 +595,58 @@ _REFERENCE_INPUTS: dict = {}
 EXERCISES: dict[str, Exercise] = {}
 
 
-def register(id, title, context=(), placeholder=Exercise.placeholder, reference=dict):
-    """Register the pair (``expected(**context)``, ``grade(answer, **context)``) as
-    exercise ``id``; ``placeholder`` is what NO ANSWER says; ``reference()`` gives the
-    context as the lesson builds it."""
+def register(id, title, context=(), placeholder=Exercise.placeholder, reference=dict,
+             spec=None):
+    """Register exercise ``id``: ``placeholder`` is what NO ANSWER says, ``reference()``
+    gives the inputs as the lesson builds them, ``context`` names those the check needs.
+
+    A numeric exercise is declared as data: ``spec(*inputs)`` is its reference
+    computation, returning the :class:`NumberSpec` (the value, the tolerance, the named
+    wrong answers) that grades it, made once for the same inputs (:func:`_remembered`).
+    Without ``spec`` this returns a decorator that registers the pair (``expected(**inputs)``,
+    ``grade(answer, **inputs)``) of a verifier (an exercise whose answer is the student's
+    own law or design)."""
+    if spec is not None:
+        made = _remembered(spec)
+
+        def expected(*args, **kwargs):
+            value = made(*args, **kwargs).expected
+            return value.item() if value.ndim == 0 else value
+
+        def grade(answer, *args, **kwargs):
+            return _graded(made(*args, **kwargs), answer)
+        EXERCISES[id] = Exercise(id, title, expected, grade, tuple(context), placeholder,
+                                 reference)
+        return spec
+
     def wrap(pair):
         expected, grade = pair
         EXERCISES[id] = Exercise(id, title, expected, grade, tuple(context), placeholder,
                                  reference)
         return pair
     return wrap
+
+
+def _remembered(fn, keep=8):
+    """``fn(*args, **kwargs)`` computed once for the same arguments (objects compared by
+    identity, plain numbers, strings and tuples by value; the arguments kept alive with the
+    result; the last ``keep`` calls kept): a lesson's retries and the grader's class need
+    one set of a check's runs."""
+    seen = []
+
+    def same(x, y):
+        return x is y or (isinstance(x, (int, float, str, tuple)) and type(x) is type(y)
+                          and x == y)
+
+    def made(*args, **kwargs):
+        for a, k, value in seen:
+            if len(a) == len(args) and all(same(x, y) for x, y in zip(a, args)) and \
+                    k.keys() == kwargs.keys() and all(same(k[n], kwargs[n]) for n in k):
+                return value
+        value = fn(*args, **kwargs)
+        seen[:] = [*seen[-(keep - 1):], (args, kwargs, value)]
+        return value
+    return made
 
 
 def check(exercise_id: str, answer, **context) -> Result:
