@@ -451,12 +451,16 @@ def _robot_claims():
                           "max d_a for t > 2.5 s, at the samples",
                           partial(_sweep_late, hold=run, period=T), rule="below",
                           threshold=CLAIM_LEVEL, reading={"hold": name, "period": T}))
-    for name in LONG_RUNS:
-        key = name.replace("θ̈", "thetadd").replace(" ", "_").replace(",", "").replace("=", "")
-        out.append(_c(f"long_{key}", "not shown", "not in the paper",
+    for name, claim_id in LONG_CLAIMS.items():
+        out.append(_c(claim_id, "not shown", "not in the paper",
                       "the time the 40 s run reaches", partial(_long_end, name=name), unit="s",
                       reading={"hold": name, "horizon": "40 s"}, fmt=".2f"))
     return out
+
+
+#: the long-horizon runs' claims: run → the claim's id (the ids the registry keeps)
+LONG_CLAIMS = dict(zip(LONG_RUNS, ("long_Q_held", "long_thetadd_held",
+                                   "long_Q_held_null-space_damping_k__2")))
 
 
 def _theory_claims():
