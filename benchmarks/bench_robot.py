@@ -313,8 +313,12 @@ import time
 from paper_figures import robot_runs, theory_figures
 from paper_figures.parallel import Runner, SerialExecutor
 run = Runner(SerialExecutor())
-robot_runs.plan(run, 10.0, mechanism=False)
+planned = robot_runs.plan(run, 10.0, mechanism=False)
 theory_figures.plan(run, False)
+# the runs the plan names (the rest by their function and keyword arguments)
+names = {id(t): f"{kind} {name}" for kind, tasks in
+         (("run", planned.runs), ("choice", planned.choices), ("long", planned.long))
+         for name, t in tasks.items()}
 rows = []
 for task in run.tasks:
     if task.here:                       # gathering steps, not runs
@@ -322,7 +326,8 @@ for task in run.tasks:
     t0 = time.perf_counter()
     task.func(*task.args, **task.kwargs)
     shown = ", ".join(f"{k}={v}" for k, v in task.kwargs.items())
-    rows.append((time.perf_counter() - t0, f"{task.func.__name__}({shown})"))
+    rows.append((time.perf_counter() - t0,
+                 names.get(id(task), f"{task.func.__name__}({shown})")[:40]))
 total = sum(t for t, _ in rows)
 for t, name in sorted(rows, reverse=True):
     print(f"{name:40s} {t:6.2f}  {t / total:4.0%}")

@@ -70,12 +70,14 @@ class RobotResults:
 @dataclass(frozen=True)
 class Planned:
     """The tasks :func:`plan` declared: ``results`` (the :class:`RobotResults`), and the
-    runs by name, for what needs one run only (the animation)."""
+    runs by name, for what needs one run only (the animation) or names them (the
+    benchmark's table)."""
 
     controller: VelocityAccelerationController
     results: Task
     runs: dict                       # "torque", "acceleration", "continuous", "grasp"
     long: dict                       # LONG_RUNS name → task
+    choices: dict                    # CHOICES name → task
 
 
 def plan(run: Runner, t_final=10.0, controller=None, variants=True, sweep_periods=True,
@@ -116,7 +118,7 @@ def plan(run: Runner, t_final=10.0, controller=None, variants=True, sweep_period
     budgets = ({hold: run.submit(direction_budget, ctrl, runs[hold])
                 for hold in ("torque", "acceleration")} if mechanism else {})
     results = run.submit(assemble, ctrl, runs, table, demo, choices, long, budgets, here=True)
-    return Planned(ctrl, results, runs, long)
+    return Planned(ctrl, results, runs, long, choices)
 
 
 def _long_cases(ctrl, damped):
