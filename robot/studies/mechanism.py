@@ -257,13 +257,13 @@ def dense_d_a(controller: VelocityAccelerationController, result, points: int = 
     frac = (np.arange(1, int(points) + 1)) / (int(points) + 1)
     ts = result.t[:K, None] + result.period * frac[None, :]
     out = np.zeros_like(ts)
-    model = controller.model
+    dynamics = controller.dynamics      # the controller's kinematics: one pass gives p and n
     for k in range(K):
         th, _, ph = period_states(controller, result, k, ts[k])
         for i, t in enumerate(ts[k]):
-            f = kinematics.forward(model, th[i])
+            f = dynamics.frames(th[i], None, ph[i])
             d = controller.target.jet(t)[0] - f.p
-            n = kinematics.pointing(model, th[i], ph[i], f)[0]
+            n = dynamics.pointing(th[i], ph[i], f)[0]
             out[k, i] = np.linalg.norm(d / np.linalg.norm(d) - n)
     return ts, out
 
