@@ -15,8 +15,6 @@ from .claims.registry import from_json
 
 from .report import claims_table
 
-__all__ = ["BLOCKS", "render_block", "update_readme", "update_documents", "blocks_in",
-           "documents", "GALLERY_JSON", "README", "DOCS"]
 
 ROOT = Path(__file__).resolve().parent.parent
 README = ROOT / "README.md"

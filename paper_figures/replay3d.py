@@ -19,7 +19,7 @@ import io
 
 import numpy as np
 
-__all__ = ["VISER_VERSION", "available", "scene_html", "inline", "make"]
+__all__ = ["VISER_VERSION", "available", "scene_html", "inline"]
 
 #: the viser release the scene is built and tested with (its client is embedded whole)
 VISER_VERSION = "1.1.1"
@@ -31,7 +31,12 @@ TARGET_PATH, GRIPPER_PATH = (235, 140, 140), (150, 150, 150)
 
 
 def available() -> bool:
-    """Whether viser, at the pinned version, can be imported."""
+    """Whether viser, at the pinned version, can be imported.
+
+    Returns
+    -------
+    bool
+    """
     try:
         import viser
     except ImportError:
@@ -146,7 +151,20 @@ def _scene_html(viser, frames, pointer_length):
 
 
 def inline(frames, height=480, **kwargs):
-    """The replay for a notebook: an ``IPython.display.HTML`` holding it in an iframe."""
+    """The replay for a notebook: an ``IPython.display.HTML`` holding it in an iframe.
+
+    Parameters
+    ----------
+    frames : paper_figures.animation.ArmFrames
+    height : int
+        The iframe's height, pixels.
+    **kwargs
+        Passed to :func:`scene_html`.
+
+    Returns
+    -------
+    IPython.display.HTML
+    """
     import html
 
     from IPython.display import HTML

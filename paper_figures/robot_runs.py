@@ -12,7 +12,7 @@ from robot import kinematics
 from robot.continuous import simulate_continuous
 from robot.controller import VelocityAccelerationController
 from robot.model import ArmModel, paper_robot
-from robot.paper import CLAIM_LEVEL, CLAIM_TIME, HOLDS, THETA0
+from robot.paper import CLAIM_TIME, HOLDS, THETA0
 from robot.simulate import simulate
 from robot.studies.mechanism import direction_budget
 from robot.studies.metrics import sweep
@@ -22,8 +22,6 @@ from theory.error_dynamics import ErrorDynamics, SteadyStateCircle
 
 from .parallel import Runner, Task
 
-__all__ = ["RobotResults", "Planned", "plan", "assemble", "compute", "write_csvs", "sampling_sweep",
-           "GRASP_RADIUS", "SWEEP_PERIODS", "CLAIM_LEVEL", "CLAIM_TIME"]
 
 #: grasp radius of the variant run (m): about a gripper's size, far below the circle's 4 m
 GRASP_RADIUS = 0.1

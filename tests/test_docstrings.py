@@ -34,8 +34,8 @@ def conventions(module) -> set:
 
 
 def _public_functions():
-    for modules in build_site.API_MODULES.values():
-        for name in modules:
+    for package in build_site.API_PACKAGES:
+        for name in build_site.api_modules(package):
             module = importlib.import_module(name)
             public = getattr(module, "__all__", None) or [
                 n for n in vars(module) if not n.startswith("_")]

@@ -174,6 +174,52 @@ def test_every_page_has_its_version_marker_previous_contents_next_and_alt_texts(
                     (doc, img[:200])
 
 
+def test_the_api_pages_are_the_packages_all(monkeypatch):
+    """A package's page documents the modules that define ``__all__`` (the modules that
+    define the package's own names first), and none without it; another API package's
+    modules have a page of their own. Taking ``__all__`` from a module takes it off."""
+    import importlib
+
+    import theory.hurwitz
+    theory_mods = build_site.api_modules("theory")
+    assert theory_mods[:2] == ["theory.system", "theory.hurwitz"]    # TrackingSystem, …
+    assert "theory.hurwitz" in theory_mods and "theory.symbolic" not in theory_mods
+    robot_mods = build_site.api_modules("robot")
+    assert "robot.law" in robot_mods and not any(m.startswith("robot.studies")
+                                                   for m in robot_mods)
+    figures = build_site.api_modules("paper_figures")
+    assert "paper_figures.claims.registry" in figures
+    assert not {"paper_figures.robot_runs", "paper_figures.fig1_robot"} & set(figures)
+    for package in build_site.API_PACKAGES:
+        for name in build_site.api_modules(package):
+            assert "__all__" in vars(importlib.import_module(name)), name
+    monkeypatch.delattr(theory.hurwitz, "__all__")
+    assert "theory.hurwitz" not in build_site.api_modules("theory")
+    with pytest.raises(ValueError, match="package must be one of"):
+        build_site.api_modules("numpy")
+
+
+def test_every_name_a_package_exports_links_to_its_documentation(sites):
+    """Each name of ``theory.__all__`` and ``robot.__all__`` (but the constants, whose
+    value does not say where they were written) is listed on its package's page and links
+    to the entry that documents it there."""
+    import importlib
+    import inspect
+    for package in ("theory", "robot"):
+        root = importlib.import_module(package)
+        page = _html(sites, "teacher", f"api_{package}.html")
+        for name in root.__all__:
+            obj = getattr(root, name)
+            if inspect.ismodule(obj):
+                target = f"module-{obj.__name__}"
+            elif getattr(obj, "__module__", None):
+                target = f"{obj.__module__}.{name}"
+            else:
+                continue
+            assert f'href="#{target}"' in page, (package, name)
+            assert f'id="{target}"' in page, (package, name)
+
+
 def test_sliders_are_static_figures_marked_live_in_jupyter(sites):
     assert sites["teacher"]["widgets"] == 2
     for lesson in (LESSONS[1], LESSONS[4]):

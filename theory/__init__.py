@@ -28,11 +28,12 @@ from .closed_loop import confirm_untrackable, simulate_closed_loop
 from .error_dynamics import ErrorDynamics
 
 __all__ = [
-    "TrackingError", "InputShapeError", "LawOrderError", "NotHurwitzError",
-    "SymbolicSystemError", "TrackingSystem", "jet_symbols", "check_hurwitz", "damped_law",
+    "TrackingSystem", "jet_symbols", "check_hurwitz", "damped_law",
     "drop_feedforward", "numeric_tracking_law", "printed_tracking_law", "tracking_law",
     "VerificationResult", "verify_tracking_law", "IdentityTestResult", "identity_test",
     "FeedbackLaw", "NumericSystem",
     "compile_expr", "SolverSettings", "untrackable_target", "workspace_untrackable_target",
     "confirm_untrackable", "simulate_closed_loop", "ErrorDynamics",
+    "TrackingError", "InputShapeError", "LawOrderError", "NotHurwitzError",
+    "SymbolicSystemError",
 ]

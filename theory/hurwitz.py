@@ -35,6 +35,18 @@ def check_hurwitz(gains, name: str = "gains") -> tuple:
     Numeric gains are tested exactly (Hurwitz determinants in rational arithmetic;
     a float enters as the rational it represents). Symbolic gains pass unchecked.
 
+    Parameters
+    ----------
+    gains : sequence of numbers or sympy expressions
+        (λ1, …, λl), the coefficients after the leading 1.
+    name : str
+        What the error message calls them.
+
+    Returns
+    -------
+    tuple of sympy numbers
+        The gains, as exact sympy numbers (a symbol stays a symbol).
+
     Raises
     ------
     NotHurwitzError

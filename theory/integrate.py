@@ -60,7 +60,7 @@ class SolverSettings:
         Step budget; the run stops with status ``"step_budget"`` beyond it (a
         stiff or nearly singular run would otherwise seem to hang).
     min_step : float
-        Relative step size (to max(1, |t|)) below which the run stops with
+        Relative step size (to max(1, abs(t))) below which the run stops with
         status ``"step_size"``.
     """
 
@@ -137,6 +137,26 @@ def integrate(rhs, t_span, y0, settings: SolverSettings | None = None,
     accepted step with that status. With ``dense=False`` no interpolant is built
     (DOP853's costs three extra evaluations per step); the result then only holds the
     steps, and calling it raises.
+
+    Parameters
+    ----------
+    rhs : callable
+        ``rhs(t, y)`` → dy/dt, an array of the shape of ``y0``.
+    t_span : (float, float)
+        (t0, t1), with t1 > t0.
+    y0 : array
+        The state at t0 (finite).
+    settings : SolverSettings, optional
+        The method and its tolerances (default ``SolverSettings()``).
+    dense : bool
+        Keep the interpolant of every step (needed to evaluate the run between its steps;
+        ``"DOP853-Fortran"`` has none).
+
+    Returns
+    -------
+    Integration
+        The accepted steps, the status (``"ok"`` or why it stopped, with a message that
+        says when and where) and, with ``dense``, the interpolant.
     """
     settings = settings or SolverSettings()
     t0, t1 = map(float, t_span)

@@ -13,7 +13,6 @@ import numpy as np
 
 from .status import check_status
 
-__all__ = ["jet_labels", "time_response", "system_name"]
 
 
 def system_name(text: str) -> str:

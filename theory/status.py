@@ -25,7 +25,17 @@ STATUSES = {
 
 
 def check_status(status: str) -> str:
-    """``status`` itself, or a ValueError if it is not in :data:`STATUSES`."""
+    """``status`` itself, or a ValueError if it is not in :data:`STATUSES`.
+
+    Parameters
+    ----------
+    status : str
+
+    Returns
+    -------
+    str
+        ``status``.
+    """
     if status not in STATUSES:
         raise ValueError(f"status must be one of {sorted(STATUSES)}, got {status!r}")
     return status

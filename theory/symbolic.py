@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import sympy as sp
 
-__all__ = ["opaque_atoms", "adjugate_inverse", "solve_opaque", "target_order_of"]
 
 
 def opaque_atoms(exprs, all_functions: bool = False, powers: bool = False):

@@ -5,15 +5,20 @@ result tables, the notebooks' statements) comes from a :class:`Claim` evaluated 
 :class:`Measurement`. No verdict is written by hand: it follows from the measured value,
 the threshold and the claim's rule.
 
-Rules
------
-``"below"``       holds when value < threshold (e.g. max d_a after 2.5 s < 0.1)
-``"at_most"``     holds when value ≤ threshold (e.g. a deviation within a tolerance)
-``"at_least"``    holds when value ≥ threshold (e.g. inf ‖y − y*‖ ≥ a)
-``"erratum"``     the value measures how far the statement *as printed* is off; above the
-                  threshold the verdict is "print corrected", otherwise "holds as printed"
-``"new"``         a result the paper does not state: "new result" (threshold optional,
-                  for the margin only)
+The rules:
+
+``"below"``
+    holds when value < threshold (e.g. max d_a after 2.5 s < 0.1)
+``"at_most"``
+    holds when value ≤ threshold (e.g. a deviation within a tolerance)
+``"at_least"``
+    holds when value ≥ threshold (e.g. inf ‖y − y*‖ ≥ a)
+``"erratum"``
+    the value measures how far the statement *as printed* is off; above the threshold the
+    verdict is "print corrected", otherwise "holds as printed"
+``"new"``
+    a result the paper does not state: "new result" (threshold optional, for the margin
+    only)
 
 A value that could not be measured (None or NaN: a run too short, a study not run) gets
 "not measured", whatever the rule. The margin is value − threshold; for "below" and
@@ -31,8 +36,7 @@ from dataclasses import dataclass, field
 from typing import Callable, Mapping
 
 __all__ = ["Claim", "Measurement", "RULES", "VERDICTS", "verdict", "evaluate", "to_json",
-           "from_json", "format_value", "format_against", "environment_of",
-           "supported_digits", "shorten"]
+           "from_json"]
 
 RULES = ("below", "at_most", "at_least", "erratum", "new")
 VERDICTS = ("holds", "does not hold", "print corrected", "holds as printed", "new result",
@@ -40,7 +44,27 @@ VERDICTS = ("holds", "does not hold", "print corrected", "holds as printed", "ne
 
 
 def verdict(rule: str, value, threshold=None) -> str:
-    """The verdict of ``rule`` for a measured ``value`` (see the module docstring)."""
+    """The verdict of ``rule`` for a measured ``value`` (see the module docstring).
+
+    Parameters
+    ----------
+    rule : str
+        One of :data:`RULES`.
+    value : float or None
+        The measured value (None or NaN: not measured).
+    threshold : float, optional
+        The bound the rule compares with (every rule but "new" needs one).
+
+    Returns
+    -------
+    str
+        One of :data:`VERDICTS`.
+
+    Examples
+    --------
+    >>> verdict("below", 0.01, 0.02), verdict("at_least", 0.01, 0.02), verdict("new", 3.0)
+    ('holds', 'does not hold', 'new result')
+    """
     if rule not in RULES:
         raise ValueError(f"rule must be one of {RULES}, got {rule!r}")
     if value is None or (isinstance(value, float) and math.isnan(value)):
@@ -211,7 +235,17 @@ class Claim:
             raise TypeError(f"claim {self.id}: measure must be callable")
 
     def evaluate(self, results) -> "Measurement":
-        """Measure on ``results`` and apply the rule."""
+        """Measure on ``results`` and apply the rule.
+
+        Parameters
+        ----------
+        results : paper_figures.claims.Results
+            The runs the measure reads.
+
+        Returns
+        -------
+        Measurement
+        """
         out = self.measure(results)
         value, detail = out if isinstance(out, tuple) else (out, "")
         value = None if value is None else float(value)
@@ -296,12 +330,30 @@ class Measurement:
         return ("≈" + text) if self.kind == "chaotic" else text
 
     def as_dict(self) -> dict:
+        """The fields, as claims.json stores them.
+
+        Returns
+        -------
+        dict
+        """
         return {k: getattr(self, k) for k in self.__dataclass_fields__}
 
 
 def evaluate(claims, results, groups=None) -> dict:
     """``{id: Measurement}`` for the claims whose group is in ``groups`` (default all);
-    ids must be unique."""
+    ids must be unique.
+
+    Parameters
+    ----------
+    claims : iterable of Claim
+    results : paper_figures.claims.Results
+    groups : collection of str, optional
+
+    Returns
+    -------
+    dict
+        ``{id: Measurement}``, in the order of ``claims``.
+    """
     out = {}
     for c in claims:
         if c.id in out:
@@ -324,7 +376,22 @@ def _decode(d: dict) -> dict:
 def to_json(measurements: Mapping, path=None, environment: Mapping | None = None) -> str:
     """claims.json: ``{id: {…}}`` in registry order, full precision (float repr); an
     infinite value is written as the string "inf"; ``environment`` (what computed the
-    values) first, as ``_environment``."""
+    values) first, as ``_environment``.
+
+    Parameters
+    ----------
+    measurements : mapping
+        ``{id: Measurement}``.
+    path : path, optional
+        Where to write it (default: only return the text).
+    environment : mapping, optional
+        The versions and the machine that computed the values.
+
+    Returns
+    -------
+    str
+        The text of claims.json.
+    """
     doc = {"_environment": dict(environment)} if environment else {}
     doc.update({k: _encode(m.as_dict()) for k, m in measurements.items()})
     text = json.dumps(doc, indent=1, ensure_ascii=False, allow_nan=False) + "\n"
@@ -344,7 +411,18 @@ def _raw(text_or_path) -> dict:
 
 def from_json(text_or_path) -> dict:
     """``{id: Measurement}`` from the text of claims.json or a path to it (the keys that
-    start with "_", such as ``_environment``, are not claims)."""
+    start with "_", such as ``_environment``, are not claims).
+
+    Parameters
+    ----------
+    text_or_path : str or path
+        The JSON text, or a path to the file.
+
+    Returns
+    -------
+    dict
+        ``{id: Measurement}``.
+    """
     return {k: Measurement(**_decode(v)) for k, v in _raw(text_or_path).items()
             if not k.startswith("_")}
 
