@@ -344,7 +344,7 @@ def generate_source(model: ArmModel, name="arm_dynamics", derived=None, cse=Fals
     derived : optional
         The output of :func:`derive_dynamics`, if already at hand.
     cse : bool
-        Compute the shared subexpressions once (the pure-Python backend's code; about a
+        Compute the shared subexpressions once (the pure-Python compiler's code; about a
         fifth fewer operations, the same values to rounding).
 
     Returns
@@ -372,7 +372,7 @@ def generate_kinematics_source(model: ArmModel, name="arm_kinematics", derived=N
     derived : optional
         The output of :func:`derive_kinematics`, if already at hand.
     cse : bool
-        Compute the shared subexpressions once (the pure-Python backend's code; about a
+        Compute the shared subexpressions once (the pure-Python compiler's code; about a
         fifth fewer operations, the same values to rounding).
 
     Returns
@@ -488,14 +488,14 @@ class CompiledKinematics:
 _KIN_CACHE: dict[tuple, CompiledKinematics] = {}
 
 
-def compiled_kinematics(model: ArmModel, backend: str = "python") -> CompiledKinematics:
+def compiled_kinematics(model: ArmModel, compiler: str = "python") -> CompiledKinematics:
     """The generated kinematics of ``model`` (generated on first use, then cached).
 
     Parameters
     ----------
     model : ArmModel
         The arm.
-    backend : {"python", "llvm"}
+    compiler : {"python", "llvm"}
         As in :func:`compiled_dynamics`.
 
     Returns
@@ -505,13 +505,13 @@ def compiled_kinematics(model: ArmModel, backend: str = "python") -> CompiledKin
     """
     def make():
         derived = derive_kinematics(model)
-        source = generate_kinematics_source(model, derived=derived, cse=backend == "python")
-        if backend == "python":
+        source = generate_kinematics_source(model, derived=derived, cse=compiler == "python")
+        if compiler == "python":
             return source, None
         return source, _llvm_lambdify(model.dof, derived[0], derived[4], phi=model.gripper_dof)
 
     def build(t0):
-        if backend == "python":
+        if compiler == "python":
             source, _ = make()
             func = _exec_source(source, f" kinematics: {model.name}", "arm_kinematics")
         else:
@@ -519,15 +519,15 @@ def compiled_kinematics(model: ArmModel, backend: str = "python") -> CompiledKin
             func = _with_angles(f, model.gripper_dof)
         return CompiledKinematics(source, source.count("\n"), time.perf_counter() - t0, func,
                                   model.dof, model.gripper_dof)
-    return _cached(_KIN_CACHE, model, backend, build)
+    return _cached(_KIN_CACHE, model, compiler, build)
 
 
-def _cached(cache, model, backend, build):
-    """``cache[(model, backend)]``, made by ``build(t0)`` (t0: when the build started) on
+def _cached(cache, model, compiler, build):
+    """``cache[(model, compiler)]``, made by ``build(t0)`` (t0: when the build started) on
     first use; the compiler checked against :data:`COMPILERS`."""
-    if backend not in COMPILERS:
-        raise ValueError(f"compiler must be one of {COMPILERS}, got {backend!r}")
-    key = (model_fingerprint(model), backend)
+    if compiler not in COMPILERS:
+        raise ValueError(f"compiler must be one of {COMPILERS}, got {compiler!r}")
+    key = (model_fingerprint(model), compiler)
     if key not in cache:
         cache[key] = build(time.perf_counter())
     return cache[key]
@@ -781,16 +781,15 @@ def _dynamics_calls(f, g, N):
     return arm_dynamics, forward
 
 
-def compiled_dynamics(model: ArmModel, backend: str = "python") -> CompiledDynamics:
+def compiled_dynamics(model: ArmModel, compiler: str = "python") -> CompiledDynamics:
     """The generated dynamics of ``model`` (generated on first use, then cached).
 
     Parameters
     ----------
     model : ArmModel
         The arm.
-    backend : {"python", "llvm"}
-        Pure Python (exec of the generated source) or LLVM through symengine (the
-        ``fast`` extra).
+    compiler : {"python", "llvm"}
+        Pure Python (exec of the generated source) or LLVM through symengine.
 
     Returns
     -------
@@ -799,13 +798,13 @@ def compiled_dynamics(model: ArmModel, backend: str = "python") -> CompiledDynam
     """
     def make():
         derived = derive_dynamics(model)
-        source = generate_source(model, derived=derived, cse=backend == "python")
-        if backend == "python":
+        source = generate_source(model, derived=derived, cse=compiler == "python")
+        if compiler == "python":
             return source, None, None
         return (source, *_llvm_function(model, derived))
 
     def build(t0):
-        if backend == "python":
+        if compiler == "python":
             source, _, _ = make()
             func, forward = _exec_source(source, f": {model.name}", "arm_dynamics"), None
         else:
@@ -813,4 +812,4 @@ def compiled_dynamics(model: ArmModel, backend: str = "python") -> CompiledDynam
             func, forward = _dynamics_calls(f, g, model.dof)
         return CompiledDynamics(source, source.count("\n"), time.perf_counter() - t0, func,
                                 model.dof, forward)
-    return _cached(_CACHE, model, backend, build)
+    return _cached(_CACHE, model, compiler, build)
