@@ -143,8 +143,28 @@ class Browser:
     # -- what the tests use -----------------------------------------------------------------
 
     def open(self, url, settle=3.0):
+        """Navigate to ``url`` and let the page run for ``settle`` seconds."""
         self.send("Page.navigate", session=True, url=url)
         self.pump(settle)
+
+    def load(self, url, timeout=30.0):
+        """Navigate to ``url`` and return once this navigation's load event has fired (the
+        page's scripts, stylesheets and images are in; what its scripts do afterwards is
+        the caller's to wait for)."""
+        self.send("Page.setLifecycleEventsEnabled", session=True, enabled=True)
+        start = len(self.events)
+        loader = self.send("Page.navigate", session=True, url=url).get("loaderId")
+        deadline = time.monotonic() + timeout
+
+        def loaded():
+            return any(e.get("method") == "Page.lifecycleEvent"
+                       and e["params"].get("name") == "load"
+                       and e["params"].get("loaderId") == loader for e in self.events[start:])
+        while not loaded():
+            left = deadline - time.monotonic()
+            if left <= 0:
+                raise TimeoutError(f"{url} did not load within {timeout} s")
+            self._event(self._read(left))
 
     def evaluate(self, expression):
         res = self.send("Runtime.evaluate", session=True, expression=expression,

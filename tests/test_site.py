@@ -355,7 +355,7 @@ def test_nothing_runs_under_the_sidebar_or_off_the_page(sites):
     for width in (800, 1200):
         with devtools.Browser(width=width, height=900) as b:
             for page in pages:
-                b.open((sites["teacher"]["html"] / page).as_uri(), settle=1.0)
+                b.load((sites["teacher"]["html"] / page).as_uri())
                 for _ in range(40):             # MathJax has typeset the page (site_checks.js)
                     if b.evaluate("document.body.getAttribute('data-math-rendered')"):
                         break
@@ -390,7 +390,7 @@ def test_the_chinese_terms_and_greek_in_output_draw_from_the_sites_fonts(sites):
     loaded = "[...document.fonts].filter(f => f.status === 'loaded').map(f => f.family)"
     with devtools.Browser(width=1200, height=900) as b:
         for page, family in ((with_han[0], "ZH Han"), (with_theta, "ZH Mono")):
-            b.open(page.as_uri(), settle=1.0)
+            b.load(page.as_uri())
             b.evaluate("document.fonts.ready.then(() => true)")
             assert family in [f.strip('"') for f in b.evaluate(loaded)], (page.name, family)
 
@@ -402,7 +402,7 @@ def test_the_version_marker_shows_in_the_browser(sites):
     with devtools.Browser(width=1000, height=700) as b:
         for version in ("teacher", "student"):
             for page in ("index.html", f"lessons/{LESSONS[0]}.html", "api_robot.html"):
-                b.open((sites[version]["html"] / page).as_uri(), settle=0.5)
+                b.load((sites[version]["html"] / page).as_uri())
                 band = b.evaluate("""(() => { const p = document.querySelector('p.course-version');
                   if (!p) return null; const r = p.getBoundingClientRect();
                   return [p.innerText, r.top, r.height, r.width,
