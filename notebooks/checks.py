@@ -38,7 +38,7 @@ from typing import Any, Callable
 
 import numpy as np
 
-__all__ = ["check", "claim", "registry", "Result", "Exercise", "EXERCISES", "compare_number",
+__all__ = ["check", "claim", "registry", "Result", "Exercise", "EXERCISES",
            "NumberSpec", "SealedNumber", "Probe", "Probed", "plain_reader", "from_plain",
            "read", "parse_srepr", "Unreadable", "register", "critical_period", "number"]
 
@@ -277,27 +277,15 @@ def _as_array(answer, shape):
 NEAR = 10.0
 
 
-def compare_number(exercise, answer, expected, rtol=1e-3, atol=0.0, unit="", hints=(),
-                   explain="", digits=None, if_infinite=""):
-    """Grade a number (or an array) against ``expected``; returns a :class:`Result`.
+def number(exercise, expected, rtol=1e-3, atol=0.0, unit="", hints=(), explain="",
+           digits=None, if_infinite="") -> "NumberSpec":
+    """A numeric exercise's decision as data: the :class:`NumberSpec` it is graded by.
 
     ``hints``: exercise-specific wrong answers, pairs (value, hint), tried before the
     generic :data:`SLIPS`. ``explain``: a sentence added to a PASS. ``digits``: a value
     computed by hand passes with this many significant digits (the prompt says so), and
     one within 2 % but with fewer digits is told to give more. ``if_infinite``: what an
     infinite answer is told (by default, that something upstream failed).
-
-    Called with a :class:`Probe` as ``answer``, it grades nothing and raises
-    :class:`Probed` with the :class:`NumberSpec` (how the hand-out seals an exercise).
-    """
-    return _graded(number(exercise, expected, rtol, atol, unit, hints, explain, digits,
-                          if_infinite), answer)
-
-
-def number(exercise, expected, rtol=1e-3, atol=0.0, unit="", hints=(), explain="",
-           digits=None, if_infinite="") -> "NumberSpec":
-    """A numeric exercise's decision as data: the :class:`NumberSpec` that
-    :func:`compare_number` grades with (the same arguments, without the answer).
 
     Returns
     -------
@@ -319,7 +307,8 @@ class Probe:
 
 
 class Probed(Exception):
-    """Raised by :func:`compare_number` on a :class:`Probe`; ``.spec`` is the spec."""
+    """Raised by an exercise's check on a :class:`Probe` (how the hand-out seals an
+    exercise); ``.spec`` is the :class:`NumberSpec` it grades by."""
 
     def __init__(self, spec):
         super().__init__(spec.exercise)

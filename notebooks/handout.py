@@ -69,7 +69,7 @@ def answer_key(salt: str | None = None) -> dict:
         except checks.Probed as probed:
             spec = probed.spec
         else:
-            raise ValueError(f"exercise {id} does not grade through compare_number: it "
+            raise ValueError(f"exercise {id} does not grade by a NumberSpec: it "
                              f"cannot be sealed")
         out[id] = {"title": ex.title, "context": list(ex.context),
                    "placeholder": ex.placeholder, "points": ex.points,

@@ -8,7 +8,7 @@ import pytest
 import sympy as sp
 
 from notebooks import checks
-from notebooks.checks import check, claim, compare_number
+from notebooks.checks import check, claim, number
 
 from robot import dynamics, paper_robot
 from robot.controller import VelocityAccelerationController
@@ -258,9 +258,12 @@ def test_claim_asserts_and_names_the_statement(capsys):
         claim("false things hold", 2 < 1)
 
 
-def test_compare_number_tries_exercise_hints_before_slips():
-    r = compare_number("xx", 4.0, 2.0, hints=[(4.0, "the specific reason")])
-    assert "the specific reason" in r.message
+def test_a_number_tries_the_exercise_s_hints_before_the_slips():
+    """4 against 2 is also the generic slip "twice the answer"; the exercise's own hint
+    for 4 is the one told."""
+    r = number("xx", 2.0, hints=[(4.0, "the specific reason")]).grade(4.0)
+    assert not r.passed and "the specific reason" in r.message
+    assert "factor of 2" in number("xx", 2.0).grade(4.0).message      # without it: the slip
 
 
 def test_torque_limit_check():

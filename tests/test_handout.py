@@ -206,7 +206,7 @@ def test_an_exercise_that_does_not_grade_through_a_spec_cannot_be_sealed(monkeyp
     ex = checks.EXERCISES["02.3"]
     monkeypatch.setitem(checks.EXERCISES, "02.3", checks.Exercise(
         "02.3", ex.title, ex.expected, lambda answer: checks.Result("02.3", "PASS", "")))
-    with pytest.raises(ValueError, match="02.3 does not grade through compare_number"):
+    with pytest.raises(ValueError, match="02.3 does not grade by a NumberSpec"):
         handout.answer_key()
 
 
