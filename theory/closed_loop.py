@@ -165,6 +165,21 @@ def simulate_closed_loop(system, law, target, x0, t_final, parameter_values=None
     ClosedLoopResponse
         Times, the jet of x, y, the target, the error e = y − y*, and the
         integration (status, settings).
+
+    Examples
+    --------
+    The double integrator ẍ = u under (3.8) with (λ1, λ2) = (3, 2), tracking y* = sin t
+    from x(0) = 1 at rest: e(0) = 1 and ė(0) = −1, so ë + 3ė + 2e = 0 gives e(t) = e⁻ᵗ:
+
+    >>> import numpy as np
+    >>> from theory import TrackingSystem, tracking_law
+    >>> s = TrackingSystem(["x"], drift=[0], input_matrix=[[1]], output=["x"], order=2)
+    >>> def target(t):
+    ...     return np.array([[np.sin(t)], [np.cos(t)], [-np.sin(t)]])
+    >>> run = simulate_closed_loop(s, tracking_law(s, (3, 2)), target, x0=[[1.0], [0.0]],
+    ...                            t_final=2.0)
+    >>> run.status, bool(np.allclose(run.error[:, 0], np.exp(-run.t), atol=1e-9))
+    ('ok', True)
     """
     ns = numeric_system(system, parameter_values)
     fl = numeric_law(system, law, parameter_values)

@@ -157,6 +157,23 @@ def integrate(rhs, t_span, y0, settings: SolverSettings | None = None,
     Integration
         The accepted steps, the status (``"ok"`` or why it stopped, with a message that
         says when and where) and, with ``dense``, the interpolant.
+
+    Examples
+    --------
+    ẏ = −y from y(0) = 1 ends at e⁻¹; a right-hand side that raises
+    :class:`StopIntegration` ends the run with its status, and the message says when:
+
+    >>> import numpy as np
+    >>> run = integrate(lambda t, y: -y, (0.0, 1.0), [1.0], SolverSettings(rtol=1e-10, atol=1e-12))
+    >>> run.status, bool(abs(run(1.0)[0] - np.exp(-1)) < 1e-9)
+    ('ok', True)
+    >>> def growth(t, y):
+    ...     if y[0] > 2.0:
+    ...         raise StopIntegration("diverged", f"y = {y[0]:.3g} > 2")
+    ...     return y
+    >>> stopped = integrate(growth, (0.0, 5.0), [1.0])
+    >>> stopped.status, bool(stopped.t_stop < np.log(2.0) + 0.1)
+    ('diverged', True)
     """
     settings = settings or SolverSettings()
     t0, t1 = map(float, t_span)

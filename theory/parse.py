@@ -183,6 +183,19 @@ def parse_expression(text, names: dict, field: str = "expression") -> sp.Expr:
     ------
     UnsafeExpressionError
         Naming ``field`` and what is not allowed; nothing of ``text`` is executed.
+
+    Examples
+    --------
+    A file's drift, and a text that tries to call something:
+
+    >>> import sympy as sp
+    >>> x, dx = sp.symbols("x dx")
+    >>> parse_expression("-sin(x) - 0.4*dx", {"x": x, "dx": dx})
+    -2*dx/5 - sin(x)
+    >>> parse_expression("__import__('os')", {"x": x}, field="drift")  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    theory.parse.UnsafeExpressionError: drift: calling __import__ is not allowed (allowed: ...
     """
     if isinstance(text, bool):
         raise UnsafeExpressionError(f"{field}: expected an expression, got {text!r}")

@@ -104,6 +104,18 @@ def verify_tracking_law(system, gains, law=None, method="auto") -> VerificationR
     VerificationResult
         ``holds``, the residual, the law substituted (None for the fraction-free check)
         and the method used.
+
+    Examples
+    --------
+    On the double integrator the corrected (3.8) leaves no residual; without y*^(l) (the
+    law of Theorem 3.1) the residual is the target's second derivative it dropped:
+
+    >>> from theory import TrackingSystem, drop_feedforward, tracking_law
+    >>> s = TrackingSystem(["x"], drift=[0], input_matrix=[[1]], output=["x"], order=2)
+    >>> verify_tracking_law(s, (3, 2)).holds
+    True
+    >>> verify_tracking_law(s, (3, 2), drop_feedforward(s, tracking_law(s, (3, 2)))).residual
+    Matrix([[-y*_1^(2)]])
     """
     gains = check_hurwitz(gains)
     check_gain_count(system, gains)

@@ -35,6 +35,15 @@ def check_status(status: str) -> str:
     -------
     str
         ``status``.
+
+    Examples
+    --------
+    >>> check_status("diverged")
+    'diverged'
+    >>> check_status("exploded")  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    ValueError: status must be one of [...], got 'exploded'
     """
     if status not in STATUSES:
         raise ValueError(f"status must be one of {sorted(STATUSES)}, got {status!r}")

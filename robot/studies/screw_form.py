@@ -54,6 +54,22 @@ def screw_form(model: ArmModel) -> ScrewForm:
     Returns
     -------
     ScrewForm
+
+    Examples
+    --------
+    Modern Robotics' product of exponentials on the screw form puts the tool where the
+    package's own forward kinematics does, at any θ:
+
+    >>> import numpy as np
+    >>> import modern_robotics as mr
+    >>> from robot import paper_robot
+    >>> from robot.kinematics import forward
+    >>> model = paper_robot()
+    >>> sf = screw_form(model)
+    >>> theta = np.array([0.3, -0.2, 0.5, 0.1, -0.4, 0.2])
+    >>> T = mr.FKinSpace(np.linalg.multi_dot(sf.Mlist), sf.Slist, theta)
+    >>> bool(np.allclose(T[:3, 3], forward(model, theta).p, atol=1e-12))
+    True
     """
     if not isinstance(model, ArmModel):
         raise TypeError(f"model must be a robot.model.ArmModel, got {type(model).__name__}")
