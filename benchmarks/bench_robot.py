@@ -22,7 +22,7 @@ import numpy as np
 from robot import dynamics as d
 from robot import kinematics as k
 from generated_aba import compiled_forward
-from robot.backends import GeneratedDynamics
+from robot.backends import GeneratedDynamics, held_torque_rhs
 from robot.codegen import compiled_dynamics, compiled_kinematics
 from robot.controller import VelocityAccelerationController
 from robot.model import paper_robot
@@ -240,8 +240,9 @@ def split_run(controller, t_final=10.0):
         def append(self, *args):
             timed("the log", super().append)(*args)
 
+    # the plant: every call of the period's right-hand side ṡ = (θ̇, θ̈)
     plant = copy.copy(controller.dynamics)
-    plant.forward_dynamics_unchecked = timed("the plant", plant.forward_dynamics_unchecked)
+    plant.held_torque_rhs = lambda Q: timed("the plant", held_torque_rhs(controller.dynamics, Q))
     simulate(controller, 0.5)                               # code built, caches warm
     log, rs.Log = rs.Log, TimedLog
     try:

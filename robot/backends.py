@@ -53,7 +53,7 @@ from .codegen import compiled_dynamics, compiled_kinematics
 from .model import ArmModel
 
 __all__ = ["Dynamics", "BACKENDS", "default_backend", "llvm_available", "make_dynamics",
-           "GeneratedDynamics", "NumpyDynamics", "PinocchioDynamics"]
+           "held_torque_rhs", "GeneratedDynamics", "NumpyDynamics", "PinocchioDynamics"]
 
 BACKENDS = ("generated", "llvm", "numpy", "pinocchio")
 
@@ -307,6 +307,16 @@ class GeneratedDynamics(_Base):
     def forward_dynamics_unchecked(self, theta, dtheta, Q):
         return self.code.forward_dynamics_unchecked(theta, dtheta, Q)
 
+    def held_torque_rhs(self, Q):
+        """The compiled held-torque right-hand side, or None for the pure-Python code
+        (:meth:`robot.codegen.CompiledDynamics.held_torque_rhs`).
+
+        Returns
+        -------
+        callable or None
+        """
+        return self.code.held_torque_rhs(Q)
+
 
 class NumpyDynamics(_Base):
     """:mod:`robot.dynamics`: A from the kinetic energy, B by Newton–Euler (the reference)."""
@@ -382,6 +392,54 @@ class PinocchioDynamics(_Base):
     def forward_dynamics_unchecked(self, theta, dtheta, Q):
         return np.array(self._pin.aba(self._model, self._data, np.asarray(theta, float),
                                       np.asarray(dtheta, float), np.asarray(Q, float)))
+
+
+def held_torque_rhs(plant: Dynamics, Q):
+    """ṡ(t, s) = (θ̇, θ̈) with s = (θ, θ̇): the plant (4.1) under the torques ``Q`` held over
+    one sample period, the right-hand side its integrator calls. A plant with a compiled
+    form of it (``plant.held_torque_rhs(Q)`` not None: the LLVM backend) gives that;
+    any other is called through its ``forward_dynamics_unchecked``, and, unless it is
+    ``quiet``, with numpy's overflow warnings off (a diverging run overflows inside the
+    solver's stages; the integrator's own checks, non-finite and ``max_norm``, then stop
+    it).
+
+    Parameters
+    ----------
+    plant : Dynamics
+        What the arm really is.
+    Q : array (N,)
+        The held torques.
+
+    Returns
+    -------
+    callable
+        ``rhs(t, s)`` → array (2N,).
+
+    Examples
+    --------
+    The compiled form and the plain one give the same numbers, bit for bit:
+
+    >>> import numpy as np
+    >>> from robot import paper_robot
+    >>> fast = make_dynamics(paper_robot(), "llvm")
+    >>> s, Q = np.linspace(-1.0, 1.0, 12), np.full(6, 2.0)
+    >>> plain = np.concatenate([s[6:], fast.forward_dynamics_unchecked(s[:6], s[6:], Q)])
+    >>> bool((held_torque_rhs(fast, Q)(0.0, s) == plain).all())
+    True
+    """
+    compiled = getattr(plant, "held_torque_rhs", None)
+    rhs = compiled(Q) if compiled is not None else None
+    if rhs is not None:
+        return rhs
+    N, fd = plant.model.dof, plant.forward_dynamics_unchecked
+    if getattr(plant, "quiet", False):
+        def rhs(_t, s):
+            return np.concatenate([s[N:], fd(s[:N], s[N:], Q)])
+    else:
+        def rhs(_t, s):
+            with np.errstate(over="ignore", invalid="ignore"):
+                return np.concatenate([s[N:], fd(s[:N], s[N:], Q)])
+    return rhs
 
 
 def make_dynamics(model: ArmModel, backend=None) -> Dynamics:

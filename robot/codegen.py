@@ -643,6 +643,7 @@ class CompiledDynamics:
     _func: object
     dof: int = 0
     _forward: object = None     # θ̈ in one compiled call ("llvm" backend)
+    _held: object = None        # Q ↦ the held-torque right-hand side ("llvm" backend)
 
     def _check(self, name, value):
         v = np.asarray(value, dtype=float)
@@ -691,6 +692,26 @@ class CompiledDynamics:
             return self._forward(theta, dtheta, Q)
         A, B = self._func(theta, dtheta)
         return np.linalg.solve(np.asarray(A), Q - np.asarray(B))
+
+    def held_torque_rhs(self, Q):
+        """ṡ(t, s) = (θ̇, θ̈) with s = (θ, θ̇) under the torques ``Q`` held over a period, as
+        one call of the compiled θ̈ on a buffer that already holds Q: the integrator's
+        right-hand side, inputs unchecked, with the values of
+        :meth:`forward_dynamics_unchecked` bit for bit and fewer calls and copies.
+
+        Parameters
+        ----------
+        Q : array (N,)
+            Joint torques.
+
+        Returns
+        -------
+        callable or None
+            ``rhs(t, s)`` → array (2N,); None for the pure-Python code, which has no
+            compiled θ̈ (:func:`robot.backends.held_torque_rhs` then builds it from
+            :meth:`forward_dynamics_unchecked`).
+        """
+        return None if self._held is None else self._held(np.asarray(Q, dtype=float))
 
 
 def model_fingerprint(model: ArmModel):
@@ -771,14 +792,24 @@ def ldlt_solve(se, M, r):
 
 
 def _dynamics_calls(f, g, N):
-    """The compiled (A, B) and forward dynamics as functions of θ, θ̇ (and Q)."""
+    """The compiled (A, B) and forward dynamics as functions of θ, θ̇ (and Q), and the
+    held-torque right-hand side (see :meth:`CompiledDynamics.held_torque_rhs`)."""
     def arm_dynamics(theta, dtheta):
         out = f(np.concatenate([theta, dtheta]))
         return out[:N * N].reshape(N, N), out[N * N:]
 
     def forward(theta, dtheta, Q):
         return g(np.concatenate([theta, dtheta, Q]))
-    return arm_dynamics, forward
+
+    def held(Q):
+        inputs = np.zeros(3 * N)        # (θ, θ̇, Q), Q written once for the period
+        inputs[2 * N:] = Q
+
+        def rhs(_t, s):
+            inputs[:2 * N] = s
+            return np.concatenate((s[N:], g(inputs)))
+        return rhs
+    return arm_dynamics, forward, held
 
 
 def compiled_dynamics(model: ArmModel, compiler: str = "python") -> CompiledDynamics:
@@ -806,10 +837,11 @@ def compiled_dynamics(model: ArmModel, compiler: str = "python") -> CompiledDyna
     def build(t0):
         if compiler == "python":
             source, _, _ = make()
-            func, forward = _exec_source(source, f": {model.name}", "arm_dynamics"), None
+            func = _exec_source(source, f": {model.name}", "arm_dynamics")
+            forward = held = None
         else:
             source, f, g = disk_cached("dynamics", model, make)
-            func, forward = _dynamics_calls(f, g, model.dof)
+            func, forward, held = _dynamics_calls(f, g, model.dof)
         return CompiledDynamics(source, source.count("\n"), time.perf_counter() - t0, func,
-                                model.dof, forward)
+                                model.dof, forward, held)
     return _cached(_CACHE, model, compiler, build)

@@ -34,7 +34,7 @@ import numpy as np
 
 from theory.integrate import SolverSettings, stepper
 
-from .backends import BACKENDS, Dynamics, make_dynamics
+from .backends import BACKENDS, Dynamics, held_torque_rhs, make_dynamics
 from .controller import ControllerSingularity, VelocityAccelerationController
 from .model import ArmModel
 from .paper import PERIOD, PHI0, T_FINAL, THETA0, check_hold
@@ -137,18 +137,8 @@ def hold_period(plant: Dynamics, hold, t, theta, dtheta, out, period, settings, 
     """
     if hold == "acceleration":
         return None
-    N, Q, fd = len(theta), out.Q, plant.forward_dynamics_unchecked
-    if plant.quiet:            # compiled code raises no floating-point warnings
-        def rhs(_t, s):
-            return np.concatenate([s[N:], fd(s[:N], s[N:], Q)])
-    else:
-        def rhs(_t, s):
-            # a diverging run overflows inside the solver's stages; the integrator's own
-            # checks (non-finite, max_norm) then stop it
-            with np.errstate(over="ignore", invalid="ignore"):
-                return np.concatenate([s[N:], fd(s[:N], s[N:], Q)])
     step = step or stepper(settings)
-    return step(rhs, (t, t + period), np.concatenate([theta, dtheta]))
+    return step(held_torque_rhs(plant, out.Q), (t, t + period), np.concatenate([theta, dtheta]))
 
 
 def simulate(controller: VelocityAccelerationController, t_final=T_FINAL, period=PERIOD,

@@ -53,6 +53,31 @@ def test_a_controller_on_each_backend_runs_the_same_loop(name):
     np.testing.assert_allclose(run.Q, ref.Q, rtol=1e-8, atol=1e-8)
 
 
+@pytest.mark.parametrize("name", BACKENDS)
+def test_the_held_torque_right_hand_side_is_the_forward_dynamics(name):
+    """The period's right-hand side gives (θ̇, θ̈) of forward_dynamics_unchecked bit for bit
+    on every backend (the LLVM one from its compiled form on a buffer that holds Q); two
+    periods' right-hand sides keep their own Q, called in any order; a user's plant with
+    neither a compiled form nor ``quiet`` gets the plain one."""
+    from robot.backends import held_torque_rhs
+    if name == "pinocchio":
+        pytest.importorskip("pinocchio")
+    dyn = make_dynamics(MODEL, name)
+    rng = np.random.default_rng(3)
+    s, Q1, Q2 = rng.normal(size=12), rng.normal(size=6), rng.normal(size=6)
+    rhs1, rhs2 = held_torque_rhs(dyn, Q1), held_torque_rhs(dyn, Q2)
+    for Q, rhs in ((Q2, rhs2), (Q1, rhs1), (Q2, rhs2)):
+        plain = np.concatenate([s[6:], dyn.forward_dynamics_unchecked(s[:6], s[6:], Q)])
+        assert (rhs(0.0, s) == plain).all()
+    assert not np.allclose(rhs1(0.0, s), rhs2(0.0, s))       # Q is not lost or shared
+
+    class Own:                       # a user's plant: the protocol's methods only
+        model = MODEL
+        name = "own"
+        forward_dynamics_unchecked = staticmethod(dyn.forward_dynamics_unchecked)
+    assert (held_torque_rhs(Own(), Q1)(0.0, s) == rhs1(0.0, s)).all()
+
+
 def test_bad_inputs_name_the_argument():
     dyn = make_dynamics(MODEL, "numpy")
     with pytest.raises(ValueError, match="theta must be 6 numbers"):

@@ -27,6 +27,7 @@ import numpy as np
 from theory.integrate import SolverSettings, integrate
 
 from .. import kinematics
+from ..backends import held_torque_rhs
 from ..controller import VelocityAccelerationController
 from ..paper import CLAIM_LEVEL, CLAIM_TIME
 
@@ -75,9 +76,7 @@ def period_states(controller: VelocityAccelerationController, result, k, times):
         raise ValueError(f"period_states needs a sampled run (hold 'torque' or "
                          f"'acceleration'), got hold {result.hold!r}")
     N = controller.model.dof
-    fd = controller.dynamics.forward_dynamics_unchecked
-    Q = result.Q[k]
-    run = integrate(lambda _t, y: np.concatenate([y[N:], fd(y[:N], y[N:], Q)]),
+    run = integrate(held_torque_rhs(controller.dynamics, result.Q[k]),
                     (t0, t0 + T), np.concatenate([th0, dth0]), _TIGHT)
     if not run.ok:
         raise RuntimeError(f"period {k} (t = {t0:g} s) could not be rebuilt: {run.message}")
