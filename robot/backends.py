@@ -107,7 +107,10 @@ class Dynamics(Protocol):
 
     Every backend of :data:`BACKENDS` implements it (:func:`make_dynamics`); so can a
     user's own object, passed as ``backend=`` to the controller or ``plant=`` to
-    :func:`robot.simulate.simulate`. N is the number of arm joints.
+    :func:`robot.simulate.simulate`. N is the number of arm joints. An object may also
+    offer ``held_torque_rhs(Q)``, a faster form of the period's right-hand side
+    (:func:`held_torque_rhs` uses it where it is not None), and ``quiet = True`` when it
+    raises no floating-point warnings.
     """
 
     model: ArmModel

@@ -135,6 +135,26 @@ def sampled_iosys(controller: VelocityAccelerationController, period=PERIOD, hol
     -------
     control.NonlinearIOSystem
         Discrete-time, ``dt = period``; states θ, θ̇, φ.
+
+    Examples
+    --------
+    The loop as python-control runs it takes the same 20 samples as
+    :func:`robot.simulate.simulate`:
+
+    >>> import control
+    >>> import numpy as np
+    >>> from robot import PHI0, THETA0, paper_robot
+    >>> from robot.controller import VelocityAccelerationController
+    >>> from robot.simulate import simulate
+    >>> ctrl = VelocityAccelerationController(paper_robot())
+    >>> loop = sampled_iosys(ctrl)
+    >>> x0 = np.concatenate([THETA0, np.zeros(6), PHI0])
+    >>> resp = control.input_output_response(loop, np.arange(21) * 0.05, 0, x0)
+    >>> run = simulate(ctrl, 1.0)
+    >>> bool(np.allclose(resp.states[:6].T, run.theta, rtol=0, atol=1e-12))
+    True
+    >>> loop.output_labels
+    ['px', 'py', 'pz', 'ex', 'ey', 'ez', 'd_a']
     """
     check_seconds("period", period)
     check_hold(hold)

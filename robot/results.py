@@ -158,6 +158,24 @@ def read_csv(path) -> dict:
     -------
     dict of ndarray
         One array per quantity, one row per sample.
+
+    Examples
+    --------
+    A run written at full precision reads back exactly:
+
+    >>> import tempfile
+    >>> from pathlib import Path
+    >>> import numpy as np
+    >>> from robot import paper_robot
+    >>> from robot.controller import VelocityAccelerationController
+    >>> from robot.simulate import simulate
+    >>> run = simulate(VelocityAccelerationController(paper_robot()), 0.5)
+    >>> with tempfile.TemporaryDirectory() as folder:
+    ...     data = read_csv(run.write_csv(Path(folder) / "run.csv"))
+    >>> data["theta"].shape, bool((data["theta"] == run.theta).all())
+    ((11, 6), True)
+    >>> bool((data["d_a"] == run.d_a).all())
+    True
     """
     with open(path, encoding="utf-8") as fh:
         header = fh.readline().strip().split(",")
