@@ -801,13 +801,25 @@ def _dynamics_calls(f, g, N):
     def forward(theta, dtheta, Q):
         return g(np.concatenate([theta, dtheta, Q]))
 
+    # symengine's unchecked entry point writes θ̈ straight into the output's second half: the
+    # same compiled function on the same inputs, without the checked call's conversions (it
+    # checks no size: used only where the function is known to give the N values of θ̈)
+    fill = getattr(g, "unsafe_real", None)
+    if fill is not None and np.size(g(np.zeros(3 * N))) != N:
+        fill = None
+
     def held(Q):
         inputs = np.zeros(3 * N)        # (θ, θ̇, Q), Q written once for the period
         inputs[2 * N:] = Q
 
         def rhs(_t, s):
             inputs[:2 * N] = s
-            return np.concatenate((s[N:], g(inputs)))
+            if fill is None:
+                return np.concatenate((s[N:], g(inputs)))
+            out = np.empty(2 * N)
+            out[:N] = s[N:]
+            fill(inputs, out[N:])
+            return out
         return rhs
     return arm_dynamics, forward, held
 
