@@ -292,7 +292,8 @@ class _FortranDOP853:
             return 0
         if self.stop:
             return -1
-        if not np.all(np.isfinite(y)):
+        big = np.abs(y).max()           # NaN or inf where the state is not finite
+        if not big < np.inf:
             self.stop = ("nonfinite", f"non-finite state at t = {t:.6g}")
             return -1
         h = t - self.ts[-1]
@@ -303,7 +304,6 @@ class _FortranDOP853:
             self.stop = ("step_size", f"step size collapsed to {h:.3g} at t = {t:.6g} "
                                       f"(finite escape or a singularity near)")
             return -1
-        big = np.max(np.abs(y))
         if big > st.max_norm:
             self.stop = ("diverged", f"‖state‖∞ = {big:.3g} exceeded max_norm = "
                                      f"{st.max_norm:.3g} at t = {t:.6g}")
