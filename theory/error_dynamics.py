@@ -17,12 +17,15 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from math import factorial
+from typing import TYPE_CHECKING
 
-import control
 import numpy as np
 from scipy import linalg, optimize
 
 from .hurwitz import check_hurwitz
+
+if TYPE_CHECKING:               # python-control loads where a method needs it
+    import control
 
 __all__ = ["ErrorDynamics", "SteadyStateCircle", "SampledDesign", "sampled_design"]
 
@@ -96,6 +99,7 @@ class ErrorDynamics:
     @property
     def model(self) -> control.StateSpace:
         """The continuous-time model, input w, output e."""
+        import control        # python-control is loaded where it is used (it takes a second)
         return control.ss(self.A, self.B, self.C, np.zeros((self.dim, self.dim)))
 
     def characteristic_polynomial(self) -> np.ndarray:
@@ -125,6 +129,7 @@ class ErrorDynamics:
         (wn, zeta, poles)
             Arrays of the continuous error equation's poles.
         """
+        import control
         wn, zeta, poles = control.damp(control.ss(*self._block, 0), doprint=False)
         return wn, zeta, poles
 
@@ -156,6 +161,7 @@ class ErrorDynamics:
             t_final = 8.0 / min(abs(self.poles().real))
         t = np.linspace(0.0, float(t_final), n_points)
         x0 = e0.T.reshape(-1)        # axis by axis
+        import control
         return control.initial_response(self.model, T=t, X0=x0)
 
     def free_error(self, initial_error, t):
@@ -212,6 +218,7 @@ class ErrorDynamics:
         self._check_period(T)
         Acl, Bcl, Ccl = self._loop(T)
         I = np.eye(self.dim)
+        import control
         return control.ss(np.kron(I, Acl), np.kron(I, Bcl), np.kron(I, Ccl),
                           np.zeros((self.dim, self.dim)), dt=T)
 

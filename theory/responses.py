@@ -8,10 +8,14 @@ data frame whose columns are the signal labels.
 
 from __future__ import annotations
 
-import control
+from typing import TYPE_CHECKING
+
 import numpy as np
 
 from .status import check_status
+
+if TYPE_CHECKING:               # python-control loads where a conversion needs it
+    import control
 
 
 
@@ -31,6 +35,7 @@ def time_response(t, outputs, output_labels, states=None, state_labels=None, inp
                   sysname=None) -> control.TimeResponseData:
     """A ``control.TimeResponseData`` from arrays shaped (len(t), k) (time first, as the
     package logs them), with ``success = (status == "ok")`` and the run's message."""
+    import control            # here, not at import: python-control is a second to load
     check_status(status)
 
     def signals(arr, labels, what):
