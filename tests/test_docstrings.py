@@ -37,9 +37,7 @@ def _public_functions():
     for package in build_site.API_PACKAGES:
         for name in build_site.api_modules(package):
             module = importlib.import_module(name)
-            public = getattr(module, "__all__", None) or [
-                n for n in vars(module) if not n.startswith("_")]
-            for attr in public:
+            for attr in module.__all__:        # an API module declares it (build_site)
                 obj = getattr(module, attr, None)
                 known = conventions(module)
                 if inspect.isfunction(obj) and obj.__module__ == name:

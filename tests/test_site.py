@@ -190,9 +190,18 @@ def test_the_api_pages_are_the_packages_all(monkeypatch):
     figures = build_site.api_modules("paper_figures")
     assert "paper_figures.claims.registry" in figures
     assert not {"paper_figures.robot_runs", "paper_figures.fig1_robot"} & set(figures)
-    for package in build_site.API_PACKAGES:
-        for name in build_site.api_modules(package):
-            assert "__all__" in vars(importlib.import_module(name)), name
+    # every module of the three packages that declares __all__ is on exactly one page
+    import pkgutil
+
+    import paper_figures
+    import robot
+    import theory
+    declared = [info.name for pkg in (theory, robot, paper_figures)
+                for info in pkgutil.walk_packages(pkg.__path__, pkg.__name__ + ".")
+                if not any(p.startswith("_") for p in info.name.split("."))
+                and "__all__" in vars(importlib.import_module(info.name))]
+    pages = [m for package in build_site.API_PACKAGES for m in build_site.api_modules(package)]
+    assert sorted(pages) == sorted(declared)
     monkeypatch.delattr(theory.hurwitz, "__all__")
     assert "theory.hurwitz" not in build_site.api_modules("theory")
     with pytest.raises(ValueError, match="package must be one of"):
