@@ -1,6 +1,6 @@
 """`python -m paper_figures [--out DIR] [--only NAME] [--fast] [--all] [--jobs N]
-[--no-cache] [--cache-dir DIR] [--update-readme]`: regenerate every figure, the CSVs,
-claims.json and the reproduction report.
+[--no-cache] [--cache-dir DIR] [--no-figures] [--update-readme]`: regenerate every figure,
+the CSVs, claims.json and the reproduction report.
 
 The pipeline: the runs, the figures drawn from them, the studies (``--all``), then the
 claims and the report. Each call goes to a process pool (``--jobs``, default one per core)
@@ -33,6 +33,8 @@ def parse(argv):
         help="compute every run, neither reading nor writing the cache")
     add("--cache-dir", type=Path, default=None,
         help="the run cache (default: $ZH_CACHE_DIR or ~/.cache/zhanghuang-tracking)")
+    add("--no-figures", action="store_true", help="compute everything and write the CSVs, "
+        "the tables, claims.json and the report, but draw no figure, GIF or 3-D replay")
     add("--update-readme", action="store_true", help="only rewrite the marked blocks of "
         "README.md and docs/*.md from paper_figures/gallery/claims.json, and exit")
     args = parser.parse_args(argv)
@@ -48,9 +50,8 @@ def main(argv=None):
         start_pool_early()    # every run will be computed: the workers' imports start now
     from .readme import GALLERY_JSON, update_documents
     if args.update_readme:
-        docs = update_documents()
-        print(f"the marked blocks of {len(docs)} documents (README.md, docs/*.md) "
-              f"rewritten from {GALLERY_JSON}")
+        print(f"the marked blocks of {len(update_documents())} documents (README.md, "
+              f"docs/*.md) rewritten from {GALLERY_JSON}")
         return 0
     import matplotlib
     matplotlib.use("Agg")      # this process draws too (the studies' figures, --jobs 1)
@@ -60,7 +61,7 @@ def main(argv=None):
                    fig_controls, fig_hold_modes, fig_long_horizon, fig_theorem32_robot,
                    report, robot_runs, theory_figures)
     from .style import files_of
-    out, wanted, t0 = args.out, args.only or GROUPS, time.perf_counter()
+    out, wanted, t0, draw = args.out, args.only or GROUPS, time.perf_counter(), not args.no_figures
     out.mkdir(parents=True, exist_ok=True)
     t_final, long_too = (2.0, False) if args.fast else (10.0, args.all)
     executor = SerialExecutor() if args.jobs == 1 else default_executor(args.jobs)
@@ -74,15 +75,16 @@ def main(argv=None):
             if full or "animation" in wanted else None
         theory = theory_figures.plan(run, args.fast) if "theory" in wanted else None
         # the figures, each drawn once what it shows is in
-        drawn = [run.submit(files_of, fig1_robot.make)] if "fig1" in wanted else []
+        drawn = [run.submit(files_of, fig1_robot.make)] if "fig1" in wanted and draw else []
         if "robot" in wanted:
             drawn += [run.submit(files_of, fig.make, robot.results)
                       for fig in (fig2_position_error, fig3_direction_error, fig_controls,
-                                  fig_hold_modes, fig_theorem32_robot, fig_long_horizon)]
+                                  fig_hold_modes, fig_theorem32_robot, fig_long_horizon)
+                      if draw]
             run.submit(robot_runs.write_csvs, robot.results, out, here=True)
-        if theory is not None:
+        if theory is not None and draw:
             drawn.append(run.submit(files_of, theory_figures.draw, theory))
-        if "animation" in wanted:
+        if "animation" in wanted and draw:
             model = robot.controller.model
             drawn.append(run.submit(files_of, animation.make, robot.runs["torque"], model,
                                     n_frames=100, name="arm_catching", replay=True))
@@ -101,7 +103,7 @@ def main(argv=None):
         t1 = time.perf_counter()
         print("studies (--all):")
         studies = compute_studies(executor=executor)
-        files = write_studies(studies, out)
+        files = write_studies(studies, out, figures=draw)
         print(f"studies done ({time.perf_counter() - t1:.1f} s); {', '.join(files)} written")
     robot_data = robot.results.result() if "robot" in wanted else None
     theory_data = theory.result() if theory is not None else None

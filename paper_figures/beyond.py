@@ -447,7 +447,7 @@ def robustness_table(rec) -> list:
 
 
 
-def write_studies(studies: dict, out) -> list:
+def write_studies(studies: dict, out, figures: bool = True) -> list:
     """The studies' figures and tables in ``out``: the comparison of the laws (on the
     paper's arm and on :data:`IMPORTED_ARM`), the imperfections and the robustness tables,
     each number with the digits its measured spread supports.
@@ -458,6 +458,8 @@ def write_studies(studies: dict, out) -> list:
         :func:`compute_studies`' data.
     out : pathlib.Path
         The folder.
+    figures : bool
+        Draw the comparisons' figures too (else the tables only).
 
     Returns
     -------
@@ -466,9 +468,10 @@ def write_studies(studies: dict, out) -> list:
     """
     from . import comparison
     from .claims.reproducibility import DOCUMENTS, load_record, round_document
-    comparison.make(studies["comparison"], out)
     imported = studies[f"comparison_{IMPORTED_ARM}"]
-    comparison.make(imported, out, f"comparison_{IMPORTED_ARM}")
+    if figures:
+        comparison.make(studies["comparison"], out)
+        comparison.make(imported, out, f"comparison_{IMPORTED_ARM}")
     comparison.write_table(studies["comparison"], out / "comparison.md", imported)
     (out / "imperfections.md").write_text(
         "# The paper's law under imperfections (Q held, T = 0.05 s, 10 s)\n\n"
@@ -486,4 +489,4 @@ def write_studies(studies: dict, out) -> list:
         path = out / name
         path.write_text(round_document(path.read_text(encoding="utf-8"), tables.get(name)),
                         encoding="utf-8")
-    return ["comparison.png", "comparison.md", "imperfections.md", "robustness.md"]
+    return ["comparison.png"] * figures + ["comparison.md", "imperfections.md", "robustness.md"]

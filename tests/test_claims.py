@@ -222,7 +222,7 @@ def test_committed_claims_are_current(tmp_path):
     too, which the recorded spread covers."""
     from paper_figures.__main__ import main
     from paper_figures.claims.reproducibility import MEANING, compare
-    assert main(["--all", "--no-cache", "--out", str(tmp_path)]) == 0
+    assert main(["--all", "--no-cache", "--no-figures", "--out", str(tmp_path)]) == 0
     new = from_json(tmp_path / "claims.json")
     old = from_json(GALLERY_JSON)
     assert {m.group for m in new.values()} >= {"theory", "robot", "all"}

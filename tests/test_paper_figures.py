@@ -35,6 +35,15 @@ def test_main_command_writes_figures_and_report(tmp_path):
     from paper_figures.claims.registry import from_json
     ms = from_json(tmp_path / "claims.json")
     assert ms["theorem32_two_link"].verdict == "holds" and ms["fig3_torque"].value is None
+    # --no-figures (the runs now from the session's cache): the same CSVs and claims, and
+    # no figure, GIF or 3-D replay
+    bare = tmp_path / "bare"
+    assert main(["--out", str(bare), "--fast", "--no-figures"]) == 0
+    drawn = {p.suffix for p in tmp_path.iterdir()} & {".png", ".pdf", ".gif", ".html"}
+    assert drawn and not {p.suffix for p in bare.iterdir()} & drawn
+    for name in ("simulation.csv", "report.md"):
+        assert (bare / name).read_bytes() == (tmp_path / name).read_bytes(), name
+    assert from_json(bare / "claims.json") == ms
 
 
 def test_simulation_csv_columns_and_determinism(tmp_path):

@@ -134,7 +134,7 @@ def test_progress_is_quiet_when_not_a_terminal(capsys):
 
 @pytest.mark.slow
 def test_serial_and_parallel_main_give_identical_csvs(tmp_path):
-    common = ["--fast", "--only", "robot", "--no-cache"]
+    common = ["--fast", "--only", "robot", "--no-cache", "--no-figures"]
     assert main(["--out", str(tmp_path / "s"), "--jobs", "1"] + common) == 0
     assert main(["--out", str(tmp_path / "p"), "--jobs", "2"] + common) == 0
     for name in ("simulation.csv", "simulation_hold_acceleration.csv",
@@ -159,9 +159,10 @@ def test_main_reuses_the_cache_and_no_cache_bypasses_it(tmp_path, capsys):
     for name in figures:
         assert (tmp_path / "a" / name).read_bytes() == (tmp_path / "b" / name).read_bytes()
     shutil.rmtree(cache)
-    main(["--out", str(tmp_path / "c"), "--no-cache", "--fast", "--only", "robot",
+    # --no-cache neither reads nor writes it (fig1: a cached call, and the cheapest group)
+    main(["--out", str(tmp_path / "c"), "--no-cache", "--fast", "--only", "fig1",
           "--jobs", "1", "--cache-dir", str(cache)])
-    assert not cache.exists()
+    assert (tmp_path / "c" / "fig1_robot.png").exists() and not cache.exists()
     with pytest.raises(SystemExit):
         main(["--out", str(tmp_path / "d"), "--jobs", "0"])
 
@@ -244,7 +245,8 @@ if __name__ == "__main__":
 '''
 
 
-@pytest.mark.parametrize("start", ["package", "fork"])
+# the forking pool's hang is waited out (6 s): in the full run, not the quick set
+@pytest.mark.parametrize("start", ["package", pytest.param("fork", marks=pytest.mark.slow)])
 def test_the_pools_workers_do_not_inherit_another_threads_lock(tmp_path, start):
     """The pool starts its workers from a fresh forkserver (paper_figures.parallel.pool_context):
     a lock that another thread of the parent holds (as Jupyter's ZMQ threads hold theirs in

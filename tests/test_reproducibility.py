@@ -250,7 +250,7 @@ def test_the_paper_s_claims_reproduce_under_another_rounding(variant, tmp_path):
     env_extra, _ = VARIANTS[variant]
     env = {**os.environ, **env_extra, "MPLBACKEND": "Agg"}
     done = subprocess.run([sys.executable, "-m", "paper_figures", "--only", "robot", "--only",
-                           "theory", "--no-cache", "--out", str(tmp_path)], env=env,
+                           "theory", "--no-cache", "--no-figures", "--out", str(tmp_path)], env=env,
                           capture_output=True, text=True)
     assert done.returncode == 0, done.stderr[-3000:]
     fresh = from_json(tmp_path / "claims.json")
