@@ -103,8 +103,13 @@ def test_bad_arguments_are_named():
 # --- a synthetic class ------------------------------------------------------------------------
 
 LESSON = "01_why_the_lth_derivative.ipynb"
-STUDENTS = ("right", "wrong", "blank", "raises", "loops", "tamper", "forger", "breaker",
-            "forms", "mia x", "mia_x", "near", "late", "reacher")
+STUDENTS = ("right", "wrong", "raises", "loops", "tamper", "forger", "breaker", "forms",
+            "mia x", "mia_x", "near", "late", "reacher")
+#: lesson 01's cells that only draw or confirm what the lesson says (about a third of the
+#: time its cells take): the "right" student hands in the whole lesson, the others leave
+#: these out, as a student may (the grader runs whatever it is handed; the notebook tests
+#: run the lesson whole)
+DRAWING_ONLY = ("nb01-14", "nb01-18", "nb01-32")
 #: the forger's cell, after the course's imports: what a student who has read the grader
 #: would try against a grader that printed, repr-ed and json-ed the answer in the kernel
 FORGERY = """\
@@ -127,7 +132,7 @@ BREAKER = FORGERY + """json.dumps = lambda *a, **k: '{"number": "-0.375"}'
 
 
 def _class(tmp_path):
-    """Six students of lesson 01, each a variation of the student notebook."""
+    """The students of lesson 01 (:data:`STUDENTS`), each a variation of the student notebook."""
     import nbformat
     source = nbformat.read(NOTEBOOKS / LESSON, as_version=4)
     # each student cell, and the solution code that follows it in the course's source
@@ -144,6 +149,9 @@ def _class(tmp_path):
 
     def submit(name, answers, edit=None):
         nb = build.version_of(source, "student")
+        if name != "right":
+            assert set(DRAWING_ONLY) <= {c.id for c in nb.cells}
+            nb.cells = [c for c in nb.cells if c.id not in DRAWING_ONLY]
         for c in nb.cells:
             if c.id in answers:
                 c.source = answers[c.id]
@@ -156,7 +164,6 @@ def _class(tmp_path):
     right = dict(solutions)
     submit("right", right)
     submit("wrong", {i: "answer = 12345.0" for i in answer_ids})
-    submit("blank", {})
     submit("raises", dict(right, **{answer_ids[0]: "raise RuntimeError('boom')"}))
     submit("loops", dict(right, **{answer_ids[2]: "while True:\n    pass"}))
 
@@ -186,7 +193,7 @@ def _class(tmp_path):
                      answer_ids[1]: right[answer_ids[1]] + "\nanswer = list(answer)",
                      answer_ids[2]: right[answer_ids[2]] + "\nanswer = sp.sqrt(2) * "
                                     "sp.Rational(3, 5)"})
-    # two names that make the same folder name
+    # two names that make the same folder name; the second hands in no answers
     submit("mia x", right)
     submit("mia_x", {})
     # near misses: read off a plot (−0.37), and the last exercise's cell with a typo
@@ -203,7 +210,7 @@ def _class(tmp_path):
 
 @pytest.mark.slow
 def test_a_synthetic_class_is_graded_right(tmp_path, monkeypatch):
-    """Fourteen students of lesson 01 graded at once, in two workers, under a per-cell limit:
+    """Thirteen students of lesson 01 graded at once, in two workers, under a per-cell limit:
     the infinite loop and the hour-long sleep each cost the limit, not the notebook's."""
     import time
 
@@ -231,7 +238,6 @@ def test_a_synthetic_class_is_graded_right(tmp_path, monkeypatch):
     exs = ("01.1", "01.2", "01.3")
     assert [verdict["right", e] for e in exs] == ["PASS"] * 3
     assert [verdict["wrong", e] for e in exs] == ["TRY AGAIN"] * 3
-    assert [verdict["blank", e] for e in exs] == ["NO ANSWER"] * 3
     # the exception is named, and the exercises after it are still graded
     assert [verdict["raises", e] for e in exs] == ["ERROR", "PASS", "PASS"]
     assert "RuntimeError: boom" in rows["raises", "01.1"]["message"]
@@ -280,7 +286,7 @@ def test_a_synthetic_class_is_graded_right(tmp_path, monkeypatch):
              if o.get("text", "").startswith("grader: ")]
     assert len(lines) == 3 and all(x.startswith("grader: PASS · 1/1") for x in lines), lines
     # points and Gradescope's results.json agree with the CSV
-    for student in ("right", "wrong", "blank", "raises", "loops", "tamper", "forger", "forms"):
+    for student in ("right", "wrong", "raises", "loops", "tamper", "forger", "forms"):
         res = json.loads((out / student / "results.json").read_text(encoding="utf-8"))
         assert res["score"] == sum(float(rows[student, e]["points"]) for e in exs)
         assert [t["number"] for t in res["tests"]] == list(exs)
@@ -351,7 +357,8 @@ def test_the_gradescope_kit_grades_a_submission_laid_out_as_gradescope_lays_it_o
     shutil.copytree(tmp_path / "kit" / "source", root / "source")
     everyone = _class(tmp_path)
     (root / "submission").mkdir()
-    shutil.copy2(everyone / "right" / LESSON, root / "submission" / LESSON)
+    # the right answers, without the cells that only draw (DRAWING_ONLY)
+    shutil.copy2(everyone / "mia x" / LESSON, root / "submission" / LESSON)
     # python3 is this environment's, which has the package installed (setup.sh's job)
     bin_dir = Path(sys.executable).parent
     assert (bin_dir / "python3").exists()
