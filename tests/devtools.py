@@ -173,6 +173,16 @@ class Browser:
             raise RuntimeError(f"{expression[:60]}: {res['exceptionDetails']}")
         return res["result"].get("value")
 
+    def wait_for(self, expression, timeout=30.0):
+        """Evaluate ``expression`` every 0.1 s (the page running meanwhile) until it is
+        truthy, and return its value; TimeoutError after ``timeout`` seconds."""
+        deadline = time.monotonic() + timeout
+        while not (value := self.evaluate(expression)):
+            if time.monotonic() > deadline:
+                raise TimeoutError(f"not within {timeout} s: {expression[:80]}")
+            self.pump(0.1)
+        return value
+
     def click(self, x, y):
         for kind in ("mouseMoved", "mousePressed", "mouseReleased"):
             self.send("Input.dispatchMouseEvent", session=True, type=kind, x=x, y=y,

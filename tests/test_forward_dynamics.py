@@ -53,7 +53,8 @@ def test_generated_aba_on_three_arms(make):
     assert numpy_err < 1e-12 and pin_err < 1e-12, (numpy_err, pin_err)
 
 
-@pytest.mark.parametrize("n", [1, 2, 3, 5, 8, 12])
+# the twelve-link chain takes seconds to generate: in the full run, not the quick set
+@pytest.mark.parametrize("n", [1, 2, 3, 5, 8, pytest.param(12, marks=pytest.mark.slow)])
 def test_generated_aba_on_random_chains(n):
     model = random_arm(n, seed=100 + n)
     numpy_err, pin_err = _worst(model, _generated(model), seed=n)

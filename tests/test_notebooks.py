@@ -10,11 +10,15 @@ import ast
 import re
 from pathlib import Path
 
-import nbformat
+import importlib.util
+
 import numpy as np
 import pytest
 
-nbclient = pytest.importorskip("nbclient")
+# the notebooks' extra, looked up without importing it (nbformat's schema validator alone
+# takes seconds to import, and only the worker that runs these tests needs it)
+if importlib.util.find_spec("nbclient") is None:
+    pytest.skip("nbclient is not installed (the notebooks extra)", allow_module_level=True)
 
 from notebooks import build, checks  # noqa: E402
 
@@ -25,6 +29,7 @@ IDS = [p.stem[:2] for p in NOTEBOOKS]
 
 
 def _read(path):
+    import nbformat
     return nbformat.read(path, as_version=4)
 
 
@@ -40,6 +45,7 @@ def test_there_are_six_lessons():
 
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=IDS)
 def test_stored_without_outputs(path):
+    import nbformat
     nb = _read(path)
     nbformat.validate(nb)
     code = [c for c in nb.cells if c.cell_type == "code"]

@@ -70,16 +70,35 @@ def _dark(img):
     return int((img[SCENE].max(axis=2) < 90).sum())
 
 
+def _settled(b, timeout=20.0):
+    """A screenshot once the scene shows the arm and two shots taken 0.2 s apart are the
+    same (it has drawn, and holds still); the last one taken if that does not come within
+    ``timeout`` seconds (the caller's assertions then say what is missing)."""
+    import time
+    deadline, last = time.monotonic() + timeout, b.screenshot()
+    while time.monotonic() < deadline:
+        b.pump(0.2)
+        shot = b.screenshot()
+        if np.array_equal(shot, last) and _dark(shot) > 300:
+            break
+        last = shot
+    return last
+
+
 @pytest.mark.slow
 def test_replay_in_chromium_offline_draws_and_scrubs(page, tmp_path):
     with _browser() as b:
-        b.open(page.as_uri(), settle=5.0)
+        b.load(page.as_uri())
+        # the viewer is up: its canvas, its time line and the play button below the scene
+        b.wait_for("document.querySelectorAll('canvas').length >= 1 && "
+                   "document.querySelector('[role=slider]') !== null && "
+                   "Array.from(document.querySelectorAll('button'))"
+                   ".some(b => b.getBoundingClientRect().y > 600)")
         # nothing leaves the machine: the page itself and data: URLs only
         schemes = {u.split(":", 1)[0] for u in b.requests}
         assert schemes <= {"file", "data", "blob", "about"}, b.requests
-        assert b.evaluate("document.querySelectorAll('canvas').length") >= 1
         # the tab's title as the browser shows it (viser's client sets its own on load)
-        assert b.evaluate("document.title") == replay3d.TITLE
+        b.wait_for(f"document.title === {replay3d.TITLE!r}", timeout=10.0)
         track = b.evaluate("""(() => { const s = document.querySelector('[role=slider]');
             const r = s.parentElement.getBoundingClientRect();
             return [r.x, r.y, r.width, r.height]; })()""")
@@ -87,17 +106,26 @@ def test_replay_in_chromium_offline_draws_and_scrubs(page, tmp_path):
             .find(b => b.getBoundingClientRect().y > 600);
             const r = b.getBoundingClientRect(); return [r.x + r.width / 2, r.y + r.height / 2];
             })()""")
+        for _ in range(150):                 # the scene has drawn the arm (it plays)
+            if _dark(b.screenshot()) > 300:
+                break
+            b.pump(0.2)
         b.click(*play)                       # pause the playback
-        b.pump(0.5)
+        b.pump(0.3)
         x, y, w, h = track
         shots, times = [], []
         for f in (0.1, 0.9):
             for _ in range(2):               # the first click may only focus the slider
                 b.click(x + f * w, y + h / 2)
-                b.pump(0.4)
-            b.pump(1.5)
+                b.pump(0.2)
+            near = f"Math.abs(document.querySelector('input').value - {f * T_RUN}) < " \
+                   f"{0.25 * T_RUN / 4}"
+            try:
+                b.wait_for(near, timeout=5.0)
+            except TimeoutError:
+                pass                         # the assertion below says where it went
             times.append(float(b.evaluate("document.querySelector('input').value")))
-            shots.append(b.screenshot())
+            shots.append(_settled(b))
         from PIL import Image
         for f, img in zip((0.1, 0.9), shots):
             Image.fromarray(img).save(tmp_path / f"replay_{f}.png")

@@ -2,13 +2,15 @@
 in headless Chromium, checked from the browser's DOM.
 
 A script on every page writes onto ``<body>`` what the browser did (MathJax's typesetting of
-each math span, the load of each image); the tests read those attributes back from
-``chromium --dump-dom``, and show that the check fails on a page with a broken formula and a
-missing image. With ``CI=true`` a missing Chromium fails the browser tests instead of
-skipping them. Screenshots are written under the test's ``tmp_path`` (the path is printed).
+each math span, the load of each image); the tests read those attributes back from one
+headless Chromium driven through its DevTools pipe (tests/devtools.py), and show that the
+check fails on a page with a broken formula and a missing image. With ``CI=true`` a missing
+Chromium fails the browser tests instead of skipping them. Screenshots are written under
+the test's ``tmp_path`` (the path is printed).
 """
 import functools
 import http.server
+import importlib.util
 import re
 import subprocess
 import threading
@@ -17,9 +19,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-pytest.importorskip("nbclient")
-pytest.importorskip("sphinx")
-pytest.importorskip("myst_nb")
+# the course's extras, looked up without importing them (nbclient alone takes seconds)
+_MISSING = [m for m in ("nbclient", "sphinx", "myst_nb") if importlib.util.find_spec(m) is None]
+if _MISSING:
+    pytest.skip(f"not installed: {', '.join(_MISSING)}", allow_module_level=True)
 
 FOLDER = Path(__file__).parent.parent / "notebooks"
 import devtools  # noqa: E402  (tests/devtools.py)
@@ -28,10 +31,6 @@ from notebooks import build, build_site  # noqa: E402
 LESSONS = [p.stem for p in build.notebooks(FOLDER)]
 PAGES = ["index.html", f"lessons/{LESSONS[1]}.html", f"lessons/{LESSONS[4]}.html",
          "api_theory.html", "guide/concordance.html", "guide/reproduction.html"]
-
-
-def _chromium():
-    return devtools.require_chromium()
 
 
 def test_the_two_versions_cannot_share_a_folder(tmp_path):
@@ -81,20 +80,19 @@ class _QuietHandler(http.server.SimpleHTTPRequestHandler):
         pass
 
 
-def _browser(args, tmp_path):
-    profile = tmp_path / "chromium-profile"
-    profile.mkdir(exist_ok=True)
-    cmd = [_chromium(), "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic",
-           "--no-first-run", "--disable-background-networking", "--disable-component-update",
-           "--disable-sync", f"--user-data-dir={profile}", "--virtual-time-budget=30000",
-           *args]
-    return subprocess.run(cmd, capture_output=True, text=True, timeout=180)
+#: what site_checks.js writes onto <body>, as ``data-…`` attributes
+_CHECKED_JS = """(() => { const d = document.body.dataset;
+  return ('mathRendered' in d && 'imagesOk' in d) ? Object.assign({}, d) : null; })()"""
 
 
-def _body(dom):
-    tag = re.search(r"<body([^>]*)>", dom)
-    assert tag, "no <body> in the DOM"
-    return dict(re.findall(r'data-([\w-]+)="([^"]*)"', tag.group(1)))
+def _checked(b, url, timeout=60.0):
+    """Load ``url`` in the open browser ``b`` and return the attributes the page's checking
+    script wrote onto ``<body>`` (``math-spans``, ``math-rendered``, ``math-errors``,
+    ``images-ok``, ``images-broken``) once MathJax and the images are done."""
+    b.load(url)
+    body = b.wait_for(_CHECKED_JS, timeout)
+    return {re.sub(r"[A-Z]", lambda m: "-" + m.group(0).lower(), k): v
+            for k, v in body.items()}
 
 
 def _html(sites, version, page):
@@ -102,33 +100,27 @@ def _html(sites, version, page):
 
 
 def test_pages_render_in_headless_chromium(sites, served, tmp_path):
-    for page in PAGES:
-        run = _browser(["--dump-dom", f"{served}/{page}"], tmp_path)
-        assert run.returncode == 0, run.stderr[-2000:]
-        body = _body(run.stdout)
-        assert body.get("math-errors") == "0", (page, body)
-        assert body.get("math-rendered") == body.get("math-spans", "0"), (page, body)
-        if page.startswith("lessons/") or page.startswith("api_"):
-            assert int(body["math-spans"]) > 5, (page, body)
-        images = len(re.findall(r"<img\b", _html(sites, "teacher", page)))
-        assert body.get("images-broken") == "", (page, body)
-        assert body.get("images-ok") == str(images), (page, body)
-    shots = []
-    for page in PAGES[1:3]:
-        shot = tmp_path / (Path(page).stem + ".png")
-        run = _browser(["--window-size=1200,1600", f"--screenshot={shot}", f"{served}/{page}"],
-                       tmp_path)
-        assert run.returncode == 0 and shot.exists(), run.stderr[-2000:]
-        from PIL import Image
-        with Image.open(shot) as im:
-            assert im.size == (1200, 1600)
-            assert len(im.convert("RGB").getcolors(maxcolors=1 << 20) or ()) > 200  # not blank
-        shots.append(shot)
-    print("screenshots:", *shots)
+    with devtools.Browser(width=1200, height=1600) as b:
+        for page in PAGES:
+            body = _checked(b, f"{served}/{page}")
+            assert body.get("math-errors") == "0", (page, body)
+            assert body.get("math-rendered") == body.get("math-spans", "0"), (page, body)
+            if page.startswith("lessons/") or page.startswith("api_"):
+                assert int(body["math-spans"]) > 5, (page, body)
+            images = len(re.findall(r"<img\b", _html(sites, "teacher", page)))
+            assert body.get("images-broken") == "", (page, body)
+            assert body.get("images-ok") == str(images), (page, body)
+            if page in PAGES[1:3]:
+                from PIL import Image
+                shot = b.screenshot()
+                assert shot.shape == (1600, 1200, 3)
+                assert len(np.unique(shot.reshape(-1, 3), axis=0)) > 200       # not blank
+                path = tmp_path / (Path(page).stem + ".png")
+                Image.fromarray(shot).save(path)
+                print("screenshot:", path)
 
 
-def test_the_browser_check_fails_on_a_broken_formula_and_a_missing_image(sites, served,
-                                                                         tmp_path):
+def test_the_browser_check_fails_on_a_broken_formula_and_a_missing_image(sites, served):
     html = sites["teacher"]["html"]
     page = _html(sites, "teacher", PAGES[1])
     spans = re.findall(r'<span class="math notranslate nohighlight">(.*?)</span>', page)
@@ -137,10 +129,10 @@ def test_the_browser_check_fails_on_a_broken_formula_and_a_missing_image(sites, 
     broken = re.sub(r'(<img[^>]*src=")[^"]+"', r'\1../_images/missing.png"', broken, count=1)
     (html / "lessons" / "broken.html").write_text(broken, encoding="utf-8")
     try:
-        run = _browser(["--dump-dom", f"{served}/lessons/broken.html"], tmp_path)
+        with devtools.Browser() as b:
+            body = _checked(b, f"{served}/lessons/broken.html")
     finally:
         (html / "lessons" / "broken.html").unlink()
-    body = _body(run.stdout)
     assert int(body["math-errors"]) >= 1
     assert "missing.png" in body["images-broken"]
 
@@ -365,10 +357,8 @@ def test_nothing_runs_under_the_sidebar_or_off_the_page(sites):
         with devtools.Browser(width=width, height=900) as b:
             for page in pages:
                 b.load((sites["teacher"]["html"] / page).as_uri())
-                for _ in range(40):             # MathJax has typeset the page (site_checks.js)
-                    if b.evaluate("document.body.getAttribute('data-math-rendered')"):
-                        break
-                    b.pump(0.25)
+                # MathJax has typeset the page (site_checks.js)
+                b.wait_for("document.body.getAttribute('data-math-rendered')", timeout=60.0)
                 assert b.evaluate(_ESCAPES_JS) == [], (width, page)
                 # a cell's printed output wraps its long lines: no box to scroll sideways
                 assert b.evaluate(_SCROLLED_OUTPUTS_JS) == 0, (width, page)
