@@ -5,11 +5,12 @@ Sign convention as in (4.5): e = p* − p.
 The class here is the paper's law: it computes, at a state, the arrays the two laws of
 :mod:`robot.law` take, and calls them. A change of the law (the remedies of
 :mod:`robot.studies.variants`) is a part the controller holds in its ``changes``: an
-object that gives another reference for (4.4), another dead-zone level or rate for
-(4.9), another sample's output or another sampled law, each through the one method of
-:class:`Change` it replaces; the controller asks its parts in turn. Another law
-altogether (the alternatives of :mod:`robot.studies.alternatives`) is a subclass with
-its own :meth:`~VelocityAccelerationController.commanded_acceleration`. A change of what
+object that gives another reference for (4.4), another θ̈ for the torques (another
+position law: the alternatives of :mod:`robot.studies.alternatives`), another dead-zone
+level or rate for (4.9), another sample's output or another sampled law, each through the
+one method of :class:`Change` it replaces; the controller asks its parts in turn. A
+subclass of the controller counts as another law: the runs that need the paper's own rule
+refuse it, and its sample is not compiled. A change of what
 the law sees or what its output does (a sensor, a delay, a saturation) is a
 :class:`~robot.sampling.ControllerWrapper`.
 
@@ -134,6 +135,24 @@ class Change:
         tuple of three arrays (3,)
         """
         return jet
+
+    def acceleration(self, law, t, theta, dtheta, frames, J, dd):
+        """The θ̈ that the torques Q = A(θ)θ̈ + B(θ, θ̇) of (4.4) realise.
+
+        Parameters
+        ----------
+        law : VelocityAccelerationController
+            The controller that holds the change.
+        t, theta, dtheta, frames, J
+            The sample's time, state, forward pass and Jacobian.
+        dd : array (N,)
+            θ̈ as (4.4) (and the changes before this one) give it.
+
+        Returns
+        -------
+        array (N,)
+        """
+        return dd
 
     def dead_zone_level(self, law, was_active, level):
         """The D below which φ̇ stays in the dead zone.
@@ -369,6 +388,8 @@ class VelocityAccelerationController:
         dd = position_law(J, h1, f.p, dtheta, *self.reference(t, period), self.lam1, self.mu1)
         if self.null_damping:
             dd = dd - self.null_damping * ((np.eye(self.model.dof) - least_norm(J, J)) @ dtheta)
+        for change in self.changes:
+            dd = change.acceleration(self, t, theta, dtheta, f, J, dd)
         return dd, J, f, cond
 
     def torques(self, t, theta, dtheta, period=None, frames=None):
@@ -635,14 +656,13 @@ def law_choice() -> str:
 
 def compiles_its_law(controller) -> bool:
     """Whether a sampled run of ``controller`` computes the law by one compiled call: the
-    controller on the LLVM backend, ``ZH_LAW`` not "reference", and no hook replaced that
-    the compiled call cannot honour (another law's class, a change of the sample's output).
-    It honours the changes of :meth:`~VelocityAccelerationController.reference` (what (4.4)
-    tracks) and of the dead zone's
-    :meth:`~VelocityAccelerationController.dead_zone_level` and
-    :attr:`~VelocityAccelerationController.dead_zone_rate`, and ``null_damping``: the
-    remedies NoFeedforward, MidFeedforward, Hysteresis, DriftDeadZone and NullSpaceDamping
-    of :mod:`robot.studies.variants` compile too.
+    paper's controller itself (not a subclass, not a wrapper) on the LLVM backend,
+    ``ZH_LAW`` not "reference", and no change among its parts that the compiled call cannot
+    honour (another θ̈, another sample's output, another sampled law). It honours the
+    changes of what (4.4) tracks (:meth:`Change.reference`), of the dead zone's level and
+    rate (:meth:`Change.dead_zone_level`, :meth:`Change.dead_zone_rate`), and
+    ``null_damping``: the remedies NoFeedforward, MidFeedforward, Hysteresis, DriftDeadZone
+    and NullSpaceDamping of :mod:`robot.studies.variants` compile too.
 
     Parameters
     ----------
@@ -654,21 +674,12 @@ def compiles_its_law(controller) -> bool:
     """
     from .backends import GeneratedDynamics
     dyn = controller.dynamics
-    if isinstance(controller, ControllerWrapper) or not (
+    if type(controller) is not VelocityAccelerationController or not (
             law_choice() == "compiled" and isinstance(dyn, GeneratedDynamics)
             and dyn.name == "llvm"):
         return False
-    if {"__call__", "sampled"} & set(_changed_rules(controller.changes)):
-        return False
-    cls = type(controller)
-    return not any(getattr(cls, name) is not getattr(VelocityAccelerationController, name)
-                   for name in _COMPILED_RULES)
-
-
-#: the methods a compiled sample cannot honour: a class (another law) that replaces one
-#: runs the reference
-_COMPILED_RULES = ("task_jacobian", "commanded_acceleration", "torques", "orientation_terms",
-                   "drift_and_gain", "gripper_rates", "__call__", "sampled")
+    return not {"commanded_acceleration", "__call__", "sampled"} & set(
+        _changed_rules(controller.changes))
 
 
 class CompiledSampledLaw(SampledLaw):
@@ -684,8 +695,7 @@ class CompiledSampledLaw(SampledLaw):
         self.gains = np.array([controller.lam1, controller.mu1, controller.lam2,
                                controller.null_damping])
         # the paper's reference is the target's jet itself: one call of it a sample
-        self.own_reference = bool(controller.changes) or (
-            type(controller).reference is not VelocityAccelerationController.reference)
+        self.own_reference = "reference" in _changed_rules(controller.changes)
 
     def __call__(self, k, t, theta, dtheta, phi):
         c = self.controller
@@ -709,12 +719,10 @@ class CompiledSampledLaw(SampledLaw):
         return ControlOutput(Q, dd, dphi, float(D), active, cond, J, p, ps)
 
 
-#: the methods of the paper's own rule that a run in continuous time relies on
-_PAPERS_RULES = ("reference", "commanded_acceleration", "dead_zone_level", "dead_zone_rate",
-                 "gripper_rates", "sampled", "__call__")
 #: the method of a :class:`Change`, and the controller's rule it changes
-_CHANGE_RULES = {"reference": "reference", "dead_zone_level": "dead_zone_level",
-                 "dead_zone_rate": "dead_zone_rate", "output": "__call__", "sampled": "sampled"}
+_CHANGE_RULES = {"reference": "reference", "acceleration": "commanded_acceleration",
+                 "dead_zone_level": "dead_zone_level", "dead_zone_rate": "dead_zone_rate",
+                 "output": "__call__", "sampled": "sampled"}
 
 
 def _changed_rules(changes) -> list:
@@ -725,10 +733,9 @@ def _changed_rules(changes) -> list:
 
 def papers_rules(controller) -> tuple:
     """The rules of :class:`VelocityAccelerationController` that ``controller`` changes
-    among those that fix (4.4) and (4.9) with its dead zone, by its :class:`Change` parts
-    or (another law) by its class: () for the paper's law. A run that needs the paper's own
-    rule (the continuous sliding mode, the python-control systems) refuses a controller by
-    what this returns.
+    among those that fix (4.4) and (4.9) with its dead zone, by its :class:`Change` parts:
+    () for the paper's law. A run that needs the paper's own rule (the continuous sliding
+    mode, the python-control systems) refuses a controller by what this returns.
 
     Parameters
     ----------
@@ -737,11 +744,10 @@ def papers_rules(controller) -> tuple:
     Returns
     -------
     tuple of str
-        The names of the changed rules (a wrapper counts as changing ``sampled``).
+        The names of the changed rules; a wrapper, or a subclass of the controller (another
+        law, whatever it overrides), counts as changing ``sampled``.
     """
-    if isinstance(controller, ControllerWrapper):
+    if isinstance(controller, ControllerWrapper) or (
+            type(controller) is not VelocityAccelerationController):
         return ("sampled",)
-    cls = type(controller)
-    changed = [name for name in _PAPERS_RULES
-               if getattr(cls, name) is not getattr(VelocityAccelerationController, name)]
-    return tuple(dict.fromkeys(changed + _changed_rules(controller.changes)))
+    return tuple(dict.fromkeys(_changed_rules(controller.changes)))

@@ -7,8 +7,8 @@ import numpy as np
 import pytest
 
 from robot import kinematics, paper_robot
-from robot.studies.alternatives import (ALTERNATIVES, BlendedTarget, JointSpaceController,
-                                ResolvedRateController, _blend, ik_reference, make_alternative)
+from robot.studies.alternatives import (ALTERNATIVES, BlendedTarget, JointSpace, ResolvedRate,
+                                        _blend, ik_reference, make_alternative)
 from robot.studies.comparison import compare, comparison_run, measure
 from robot.controller import VelocityAccelerationController
 from robot.paper import THETA0
@@ -52,7 +52,7 @@ def test_without_feedforward_and_at_mid_period_differ_from_the_paper_by_J_pinv_p
 
 def test_resolved_rate_is_its_formula_and_tuned_to_the_poles_of_4_5():
     c = make_alternative("resolved_rate", CTRL, THETA0, 10.0)
-    K, Kv = c.gains
+    K, Kv = c.changes[-1].gains(c)
     assert (K, Kv) == (pytest.approx(2 / 3), pytest.approx(3.0))
     assert np.allclose(np.sort(np.roots([1, Kv, Kv * K])), [-2, -1])
     th, dth = _state()
@@ -62,7 +62,10 @@ def test_resolved_rate_is_its_formula_and_tuned_to_the_poles_of_4_5():
     want = Kv * (np.linalg.pinv(J) @ (dps + K * (ps - f.p)) - dth)
     assert np.allclose(c.commanded_acceleration(0.7, th, dth)[0], want, atol=1e-9)
     with pytest.raises(ValueError, match="rate_gain must be None or a positive"):
-        ResolvedRateController(MODEL, rate_gain=-1.0)
+        ResolvedRate(rate_gain=-1.0)
+    # the defaults follow the gains of the controller that holds it
+    faster = dataclasses.replace(c, lam1=5.0, mu1=6.0)
+    assert faster.changes[-1].gains(faster) == (pytest.approx(6 / 5), pytest.approx(5.0))
 
 
 def test_resolved_rate_error_follows_the_linear_error_equation_near_rest():
@@ -125,16 +128,16 @@ def test_joint_space_error_obeys_the_error_equation_exactly():
     """θ_r − θ obeys the error equation of (4.5) in joint space: with θ(0) = θ_r(0) and the
     arm at rest, θ_r − θ = θ̇_r(0)(e^−t − e^−2t) (θ̈ held at T = 1 ms: first order in T)."""
     c = make_alternative("joint_space", CTRL, THETA0, 2.0)
-    assert isinstance(c, JointSpaceController)
+    assert isinstance(c.changes[-1], JointSpace)
     r = simulate(c, 2.0, period=0.001, hold="acceleration")
-    dth0 = c.reference.jet(0.0)[1]
+    dth0 = c.joint_reference.jet(0.0)[1]
     for k in range(0, len(r.t), 250):
         t = r.t[k]
-        err = c.reference.jet(t)[0] - r.theta[k]
+        err = c.joint_reference.jet(t)[0] - r.theta[k]
         assert np.allclose(err, dth0 * (np.exp(-t) - np.exp(-2 * t)),
                            atol=2e-3 * np.abs(dth0).max()), t
-    with pytest.raises(ValueError, match="reference must be an IKReference"):
-        JointSpaceController(MODEL)
+    with pytest.raises(ValueError, match="joint_reference must be an IKReference"):
+        JointSpace()
 
 
 def test_without_feedforward_the_error_tends_to_the_linear_steady_lag_not_zero():

@@ -13,7 +13,7 @@ from robot.controller import (CompiledSampledLaw, ControllerSingularity,
 from robot.model import paper_robot
 from robot.sampling import SampledLaw
 from robot.simulate import simulate
-from robot.studies.alternatives import ResolvedRateController
+from robot.studies.alternatives import ResolvedRate
 from robot.studies.variants import (DriftDeadZone, GraspRadius, Hysteresis, MidFeedforward,
                                     MidGripper, NoFeedforward, NullSpaceDamping, PrintedStart,
                                     variant_of)
@@ -127,7 +127,8 @@ def test_only_what_the_compiled_sample_honours_compiles():
     for parts in ((MidGripper,), (PrintedStart,), (GraspRadius,), (NullSpaceDamping, MidGripper)):
         c = variant_of(ctrl, *parts)
         assert not compiles_its_law(c) and type(c.sampled(0.05)) is not CompiledSampledLaw
-    assert not compiles_its_law(ResolvedRateController(ctrl.model, backend="llvm"))
+    assert not compiles_its_law(VelocityAccelerationController(ctrl.model, backend="llvm",
+                                                             changes=(ResolvedRate(),)))
     assert not compiles_its_law(dataclasses.replace(ctrl, backend="numpy"))
     assert not compiles_its_law(dataclasses.replace(ctrl, backend="generated"))
 

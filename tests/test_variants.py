@@ -46,6 +46,36 @@ def test_each_change_replaces_its_rule_and_only_it():
     assert damped.null_damping == NullSpaceDamping.DEFAULT and papers_rules(damped) == ()
 
 
+def test_another_law_is_a_change_of_theta_ddot_and_a_subclass_counts_as_another_law():
+    """A change's θ̈ replaces (4.4)'s, after the null-space damping; a subclass of the
+    controller is refused by the runs that need the paper's own rule, and not compiled."""
+    import dataclasses
+
+    from robot.continuous import simulate_continuous
+    from robot.controller import compiles_its_law
+
+    @dataclasses.dataclass(frozen=True)
+    class Still(Change):
+        def acceleration(self, law, t, theta, dtheta, frames, J, dd):
+            return -dtheta
+
+    from robot.paper import THETA0
+    th, dth = THETA0 + 0.1, np.linspace(1.0, 2.0, 6)
+    still = dataclasses.replace(CTRL, changes=(Still(),), null_damping=3.0)
+    assert papers_rules(still) == ("commanded_acceleration",)
+    assert np.array_equal(still.commanded_acceleration(0.2, th, dth)[0], -dth)
+
+    @dataclasses.dataclass(frozen=True)
+    class Mine(VelocityAccelerationController):
+        pass
+
+    mine = Mine(CTRL.model, backend="llvm")
+    assert papers_rules(mine) == ("sampled",) and not compiles_its_law(mine)
+    assert compiles_its_law(VelocityAccelerationController(CTRL.model, backend="llvm"))
+    with pytest.raises(ValueError, match=r"runs the paper's law only.*\['sampled'\]"):
+        simulate_continuous(mine, 0.1, period=0.05)
+
+
 def test_changes_act_in_the_order_they_are_given():
     first_drop = variant_of(CTRL, NoFeedforward, Shift)      # p̈* = 0, then + 1
     first_shift = variant_of(CTRL, Shift, NoFeedforward)     # p̈* + 1, then 0

@@ -8,9 +8,9 @@ Q held), and all five turn the gripper with the paper's (4.9) and its dead zone:
     a law of the form (3.2), the class Theorem 3.1 is about;
 (c) ``resolved_rate``: resolved-rate (velocity) control, θ̇_ref = J⁺(ṗ* + K e), with the
     arm's joint-velocity loop modelled as Q = A(θ) K_v (θ̇_ref − θ̇) + B(θ, θ̇)
-    (:class:`ResolvedRateController`);
+    (:class:`ResolvedRate`);
 (d) ``joint_space``: joint-space computed torque on an inverse-kinematics reference,
-    Q = A(θ)(θ̈_r + λ1(θ̇_r − θ̇) + μ1(θ_r − θ)) + B(θ, θ̇) (:class:`JointSpaceController`);
+    Q = A(θ)(θ̈_r + λ1(θ̇_r − θ̇) + μ1(θ_r − θ)) + B(θ, θ̇) (:class:`JointSpace`);
 (e) ``mid_feedforward``: the paper's law with p̈* taken at t_k + T/2
     (:class:`~robot.studies.variants.MidFeedforward`, also a remedy).
 
@@ -37,25 +37,25 @@ import numpy as np
 from theory.integrate import SolverSettings, StopIntegration, integrate
 
 from .. import kinematics
-from ..controller import VelocityAccelerationController
+from ..controller import Change, VelocityAccelerationController
 from ..model import ArmModel
 from .variants import MidFeedforward, NoFeedforward
 
-__all__ = ["ALTERNATIVES", "ResolvedRateController", "BlendedTarget", "IKReference",
-           "ik_reference", "JointSpaceController", "make_alternative"]
+__all__ = ["ALTERNATIVES", "ResolvedRate", "BlendedTarget", "IKReference", "ik_reference",
+           "JointSpace", "make_alternative"]
 
 #: the five laws of the comparison, in the order of the module docstring
 ALTERNATIVES = ("paper", "no_feedforward", "resolved_rate", "joint_space", "mid_feedforward")
 
 
 @dataclass(frozen=True)
-class ResolvedRateController(VelocityAccelerationController):
-    """(c) Resolved-rate control with a model-based inner joint-velocity loop.
-
-    θ̇_ref = J⁺(ṗ* + K (p* − p)) and θ̈_cmd = K_v (θ̇_ref − θ̇), applied as
-    Q = A θ̈_cmd + B. The gains default to K_v = λ1, K = μ1/λ1, which give the
-    linearised error equation the poles of (4.5) (module docstring). The gripper, the
-    dead zone and every other field are the paper's controller's.
+class ResolvedRate(Change):
+    """(c) Resolved-rate control with a model-based inner joint-velocity loop, as a change of
+    the paper's controller (its θ̈): θ̇_ref = J⁺(ṗ* + K (p* − p)) and θ̈_cmd = K_v (θ̇_ref − θ̇),
+    applied as Q = A θ̈_cmd + B. The gains default to K_v = λ1, K = μ1/λ1 of the controller
+    that holds it, which give the linearised error equation the poles of (4.5) (module
+    docstring). The gripper, the dead zone and every other field are the paper's
+    controller's.
 
     Parameters
     ----------
@@ -69,45 +69,32 @@ class ResolvedRateController(VelocityAccelerationController):
     velocity_gain: float | None = None
 
     def __post_init__(self):
-        super().__post_init__()
         for name in ("rate_gain", "velocity_gain"):
             value = getattr(self, name)
             if value is not None and not (np.isfinite(value) and value > 0):
                 raise ValueError(f"{name} must be None or a positive number, got {value!r}")
 
-    @property
-    def gains(self) -> tuple[float, float]:
-        """(K, K_v) as used."""
-        K = self.mu1 / self.lam1 if self.rate_gain is None else self.rate_gain
-        Kv = self.lam1 if self.velocity_gain is None else self.velocity_gain
-        return float(K), float(Kv)
-
-    def commanded_acceleration(self, t, theta, dtheta, frames=None, period=None):
-        """θ̈_cmd = K_v(J⁺(ṗ* + K e) − θ̇) of the velocity loop.
+    def gains(self, law) -> tuple[float, float]:
+        """(K, K_v) as the controller ``law`` that holds the change uses them.
 
         Parameters
         ----------
-        t : float
-            The time (s).
-        theta : array (N,)
-            Joint angles θ (rad).
-        dtheta : array (N,)
-            Joint speeds θ̇ (rad/s).
-        frames : Frames, optional
-            The forward pass at θ, if already at hand.
-        period : float, optional
-            Unused (the signature of the paper's law).
+        law : VelocityAccelerationController
 
         Returns
         -------
-        (dd, J, frames, cond)
-            As :meth:`VelocityAccelerationController.commanded_acceleration`.
+        (float, float)
         """
-        f, J, cond = self.task_jacobian(t, theta, dtheta, frames)
-        ps, dps, _ = self.target.jet(t)
-        K, Kv = self.gains
-        rate = kinematics.least_norm(J, dps + K * (ps - f.p))
-        return Kv * (rate - dtheta), J, f, cond
+        K = law.mu1 / law.lam1 if self.rate_gain is None else self.rate_gain
+        Kv = law.lam1 if self.velocity_gain is None else self.velocity_gain
+        return float(K), float(Kv)
+
+    def acceleration(self, law, t, theta, dtheta, frames, J, dd):
+        # θ̈_cmd = K_v(J⁺(ṗ* + K e) − θ̇) of the velocity loop; (4.4)'s dd unused
+        ps, dps, _ = law.target.jet(t)
+        K, Kv = self.gains(law)
+        rate = kinematics.least_norm(J, dps + K * (ps - frames.p))
+        return Kv * (rate - dtheta)
 
 
 def _blend(s):
@@ -256,52 +243,32 @@ def ik_reference(model: ArmModel, target, theta0, t_final, blend_time=1.0,
 
 
 @dataclass(frozen=True)
-class JointSpaceController(VelocityAccelerationController):
-    """(d) Joint-space computed torque on a reference θ_r(t):
-    θ̈_cmd = θ̈_r + λ1(θ̇_r − θ̇) + μ1(θ_r − θ), applied as Q = A θ̈_cmd + B.
+class JointSpace(Change):
+    """(d) Joint-space computed torque on a reference θ_r(t), as a change of the paper's
+    controller (its θ̈): θ̈_cmd = θ̈_r + λ1(θ̇_r − θ̇) + μ1(θ_r − θ), applied as
+    Q = A θ̈_cmd + B, with the gains of the controller that holds it.
 
     The gripper, the dead zone and the singularity checks are the paper's controller's;
-    ``target`` is still the circle (n* and the error measures use it).
+    its ``target`` is still the circle (n* and the error measures use it).
 
     Parameters
     ----------
-    reference : IKReference
+    joint_reference : IKReference
         θ_r(t) (:func:`ik_reference`).
     """
 
-    reference: object = None
+    joint_reference: object = None
 
     def __post_init__(self):
-        super().__post_init__()
-        if not hasattr(self.reference, "jet"):
-            raise ValueError("reference must be an IKReference (robot.studies.alternatives."
-                             f"ik_reference), got {type(self.reference).__name__}")
+        if not hasattr(self.joint_reference, "jet"):
+            raise ValueError("joint_reference must be an IKReference (robot.studies."
+                             f"alternatives.ik_reference), got "
+                             f"{type(self.joint_reference).__name__}")
 
-    def commanded_acceleration(self, t, theta, dtheta, frames=None, period=None):
-        """θ̈_cmd of the joint-space law.
-
-        Parameters
-        ----------
-        t : float
-            The time (s).
-        theta : array (N,)
-            Joint angles θ (rad).
-        dtheta : array (N,)
-            Joint speeds θ̇ (rad/s).
-        frames : Frames, optional
-            The forward pass at θ, if already at hand.
-        period : float, optional
-            Unused (the signature of the paper's law).
-
-        Returns
-        -------
-        (dd, J, frames, cond)
-            As :meth:`VelocityAccelerationController.commanded_acceleration`.
-        """
-        f, J, cond = self.task_jacobian(t, theta, dtheta, frames)
-        th_r, dth_r, ddth_r = self.reference.jet(t)
-        dd = ddth_r + self.lam1 * (dth_r - dtheta) + self.mu1 * (th_r - theta)
-        return dd, J, f, cond
+    def acceleration(self, law, t, theta, dtheta, frames, J, dd):
+        # θ̈_cmd = θ̈_r + λ1(θ̇_r − θ̇) + μ1(θ_r − θ); (4.4)'s dd unused
+        th_r, dth_r, ddth_r = self.joint_reference.jet(t)
+        return ddth_r + law.lam1 * (dth_r - dtheta) + law.mu1 * (th_r - theta)
 
 
 def make_alternative(name: str, controller: VelocityAccelerationController, theta0,
@@ -324,7 +291,7 @@ def make_alternative(name: str, controller: VelocityAccelerationController, thet
     Returns
     -------
     VelocityAccelerationController
-        The paper's controller, a variant of it, or a subclass.
+        The paper's controller, or the paper's controller holding the law's change.
     """
     if name not in ALTERNATIVES:
         raise ValueError(f"name must be one of {ALTERNATIVES}, got {name!r}")
@@ -332,11 +299,13 @@ def make_alternative(name: str, controller: VelocityAccelerationController, thet
             for f in dataclasses.fields(VelocityAccelerationController)}
     if name == "paper":
         return VelocityAccelerationController(**base)
-    if name in ("no_feedforward", "mid_feedforward"):
-        change = NoFeedforward() if name == "no_feedforward" else MidFeedforward()
-        return VelocityAccelerationController(**{**base,
-                                                 "changes": base["changes"] + (change,)})
-    if name == "resolved_rate":
-        return ResolvedRateController(**base)
-    reference = ik_reference(controller.model, controller.target, theta0, t_final, blend_time)
-    return JointSpaceController(**base, reference=reference)
+    if name == "no_feedforward":
+        change = NoFeedforward()
+    elif name == "mid_feedforward":
+        change = MidFeedforward()
+    elif name == "resolved_rate":
+        change = ResolvedRate()
+    else:
+        change = JointSpace(ik_reference(controller.model, controller.target, theta0, t_final,
+                                         blend_time))
+    return VelocityAccelerationController(**{**base, "changes": base["changes"] + (change,)})
