@@ -79,3 +79,28 @@ def test_4_9_refuses_to_divide_by_a_vanishing_gain():
         gripper_law(n, -n, np.zeros(3), np.zeros((3, 6)), dn_dphi, np.zeros(6), 2.0, 2.0,
                     D_s=0.0018)
     assert info.value.D == 2.0 and info.value.gain == 0.0
+
+
+def test_4_9_edges_the_dead_zone_at_D_s_and_the_gain_at_MIN_GAIN():
+    """D = D_s is outside the dead zone (φ̇ = 0 only while D < D_s); ‖b‖ = MIN_GAIN exactly
+    is singular, and the test is on ‖b‖² against MIN_GAIN²: 0.9 and 1.5 times MIN_GAIN fall
+    either side."""
+    from robot.law import MIN_GAIN
+    n, n_star = np.array([0.0, 0.0, 1.0]), np.array([1.0, 0.0, 0.0])
+    D = 1.0                                            # ½‖n* − n‖², n ⟂ n*
+
+    def law(gain, D_s=0.0):
+        # b = (∂n/∂φ)ᵀ n* is the first row of ∂n/∂φ: (gain, 0, 0), exactly
+        dn_dphi = np.zeros((3, 3))
+        dn_dphi[0, 0] = gain
+        return gripper_law(n, n_star, np.zeros(3), np.zeros((3, 6)), dn_dphi, np.zeros(6), D,
+                           2.0, D_s)
+
+    dphi, active = law(1.0, D_s=D)
+    assert active and dphi[0] > 0
+    assert not law(1.0, D_s=np.nextafter(D, 2.0))[1]
+    assert MIN_GAIN * MIN_GAIN == MIN_GAIN**2          # the edge is exact in floats
+    for factor in (0.9, 1.0):
+        with pytest.raises(GripperSingularity):
+            law(factor * MIN_GAIN)
+    assert law(1.5 * MIN_GAIN)[1]
