@@ -29,6 +29,13 @@ methods' own Parameters do not repeat (N arm joints, three gripper angles):
     The forward pass at (θ, θ̇), where it is already at hand; computed when None.
 ``J``
     The Jacobian at θ, an array (3, N), where it is already at hand.
+``law``
+    In a :class:`Change`'s methods: the controller that holds the change.
+``period``
+    The sampling period T (s); None where the caller has none (the paper's law does not
+    use it; some changes do).
+``was_active``
+    Whether the orientation law set φ̇ at the previous sample (for changes with memory).
 """
 
 from __future__ import annotations
@@ -121,12 +128,6 @@ class Change:
 
         Parameters
         ----------
-        law : VelocityAccelerationController
-            The controller that holds the change.
-        t : float
-            The sample's time (s).
-        period : float or None
-            The sampling period T (s).
         jet : tuple of three arrays (3,)
             p*, ṗ*, p̈* as the changes before this one give them.
 
@@ -141,10 +142,6 @@ class Change:
 
         Parameters
         ----------
-        law : VelocityAccelerationController
-            The controller that holds the change.
-        t, theta, dtheta, frames, J
-            The sample's time, state, forward pass and Jacobian.
         dd : array (N,)
             θ̈ as (4.4) (and the changes before this one) give it.
 
@@ -159,10 +156,6 @@ class Change:
 
         Parameters
         ----------
-        law : VelocityAccelerationController
-            The controller that holds the change.
-        was_active : bool
-            Whether the orientation law set φ̇ at the previous sample.
         level : float
             The level as the changes before this one give it (D_s).
 
@@ -177,8 +170,6 @@ class Change:
 
         Parameters
         ----------
-        law : VelocityAccelerationController
-            The controller that holds the change.
         rate : float or None
             The rate as the changes before this one give it (None: φ̇ = 0).
 
@@ -193,12 +184,10 @@ class Change:
 
         Parameters
         ----------
-        law : VelocityAccelerationController
-            The controller that holds the change.
         out : ControlOutput
             The output as the paper's law (and the changes before this one) give it.
-        t, theta, dtheta, phi, n_star, period, was_active
-            The sample's arguments (:meth:`VelocityAccelerationController.__call__`).
+        n_star
+            As in :meth:`VelocityAccelerationController.__call__`.
 
         Returns
         -------
@@ -208,13 +197,6 @@ class Change:
 
     def sampled(self, law, period):
         """Another sampled law for a run.
-
-        Parameters
-        ----------
-        law : VelocityAccelerationController
-            The controller that holds the change.
-        period : float
-            The sampling period T (s).
 
         Returns
         -------
@@ -226,11 +208,6 @@ class Change:
     def bound(self, law):
         """This change as it acts on ``law``: a default that depends on the law's fields
         filled in, and checked.
-
-        Parameters
-        ----------
-        law : VelocityAccelerationController
-            The controller that holds the change.
 
         Returns
         -------
@@ -353,10 +330,6 @@ class VelocityAccelerationController:
         """What (4.4) tracks at ``t``: p*, ṗ*, p̈* of the target (as the changes give it: the
         remedies of :mod:`robot.studies.variants` move or drop p̈*).
 
-        Parameters
-        ----------
-        period : float, optional
-            The sampling period (unused by the paper's law).
 
         Returns
         -------
@@ -371,10 +344,6 @@ class VelocityAccelerationController:
     def commanded_acceleration(self, t, theta, dtheta, frames=None, period=None):
         """θ̈ of (4.4): J⁺(p̈* + λ1(ṗ* − Jθ̇) + μ1(p* − p) − h1), J⁺ = Jᵀ(JJᵀ)⁻¹.
 
-        Parameters
-        ----------
-        period : float, optional
-            The sampling period (passed to :meth:`reference`).
 
         Returns
         -------
@@ -398,10 +367,6 @@ class VelocityAccelerationController:
         A and B come from :attr:`dynamics` (by default the generated code of
         :mod:`robot.codegen`; every backend agrees with :mod:`robot.dynamics` to rounding).
 
-        Parameters
-        ----------
-        period : float, optional
-            As in :meth:`commanded_acceleration`.
 
         Returns
         -------
@@ -479,11 +444,6 @@ class VelocityAccelerationController:
         """The D below which (4.9) keeps φ̇ in its dead zone: D_s (as the changes give it:
         the hysteresis of the studies raises it while the previous sample, ``was_active``,
         was in the zone).
-
-        Parameters
-        ----------
-        was_active : bool
-            Whether the orientation law set φ̇ at the previous sample.
 
         Returns
         -------
@@ -592,8 +552,6 @@ class VelocityAccelerationController:
         ----------
         n_star : array (3,), optional
             A fixed orientation target (see :meth:`orientation_terms`).
-        period : float, optional
-            The sampling period (the paper's law does not use it; some variants do).
         was_active : bool
             The orientation law's mode at the previous sample (for variants with memory).
 

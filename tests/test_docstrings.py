@@ -45,7 +45,19 @@ def _public_functions():
                 if inspect.isclass(obj) and obj.__module__ == name:
                     for method, func in vars(obj).items():
                         if not method.startswith("_") and inspect.isfunction(func):
-                            yield f"{name}.{attr}.{method}", getattr(obj, method), known
+                            yield (f"{name}.{attr}.{method}", getattr(obj, method),
+                                   known | _inherited_conventions(obj, method, func))
+
+
+def _inherited_conventions(cls, method, func) -> set:
+    """For a method without a docstring of its own: the conventions of the module of the
+    class whose docstring it inherits (where that docstring's names are documented)."""
+    if func.__doc__ is not None:
+        return set()
+    for base in cls.__mro__[1:]:
+        if getattr(vars(base).get(method), "__doc__", None):
+            return conventions(importlib.import_module(base.__module__))
+    return set()
 
 
 def problems(func, known=frozenset()) -> list[str]:
