@@ -306,19 +306,6 @@ class VelocityAccelerationController:
 
     # --- (4.4): the torques ---------------------------------------------------------------
 
-    def task_jacobian(self, t, theta, dtheta, frames=None):
-        """The forward pass and J at θ, with the singularity check every law here makes.
-
-        Returns
-        -------
-        (frames, J, cond)
-            The forward pass, J (3, N) and cond J. A J with cond J above ``max_cond``
-            raises :class:`ControllerSingularity` with the time and θ.
-        """
-        f = frames or self._dynamics.frames(theta, dtheta)
-        J = self._dynamics.jacobian(theta, f)
-        return f, J, self._checked_cond(t, theta, conditioning(J))
-
     def _checked_cond(self, t, theta, cond):
         if not cond < self.max_cond:
             raise ControllerSingularity(
@@ -352,7 +339,9 @@ class VelocityAccelerationController:
             above ``max_cond`` raises :class:`ControllerSingularity` with the time
             and θ.
         """
-        f, J, cond = self.task_jacobian(t, theta, dtheta, frames)
+        f = frames or self._dynamics.frames(theta, dtheta)
+        J = self._dynamics.jacobian(theta, f)
+        cond = self._checked_cond(t, theta, conditioning(J))
         h1 = self._dynamics.h1(theta, dtheta, f)
         dd = position_law(J, h1, f.p, dtheta, *self.reference(t, period), self.lam1, self.mu1)
         if self.null_damping:
