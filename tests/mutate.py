@@ -46,6 +46,8 @@ TARGETS = [
      ["tests/test_reproducibility.py"]),
     ("robot/law.py", ["position_law", "direction_drift", "gripper_law"],
      ["tests/test_law.py"]),
+    ("robot/controller.py", ["compiles_its_law", "papers_rules", "_changed_rules"],
+     ["tests/test_variants.py", "tests/test_compiled_law.py"]),
     ("robot/studies/alternatives.py", ["gains", "acceleration", "_blend", "_ik_rates"],
      ["tests/test_alternatives.py"]),
     ("paper_figures/claims/registry.py",
