@@ -317,7 +317,6 @@ class VelocityAccelerationController:
         """What (4.4) tracks at ``t``: p*, ṗ*, p̈* of the target (as the changes give it: the
         remedies of :mod:`robot.studies.variants` move or drop p̈*).
 
-
         Returns
         -------
         (p*, ṗ*, p̈*)
@@ -330,7 +329,6 @@ class VelocityAccelerationController:
 
     def commanded_acceleration(self, t, theta, dtheta, frames=None, period=None):
         """θ̈ of (4.4): J⁺(p̈* + λ1(ṗ* − Jθ̇) + μ1(p* − p) − h1), J⁺ = Jᵀ(JJᵀ)⁻¹.
-
 
         Returns
         -------
@@ -355,7 +353,6 @@ class VelocityAccelerationController:
 
         A and B come from :attr:`dynamics` (by default the generated code of
         :mod:`robot.codegen`; every backend agrees with :mod:`robot.dynamics` to rounding).
-
 
         Returns
         -------
