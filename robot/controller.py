@@ -148,6 +148,7 @@ class Change:
         Returns
         -------
         array (N,)
+            Another shape stops the law with a ValueError that names the change.
         """
         return dd
 
@@ -346,6 +347,9 @@ class VelocityAccelerationController:
             dd = dd - self.null_damping * ((np.eye(self.model.dof) - least_norm(J, J)) @ dtheta)
         for change in self.changes:
             dd = change.acceleration(self, t, theta, dtheta, f, J, dd)
+            if np.shape(dd) != (self.model.dof,):
+                raise ValueError(f"{type(change).__name__}.acceleration returned an array of "
+                                 f"shape {np.shape(dd)}; θ̈ has shape ({self.model.dof},)")
         return dd, J, f, cond
 
     def torques(self, t, theta, dtheta, period=None, frames=None):

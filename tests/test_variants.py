@@ -66,6 +66,15 @@ def test_another_law_is_a_change_of_theta_ddot_and_a_subclass_counts_as_another_
     assert np.array_equal(still.commanded_acceleration(0.2, th, dth)[0], -dth)
 
     @dataclasses.dataclass(frozen=True)
+    class Short(Change):
+        def acceleration(self, law, t, theta, dtheta, frames, J, dd):
+            return dd[:3]
+
+    with pytest.raises(ValueError, match=r"Short.acceleration returned an array of shape "
+                                         r"\(3,\); θ̈ has shape \(6,\)"):
+        dataclasses.replace(CTRL, changes=(Short(),)).commanded_acceleration(0.2, th, dth)
+
+    @dataclasses.dataclass(frozen=True)
     class Mine(VelocityAccelerationController):
         pass
 
