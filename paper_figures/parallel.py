@@ -181,6 +181,14 @@ def code_fingerprint(root: Path = ROOT, packages=PACKAGES) -> str:
     return h.hexdigest()
 
 
+def _call_digest(salt: str, func, args, kwargs) -> str:
+    """sha256 of ``salt``, the function's import name and its arguments, a :class:`Task`
+    among them by its digest."""
+    name = f"{func.__module__}.{func.__qualname__}"
+    args, kwargs = _replace_tasks((args, sorted(kwargs.items())), lambda t: ("task", t.digest))
+    return hashlib.sha256(cloudpickle.dumps((salt, name, args, kwargs), protocol=4)).hexdigest()
+
+
 class RunCache:
     """Results on disk, ``directory/<key>.pkl``; see the module docstring for the key."""
 
@@ -208,10 +216,7 @@ class RunCache:
         str
             A hex digest.
         """
-        name = f"{func.__module__}.{func.__qualname__}"
-        args, kwargs = _replace_tasks((args, sorted(kwargs.items())), lambda t: ("task", t.digest))
-        payload = cloudpickle.dumps((self.fingerprint, name, args, kwargs), protocol=4)
-        return hashlib.sha256(payload).hexdigest()
+        return _call_digest(self.fingerprint, func, args, kwargs)
 
     def get(self, key) -> bytes | None:
         """The stored result under ``key``, or None.
@@ -303,9 +308,14 @@ class Task:
 
     @property
     def digest(self) -> str:
-        """sha256 of :attr:`blob`: what stands for this result in another task's key."""
+        """What stands for this result in another task's key: sha256 of :attr:`blob`; for a
+        call run here (``here=True``, a step that gathers other results), of the call itself
+        (its function and arguments, a task among them by its digest), which its value
+        follows from: a rerun whose calls all come from the cache then never pickles what
+        such a step gathered."""
         if self._digest is None:
-            self._digest = hashlib.sha256(self.blob).hexdigest()
+            self._digest = (_call_digest("here", self.func, self.args, self.kwargs) if self.here
+                            else hashlib.sha256(self.blob).hexdigest())
         return self._digest
 
 
@@ -393,7 +403,9 @@ class Runner:
         *args
             Its positional arguments.
         here : bool
-            Run it in this process (never cached), not in the pool.
+            Run it in this process (never cached), not in the pool: a step that gathers
+            other results, whose value follows from its arguments (another task's key holds
+            the call, not the value).
         cost : float
             Its rough relative cost: of the ready calls, the costliest start first.
         cacheable : bool

@@ -188,6 +188,31 @@ def test_a_call_on_others_results_runs_once_they_are_in_also_from_the_cache(tmp_
                                       "5", "add:5+2", "add:7+7"])
 
 
+def gather(a, scale):
+    """A step that gathers another call's result (run here, never cached)."""
+    return {"x": a["x"] * scale, "y": 0.0}
+
+
+def test_a_step_run_here_enters_a_key_as_its_call_and_is_not_pickled_on_a_rerun(tmp_path):
+    """A cached call on a step run here (``here=True``) is keyed by that step's call: on a
+    rerun it comes from the cache without the gathered value being pickled, and another
+    argument or another input of the step gives it another key."""
+    cache = RunCache(tmp_path, fingerprint="f")
+
+    def once(x, scale):
+        with Runner(SerialExecutor(), cache) as run:
+            step = run.submit(gather, run.submit(counted, x), scale, here=True)
+            out = run.submit(add, step, step)
+        return out.result()["x"], step
+
+    assert once(1, 2.0)[0] == 4
+    x, step = once(1, 2.0)                  # every cached call from the cache
+    assert x == 4 and step._blob is None    # the gathered value was never pickled
+    assert once(1, 3.0)[0] == 6             # another argument of the step: computed again
+    assert once(2, 2.0)[0] == 8             # another input of the step: computed again
+    assert calls() == ["1", "add:2.0+2.0", "add:3.0+3.0", "2", "add:4.0+4.0"]
+
+
 class Pair(NamedTuple):
     first: object
     second: object
