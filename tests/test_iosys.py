@@ -82,8 +82,7 @@ def test_sampled_error_adapter_is_the_flow_of_the_matrix():
     t = np.arange(41) * T
     r = np.vstack([np.sin(t), np.cos(2 * t), 0.5 + 0 * t])
     x0 = np.array([1.0, 0.0, -0.5, 0.2, 0.3, -1.0])
-    flow = control.input_output_response(sampled_error_iosys(ed, T), t, r, x0,
-                                         return_states=True)
+    flow = control.input_output_response(sampled_error_iosys(ed, T), t, r, x0)
     matrix = control.forced_response(ed.sampled_closed_loop(T), t, r, x0)
     np.testing.assert_allclose(flow.outputs, matrix.outputs, rtol=1e-8, atol=1e-10)
     np.testing.assert_allclose(flow.states, matrix.states, rtol=1e-8, atol=1e-10)

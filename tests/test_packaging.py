@@ -1,0 +1,105 @@
+"""The distribution: its declared lower bounds against the oldest versions the suite ran
+on, and its data folders against setuptools' list of packages."""
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+from packaging.requirements import Requirement
+from packaging.version import Version
+
+if sys.version_info >= (3, 11):
+    import tomllib
+else:                                    # pragma: no cover
+    import tomli as tomllib
+
+ROOT = Path(__file__).resolve().parents[1]
+PROJECT = tomllib.loads((ROOT / "pyproject.toml").read_text(encoding="utf-8"))
+
+
+def _pins(text: str) -> dict:
+    pins = {}
+    for line in text.splitlines():
+        line = line.split("#")[0].strip()
+        if line:
+            name, _, version = line.partition("==")
+            pins[name.strip().lower()] = Version(version.strip())
+    return pins
+
+
+def _lower_bounds(dependencies) -> dict:
+    """``{name: the version of its >= bound}`` of every requirement without a marker (one
+    with a marker, tomli for Python < 3.11, is for a Python the oldest run was not on)."""
+    out = {}
+    for text in dependencies:
+        req = Requirement(text)
+        if req.marker is not None:
+            continue
+        bounds = [Version(s.version) for s in req.specifier if s.operator == ">="]
+        if len(bounds) != 1:
+            raise ValueError(f"{text!r}: expected one >= bound")
+        out[req.name.lower()] = bounds[0]
+    return out
+
+
+def _disagreements(bounds: dict, pins: dict) -> list:
+    """What the constraints file says that the bounds do not: a dependency without a pin,
+    a pin for no dependency, a pin that is not a release of its bound's series (the bound
+    1.24 takes 1.24.x, the bound 0.10.1 only 0.10.1.x)."""
+    bad = [f"{n}: no pin" for n in bounds if n not in pins]
+    bad += [f"{n}: pinned but not a dependency" for n in pins if n not in bounds]
+    for name in set(bounds) & set(pins):
+        low, pin = bounds[name].release, pins[name].release
+        if pin[:len(low)] != low:
+            bad.append(f"{name}: bound {bounds[name]}, pinned {pins[name]}")
+    return bad
+
+
+def test_the_oldest_versions_run_are_the_declared_lower_bounds():
+    pins = _pins((ROOT / "tests" / "minimum_versions.txt").read_text(encoding="utf-8"))
+    assert _disagreements(_lower_bounds(PROJECT["project"]["dependencies"]), pins) == []
+
+
+def test_a_moved_bound_or_a_missing_pin_is_named():
+    pins = _pins("numpy==1.24.4\ncontrol==0.10.1\n# a comment\nscipy==1.10.1  # trailing\n")
+    assert _disagreements(_lower_bounds(["numpy>=1.24", "control>=0.10.1", "scipy>=1.10"]),
+                          pins) == []
+    assert _disagreements(_lower_bounds(["numpy>=1.25", "control>=0.10.1", "scipy>=1.10"]),
+                          pins) == ["numpy: bound 1.25, pinned 1.24.4"]
+    assert _disagreements(_lower_bounds(["numpy>=1.24", "control>=0.10", "scipy>=1.10"]),
+                          pins) == []             # 0.10.1 is a release of the 0.10 series
+    assert _disagreements(_lower_bounds(["numpy>=1.24", "control>=0.10.2", "scipy>=1.10"]),
+                          pins) == ["control: bound 0.10.2, pinned 0.10.1"]
+    assert _disagreements(_lower_bounds(["numpy>=1.24", "control>=0.10.1"]), pins) == [
+        "scipy: pinned but not a dependency"]
+    assert _disagreements(_lower_bounds(["numpy>=1.24", "control>=0.10.1", "scipy>=1.10",
+                                         "tqdm>=4.60", "tomli>=1; python_version < '3.11'"]),
+                          pins) == ["tqdm: no pin"]
+    with pytest.raises(ValueError, match="one >= bound"):
+        _lower_bounds(["numpy"])
+
+
+def _data_folders_not_listed(files, packages) -> list:
+    """The folders inside a listed package that hold files but are not listed themselves
+    (setuptools warns about each: "Package … is absent from the `packages` configuration")."""
+    listed = set(packages)
+    missing = set()
+    for f in files:
+        parts = Path(f).parts[:-1]
+        for k in range(2, len(parts) + 1):
+            if ".".join(parts[:k - 1]) in listed and ".".join(parts[:k]) not in listed:
+                missing.add(".".join(parts[:k]))
+    return sorted(missing)
+
+
+def test_every_folder_of_a_package_is_listed():
+    packages = PROJECT["tool"]["setuptools"]["packages"]
+    files = subprocess.run(["git", "ls-files", *{p.split(".")[0] for p in packages}],
+                           cwd=ROOT, capture_output=True, text=True, check=True).stdout.split()
+    if not files:                        # pragma: no cover
+        pytest.skip("not a git checkout")
+    assert _data_folders_not_listed(files, packages) == []
+    assert _data_folders_not_listed(files, [p for p in packages if p != "robot.arms"]) == [
+        "robot.arms"]
