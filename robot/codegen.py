@@ -52,7 +52,7 @@ from .model import ArmModel, rotation_rpy
 
 __all__ = ["CompiledDynamics", "compiled_dynamics", "generate_source", "CompiledKinematics",
            "compiled_kinematics", "generate_kinematics_source", "COMPILERS", "derive_dynamics",
-           "derive_kinematics"]
+           "derive_kinematics", "kinematics_layout"]
 
 #: what the generated code is compiled to: Python source, or machine code by symengine's LLVM
 COMPILERS = ("python", "llvm")
@@ -138,6 +138,32 @@ def _forward(prog, model, c, s):
     return origins, axes, rots
 
 
+def kinematics_layout(N: int, m: int) -> dict:
+    """Where each quantity sits in the outputs of :func:`derive_kinematics`, in their order:
+    R (N×9), o (N×3), z (N×3), p, J (row-major 3×N), h1, n, ∂n/∂θ (row-major 3×N) and
+    ∂n/∂φ (row-major 3×m).
+
+    Parameters
+    ----------
+    N, m : int
+        The arm's joints and the gripper's.
+
+    Returns
+    -------
+    dict
+        ``{"R", "o", "z", "p", "J", "h1", "n", "dn_dtheta", "dn_dphi"}`` → slice.
+
+    Examples
+    --------
+    >>> kinematics_layout(6, 3)["J"]
+    slice(93, 111, None)
+    """
+    sizes = {"R": 9 * N, "o": 3 * N, "z": 3 * N, "p": 3, "J": 3 * N, "h1": 3, "n": 3,
+             "dn_dtheta": 3 * N, "dn_dphi": 3 * m}
+    ends = np.cumsum(list(sizes.values())).tolist()
+    return {name: slice(end - size, end) for (name, size), end in zip(sizes.items(), ends)}
+
+
 def derive_kinematics(model: ArmModel):
     """The controller's kinematics on symbols, in one pass: the frames, p (4.2),
     J = ∂p/∂θ, h1 = J̇θ̇ (by the recursion of robot.kinematics.h1) and the gripper's
@@ -154,8 +180,7 @@ def derive_kinematics(model: ArmModel):
     tuple
         ``(program, s, c, dq, outputs)``: the straight-line program, the symbols of
         sin and cos of θ and then of φ (angles N … N + m − 1), the symbols of θ̇, and the
-        outputs in the order R (N×9), o (N×3), z (N×3), p, J (row-major 3×N), h1, n,
-        ∂n/∂θ (row-major 3×N), ∂n/∂φ (row-major 3×m).
+        outputs in the order of :func:`kinematics_layout`.
     """
     N, m = model.dof, model.gripper_dof
     prog = _Program()
@@ -468,21 +493,15 @@ class CompiledKinematics:
         else:
             a = self._func(theta, dtheta)
         a = np.asarray(a, dtype=float)
-        k = 9 * N
-        R = a[:k].reshape(N, 3, 3)
-        o = a[k:k + 3 * N].reshape(N, 3)
-        z = a[k + 3 * N:k + 6 * N].reshape(N, 3)
-        p = a[k + 6 * N:k + 6 * N + 3]
-        k += 9 * N + 3
-        J = a[k - 3 * N:k].reshape(3, N)
-        h1 = a[k:k + 3]
+        at = {name: a[where] for name, where in kinematics_layout(N, m).items()}
+        common = dict(J=at["J"].reshape(3, N), h1=at["h1"], dtheta=np.array(dtheta, float))
+        frames = (at["R"].reshape(N, 3, 3), at["o"].reshape(N, 3), at["z"].reshape(N, 3),
+                  at["p"])
         if phi is None:
-            return Frames(R, o, z, p, J=J, h1=h1, dtheta=np.array(dtheta, float))
-        k += 3
-        return Frames(R, o, z, p, J=J, h1=h1, dtheta=np.array(dtheta, float),
-                      phi=np.array(phi, float), n=a[k:k + 3],
-                      dn_dtheta=a[k + 3:k + 3 + 3 * N].reshape(3, N),
-                      dn_dphi=a[k + 3 + 3 * N:].reshape(3, m))
+            return Frames(*frames, **common)
+        return Frames(*frames, **common, phi=np.array(phi, float), n=at["n"],
+                      dn_dtheta=at["dn_dtheta"].reshape(3, N),
+                      dn_dphi=at["dn_dphi"].reshape(3, m))
 
 
 _KIN_CACHE: dict[tuple, CompiledKinematics] = {}

@@ -24,8 +24,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .codegen import (derive_dynamics, derive_kinematics, disk_cached, ldlt_solve,
-                      model_fingerprint, symengine_outputs)
+from .codegen import (derive_dynamics, derive_kinematics, disk_cached, kinematics_layout,
+                      ldlt_solve, model_fingerprint, symengine_outputs)
 from .model import ArmModel
 
 __all__ = ["CompiledLaw", "compiled_law", "LAW_OUTPUTS"]
@@ -60,14 +60,10 @@ def derive_law(model: ArmModel):
     ps, dps, ddps, pn, dpn = (list(se.symbols(f"{x}0:3"))
                               for x in ("ps", "dps", "ddps", "pn", "dpn"))
     lam1, mu1, lam2, k_null = se.symbols("lam1 mu1 lam2 k_null")
-    k = 15 * N                               # past R (9N), o (3N), z (3N)
-    p = kin[k:k + 3]
-    J = [kin[k + 3 + r * N:k + 3 + (r + 1) * N] for r in range(3)]
-    k += 3 + 3 * N
-    h1, n = kin[k:k + 3], kin[k + 3:k + 6]
-    dn_dth = [kin[k + 6 + r * N:k + 6 + (r + 1) * N] for r in range(3)]
-    k += 6 + 3 * N
-    dn_dphi = [kin[k + r * m:k + (r + 1) * m] for r in range(3)]
+    at = {name: kin[where] for name, where in kinematics_layout(N, m).items()}
+    p, h1, n = at["p"], at["h1"], at["n"]
+    J, dn_dth = ([x[r * N:(r + 1) * N] for r in range(3)] for x in (at["J"], at["dn_dtheta"]))
+    dn_dphi = [at["dn_dphi"][r * m:(r + 1) * m] for r in range(3)]
     Am = [[dyn[i * N + j] for j in range(N)] for i in range(N)]
     Bv = dyn[N * N:]
 

@@ -20,7 +20,7 @@ from theory.counterexamples import WorkspaceUntrackableTarget
 from theory.numeric import NumericSystem
 
 from .backends import make_dynamics
-from .codegen import derive_dynamics, derive_kinematics
+from .codegen import derive_dynamics, derive_kinematics, kinematics_layout
 from .model import ArmModel
 from .paper import THETA0
 
@@ -186,7 +186,7 @@ def symbolic_arm_system(model: ArmModel) -> TrackingSystem:
     N = model.dof
     A = sp.Matrix(N, N, run(prog, s, c, dq, [x for row in A for x in row]))
     B = run(prog, s, c, dq, B)
-    p = run(kprog, ks, kc, kdq, outs[15 * N:15 * N + 3])
+    p = run(kprog, ks, kc, kdq, outs[kinematics_layout(N, model.gripper_dof)["p"]])
     return TrackingSystem.from_dynamics(names, A, B, p, order=2, name=model.name)
 
 

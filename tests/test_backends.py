@@ -174,6 +174,18 @@ def test_generated_kinematics_equal_the_numpy_pass(compiler, n):
                                    kinematics.h1(arm, th, other, ref), atol=1e-12)
 
 
+def test_the_kinematics_layout_tiles_the_generated_outputs():
+    """kinematics_layout's slices cover derive_kinematics's outputs end to end, without a
+    gap or an overlap (the agreement tests above read each slice against numpy)."""
+    from robot.codegen import derive_kinematics, kinematics_layout
+    from robot.model import paper_robot
+    arm = paper_robot()
+    outs = derive_kinematics(arm)[4]
+    spans = sorted(kinematics_layout(arm.dof, arm.gripper_dof).values(), key=lambda s: s.start)
+    assert spans[0].start == 0 and spans[-1].stop == len(outs)
+    assert all(a.stop == b.start for a, b in zip(spans, spans[1:]))
+
+
 def _tilted_gripper(arm, seed):
     """``arm`` with a gripper whose joints have random rpy, axes and offsets, and whose n is
     not the last link's x axis: every term of the generated gripper has to be right."""
