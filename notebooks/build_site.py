@@ -115,7 +115,8 @@ def _mathjax_dir() -> Path:
     try:
         import jupyter_server_mathjax
     except ImportError as exc:                     # pragma: no cover - the docs extra has it
-        raise SystemExit("the site needs MathJax from PyPI: pip install -e '.[docs]'") from exc
+        raise SystemExit("the site needs MathJax from PyPI: pip install jupyter-server-mathjax "
+                         "(in a checkout: pip install -e '.[docs]')") from exc
     return Path(jupyter_server_mathjax.__file__).parent / "static"
 
 

@@ -222,5 +222,5 @@ def make(result, model, out_dir, n_frames=100, name="arm_catching", replay=False
             paths += replay3d.make(frames, out_dir, f"{name}_3d")
         else:
             print(f"{name}_3d.html not written: the 3-D replay needs viser "
-                  f"{replay3d.VISER_VERSION} (pip install -e \".[replay]\")")
+                  f"{replay3d.VISER_VERSION} (pip install viser=={replay3d.VISER_VERSION})")
     return paths

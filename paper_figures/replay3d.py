@@ -48,7 +48,8 @@ def _require():
     try:
         import viser
     except ImportError:
-        raise ImportError("the 3-D replay needs viser: pip install -e \".[replay]\"") from None
+        raise ImportError(f"the 3-D replay needs viser: pip install viser=={VISER_VERSION} "
+                          f"(in a checkout: pip install -e \".[replay]\")") from None
     if getattr(viser, "__version__", None) != VISER_VERSION:
         raise ImportError(f"the 3-D replay is built for viser {VISER_VERSION}, found "
                           f"{getattr(viser, '__version__', '?')}: pip install "

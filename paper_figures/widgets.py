@@ -16,7 +16,7 @@ def _widgets():
     try:
         import ipywidgets
     except ImportError as exc:      # pragma: no cover - the notebooks extra installs it
-        raise ImportError("the sliders need ipywidgets: pip install -e '.[notebooks]'") \
+        raise ImportError("the sliders need ipywidgets: pip install ipywidgets") \
             from exc
     return ipywidgets
 

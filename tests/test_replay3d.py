@@ -179,3 +179,13 @@ def test_the_replay_is_titled_and_prints_nothing_anywhere(frames, capfd):
     finally:
         rich._console = saved
     assert "Server stopped" in seen.getvalue()
+
+
+def test_without_viser_the_error_says_what_to_install(frames, monkeypatch):
+    """Where viser is missing, the error names the package and version to install, a
+    command that works outside a checkout too."""
+    import sys
+    monkeypatch.setitem(sys.modules, "viser", None)          # import viser raises
+    with pytest.raises(ImportError, match=rf"pip install viser=={replay3d.VISER_VERSION} "):
+        replay3d.scene_html(frames)
+    assert not replay3d.available()

@@ -188,7 +188,7 @@ def _mr6(results, key):
     if rec is None:
         return None, "run python -m paper_figures --all"
     if rec["status"] == "missing":
-        return None, 'modern_robotics is not installed: pip install -e ".[studies]"'
+        return None, 'modern_robotics is not installed: pip install modern_robotics'
     if rec["status"] != "ok":
         return None, f"the construction stopped ({rec['status']})"
     return rec[key], (f"over {MR6_T:g} s, y0 = θ0 + {MR6_OFFSET:g} rad on every joint; "
