@@ -2,6 +2,7 @@
 on, and its data folders against setuptools' list of packages."""
 from __future__ import annotations
 
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -94,12 +95,68 @@ def _data_folders_not_listed(files, packages) -> list:
     return sorted(missing)
 
 
+def _tracked(*paths) -> list:
+    """The files git tracks under ``paths`` (the repository's root by default)."""
+    done = subprocess.run(["git", "ls-files", "-z", *paths], cwd=ROOT, capture_output=True,
+                          text=True)
+    if done.returncode != 0 or not done.stdout:          # pragma: no cover
+        pytest.skip("not a git checkout")
+    return [f for f in done.stdout.split("\0") if f]
+
+
 def test_every_folder_of_a_package_is_listed():
     packages = PROJECT["tool"]["setuptools"]["packages"]
-    files = subprocess.run(["git", "ls-files", *{p.split(".")[0] for p in packages}],
-                           cwd=ROOT, capture_output=True, text=True, check=True).stdout.split()
-    if not files:                        # pragma: no cover
-        pytest.skip("not a git checkout")
+    files = _tracked(*{p.split(".")[0] for p in packages})
     assert _data_folders_not_listed(files, packages) == []
     assert _data_folders_not_listed(files, [p for p in packages if p != "robot.arms"]) == [
         "robot.arms"]
+
+
+def _run(args, cwd, env):
+    done = subprocess.run([sys.executable, *args], cwd=cwd, env=env, capture_output=True,
+                          text=True, timeout=600)
+    assert done.returncode == 0, f"{args}: {done.stdout[-2000:]}\n{done.stderr[-2000:]}"
+    return done.stdout
+
+
+@pytest.mark.slow
+def test_the_wheel_holds_what_the_commands_read(tmp_path):
+    """The wheel built from the tracked files, unpacked away from the checkout: the arms'
+    URDFs, the system files, the committed claims the report keeps and the lessons are in
+    it, and the commands run from it."""
+    import os
+    import shutil
+    src = tmp_path / "src"
+    for f in _tracked():
+        if (ROOT / f).is_file():
+            (src / f).parent.mkdir(parents=True, exist_ok=True)
+            shutil.copy2(ROOT / f, src / f)
+    _run(["-m", "pip", "wheel", "-q", "--no-deps", "-w", str(tmp_path / "wheel"), str(src)],
+         tmp_path, None)
+    wheel, = (tmp_path / "wheel").glob("*.whl")
+    site = tmp_path / "site"
+    _run(["-m", "pip", "install", "-q", "--no-deps", "--target", str(site), str(wheel)],
+         tmp_path, None)
+    env = dict(os.environ, PYTHONPATH=str(site), ZH_CACHE_DIR=str(tmp_path / "cache"),
+               MPLBACKEND="Agg")
+    run = tmp_path / "run"
+    run.mkdir()
+    where = _run(["-c", "import robot, theory, paper_figures, notebooks\n"
+                  "from robot.arms import panda, ur5\n"
+                  "print(ur5().dof, panda().dof)\n"
+                  "print(*(m.__file__ for m in (robot, theory, paper_figures, notebooks)))"],
+                 run, env).split("\n")
+    assert where[0] == "6 7"
+    assert all(path.startswith(str(site)) for path in where[1].split())
+    out = _run(["-m", "theory", "check", str(site / "theory" / "files" / "pendulum.toml")],
+               run, env)
+    assert "holds" in out
+    # the theory's claims measured, the others kept from the committed claims.json and
+    # annotated from reproducibility.json: both have to be in the wheel
+    out = _run(["-m", "paper_figures", "--only", "theory", "--no-figures", "--out",
+                str(run / "out")], run, env)
+    now, kept = map(int, re.search(r"\((\d+) claims measured now, (\d+) kept", out).groups())
+    assert now > 0 and kept > 0 and (run / "out" / "report.md").exists()
+    _run(["-m", "notebooks.build", "--out", str(run / "course"), "--version", "student"], run,
+         env)
+    assert len(list((run / "course").rglob("*.ipynb"))) == 6
