@@ -35,14 +35,18 @@ loads): a few µs a call instead of tens.
 
 from __future__ import annotations
 
+import functools
 import hashlib
+import itertools
 import math
 import os
 import pickle
 import platform
 import time
+from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
+from types import MappingProxyType
 
 import numpy as np
 import sympy as sp
@@ -138,7 +142,8 @@ def _forward(prog, model, c, s):
     return origins, axes, rots
 
 
-def kinematics_layout(N: int, m: int) -> dict:
+@functools.lru_cache(maxsize=None)
+def kinematics_layout(N: int, m: int) -> Mapping[str, slice]:
     """Where each quantity sits in the outputs of :func:`derive_kinematics`, in their order:
     R (N×9), o (N×3), z (N×3), p, J (row-major 3×N), h1, n, ∂n/∂θ (row-major 3×N) and
     ∂n/∂φ (row-major 3×m).
@@ -150,8 +155,9 @@ def kinematics_layout(N: int, m: int) -> dict:
 
     Returns
     -------
-    dict
-        ``{"R", "o", "z", "p", "J", "h1", "n", "dn_dtheta", "dn_dphi"}`` → slice.
+    mapping
+        ``{"R", "o", "z", "p", "J", "h1", "n", "dn_dtheta", "dn_dphi"}`` → slice (read-only:
+        it is computed once per (N, m) and shared).
 
     Examples
     --------
@@ -160,8 +166,9 @@ def kinematics_layout(N: int, m: int) -> dict:
     """
     sizes = {"R": 9 * N, "o": 3 * N, "z": 3 * N, "p": 3, "J": 3 * N, "h1": 3, "n": 3,
              "dn_dtheta": 3 * N, "dn_dphi": 3 * m}
-    ends = np.cumsum(list(sizes.values())).tolist()
-    return {name: slice(end - size, end) for (name, size), end in zip(sizes.items(), ends)}
+    ends = itertools.accumulate(sizes.values())
+    return MappingProxyType({name: slice(end - size, end)
+                             for (name, size), end in zip(sizes.items(), ends)})
 
 
 def derive_kinematics(model: ArmModel):
