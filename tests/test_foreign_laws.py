@@ -120,4 +120,4 @@ def test_the_six_joint_study_without_modern_robotics_says_how_to_install(monkeyp
     assert rec == {"status": "missing"}
     claim = next(c for c in CLAIMS if c.id == "mr6_theorem31")
     m = claim.evaluate(SimpleNamespace(studies={"mr_six_joint": rec}))
-    assert m.verdict == "not measured" and '.[studies]' in m.detail
+    assert m.verdict == "not measured" and 'pip install modern_robotics' in m.detail
