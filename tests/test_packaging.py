@@ -1,5 +1,6 @@
 """The distribution: its declared lower bounds against the oldest versions the suite ran
-on, and its data folders against setuptools' list of packages."""
+on, its data folders against setuptools' list of packages, and the wheel: built, unpacked
+away from the checkout, and the commands run from it."""
 from __future__ import annotations
 
 import re
