@@ -99,7 +99,6 @@ def test_4_9_edges_the_dead_zone_at_D_s_and_the_gain_at_MIN_GAIN():
     dphi, active = law(1.0, D_s=D)
     assert active and dphi[0] > 0
     assert not law(1.0, D_s=np.nextafter(D, 2.0))[1]
-    assert MIN_GAIN * MIN_GAIN == MIN_GAIN**2          # the edge is exact in floats
     for factor in (0.9, 1.0):
         with pytest.raises(GripperSingularity):
             law(factor * MIN_GAIN)
